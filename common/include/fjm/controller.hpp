@@ -1,0 +1,82 @@
+// Controller side of one trial (iteration): the tick order of algorithm.md, driven one measured
+// state at a time, so that it can run in-process (Simulator) or behind DDS (fjm-controller).
+// It sees only what it would receive over the wire: the tick index and the measured state x(t_i).
+#pragma once
+
+#include <memory>
+
+#include "fjm/error_trajectory.hpp"
+#include "fjm/fuzzy.hpp"
+#include "fjm/laws.hpp"
+#include "fjm/plant.hpp"
+#include "fjm/reference.hpp"
+#include "fjm/scenario.hpp"
+
+namespace fjm {
+
+// Per-iteration figures, exactly the golden fields.
+struct IterationFigures {
+  int iteration = 0;
+  double J = 0;
+  double max_abs_e1_after_Ts = 0;
+  bool violated = false;
+  int abort_tick = -1;  // -1: not aborted
+  double delta_T = 0;
+  Basis theta_T{};
+};
+
+// One tick of the tracking signals, for traces and the tracking-error topic.
+struct TrackingSample {
+  int tick = 0;
+  double t = 0, y_d = 0, x1 = 0, e1 = 0, e_r = 0, eps1 = 0, s = 0;
+  double lower = 0, upper = 0;  // y_d + e_r -/+ kc (NaN when kc is not set)
+  double u = 0, u_sat = 0;      // u = NaN when the tick aborted (no control computed)
+};
+
+struct TickOutput {
+  bool abort = false;  // M1 violation: no control; the plant stops
+  double u = 0;
+  TrackingSample sample;
+};
+
+class Controller {
+ public:
+  explicit Controller(const Scenario& s);
+
+  // Starts iteration k; prev = iteration k-1's learning samples (nullptr for the first iteration
+  // or a fresh run: all estimates zero).
+  void begin_iteration(int k, const LearningTrajectory* prev);
+  // Tick i with the measured state x(t_i). Ticks must come in order 0..n; throws otherwise.
+  TickOutput step(int tick, const State& x);
+  // True after tick n or an abort.
+  bool done() const { return done_; }
+  int next_tick() const { return next_tick_; }
+  int iteration() const { return k_; }
+  int n() const { return n_; }
+
+  const IterationFigures& figures() const { return fig_; }
+  const LearningTrajectory& learning() const { return learn_; }
+  // Hands over the iteration's learning samples (leaves an empty trajectory behind).
+  LearningTrajectory take_learning();
+  const ControlLaw& law() const { return *law_; }
+
+ private:
+  void record(int i);
+
+  Scenario sc_;
+  int n_;
+  double dt_, Ts_;
+  double K_over_I_, MgL_over_I_;
+  PlantModel sat_model_;  // for sat(u) in traces only
+  FuzzyBasis basis_;
+  std::unique_ptr<ControlLaw> law_;
+  Reference ref_;
+  ErrorTrajectory er_;
+  int k_ = -1;
+  int next_tick_ = 0;
+  bool done_ = true;
+  IterationFigures fig_;
+  LearningTrajectory learn_;
+};
+
+}  // namespace fjm

@@ -1,0 +1,47 @@
+// Flexible-joint plant (eq. 1-3): a Model (parameters, no state) and a small simulator holding
+// the state. The plant step is separate from the controller step so that a process boundary can
+// sit between them.
+#pragma once
+
+#include "fjm/scenario.hpp"
+
+namespace fjm {
+
+class PlantModel {
+ public:
+  explicit PlantModel(const PlantParams& p);
+
+  double sat(double u) const { return u < u_min_ ? u_min_ : (u > u_max_ ? u_max_ : u); }
+  // x' for a held (already saturated) torque.
+  State derivative(const State& x, double u_sat) const;
+  // One classic RK4 step over dt with sat(u) held (zero-order hold).
+  State rk4_step(const State& x, double u_sat, double dt) const;
+
+ private:
+  double K_over_I_, MgL_over_I_, K_over_J_, inv_J_;
+  double u_min_, u_max_;
+};
+
+class PlantSimulator {
+ public:
+  PlantSimulator(const PlantParams& p, double dt) : model_(p), dt_(dt) {}
+  void reset(const State& x0) { x_ = x0; }
+  const State& state() const { return x_; }
+  // Applies sat(u) for one tick; returns the applied (saturated) torque.
+  double step(double u) {
+    const double us = model_.sat(u);
+    x_ = model_.rk4_step(x_, us, dt_);
+    return us;
+  }
+  const PlantModel& model() const { return model_; }
+
+ private:
+  PlantModel model_;
+  double dt_;
+  State x_{};
+};
+
+// Initial state of iteration k: plant.initial_state plus, if configured, the seeded drift.
+State initial_state_for_iteration(const PlantParams& p, int k);
+
+}  // namespace fjm

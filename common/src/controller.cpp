@@ -1,0 +1,127 @@
+#include "fjm/controller.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace fjm {
+
+Controller::Controller(const Scenario& s)
+    : sc_(s),
+      n_(s.timing.ticks()),
+      dt_(s.timing.dt),
+      Ts_(s.timing.Ts),
+      K_over_I_(s.model.K / s.model.I),
+      MgL_over_I_(s.model.M * s.model.g * s.model.L / s.model.I),
+      sat_model_(s.plant),
+      basis_(s.controller.fuzzy_width),
+      law_(make_law(s.controller)),
+      ref_(s.reference, 0) {}
+
+void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
+  law_->begin_iteration(prev, n_);
+  ref_ = Reference(sc_.reference, k);
+  k_ = k;
+  next_tick_ = 0;
+  done_ = false;
+  fig_ = IterationFigures{};
+  fig_.iteration = k;
+  learn_.iteration = k;
+  if (learn_.samples() != std::size_t(n_) + 1) learn_.resize(n_);
+}
+
+LearningTrajectory Controller::take_learning() {
+  LearningTrajectory out = std::move(learn_);
+  learn_ = LearningTrajectory{};
+  return out;
+}
+
+void Controller::record(int i) {
+  const Basis& th = law_->theta();
+  double* dst = learn_.theta_at(i);
+  for (int l = 0; l < kRules; ++l) dst[l] = th[l];
+  learn_.delta[std::size_t(i)] = law_->delta();
+}
+
+TickOutput Controller::step(int i, const State& x) {
+  if (done_) throw std::logic_error("Controller::step: iteration is over");
+  if (i != next_tick_)
+    throw std::logic_error("Controller::step: tick " + std::to_string(i) + ", expected " +
+                           std::to_string(next_tick_));
+  const double t = i * dt_;
+
+  // 1. measure, transform (10), errors (12), desired error trajectory, eps (24), s (25), phi.
+  const ReferenceSample r = ref_.at(t);
+  const double d13 = x[0] - x[2];
+  const double z3 = -K_over_I_ * d13 - MgL_over_I_ * std::sin(x[0]);
+  const double z4 = -K_over_I_ * (x[1] - x[3]) - MgL_over_I_ * x[1] * std::cos(x[0]);
+  const std::array<double, 4> e{x[0] - r.y, x[1] - r.yd, z3 - r.ydd, z4 - r.yddd};
+  if (i == 0) er_ = ErrorTrajectory(e, Ts_);
+  const std::array<double, 4> er = er_.at(t);
+  TickSignals sig;
+  const double eps1 = e[0] - er[0];
+  const double eps2 = e[1] - er[1], eps3 = e[2] - er[2], eps4 = e[3] - er[3];
+  const auto& lam = sc_.controller.lambda;
+  sig.eps1 = eps1;
+  sig.s = lam[0] * eps1 + lam[1] * eps2 + lam[2] * eps3 + eps4;
+  sig.phi = basis_(x);
+
+  const double a1 = std::fabs(eps1);
+  if (a1 > fig_.J) fig_.J = a1;
+  if (t >= Ts_ - 1e-12 && std::fabs(e[0]) > fig_.max_abs_e1_after_Ts)
+    fig_.max_abs_e1_after_Ts = std::fabs(e[0]);
+
+  TickOutput out;
+  TrackingSample& ts = out.sample;
+  ts.tick = i;
+  ts.t = t;
+  ts.y_d = r.y;
+  ts.x1 = x[0];
+  ts.e1 = e[0];
+  ts.e_r = er[0];
+  ts.eps1 = eps1;
+  ts.s = sig.s;
+  const auto& kc = sc_.controller.kc;
+  if (kc) {
+    ts.lower = r.y + er[0] - *kc;
+    ts.upper = r.y + er[0] + *kc;
+  } else {
+    ts.lower = ts.upper = std::numeric_limits<double>::quiet_NaN();
+  }
+
+  // 2. constraint: M1 aborts at tick i, the estimates are held for ticks i..n.
+  if (kc && a1 >= *kc) {
+    fig_.violated = true;
+    if (sc_.controller.method == Method::M1 &&
+        sc_.controller.on_violation == ViolationPolicy::Abort) {
+      for (int j = i; j <= n_; ++j) record(j);
+      fig_.abort_tick = i;
+      fig_.delta_T = law_->delta();
+      fig_.theta_T = law_->theta();
+      done_ = true;
+      out.abort = true;
+      out.u = ts.u = ts.u_sat = std::numeric_limits<double>::quiet_NaN();
+      return out;
+    }
+  }
+
+  // 3. control from the estimates at t_i; record learning sample i.
+  const double u = law_->control(sig);
+  record(i);
+  out.u = ts.u = u;
+  ts.u_sat = sat_model_.sat(u);
+
+  // 4. estimates advance by explicit Euler (the plant integrates elsewhere).
+  if (i < n_) {
+    law_->advance(i, sig, dt_);
+    next_tick_ = i + 1;
+  } else {
+    fig_.delta_T = law_->delta();
+    fig_.theta_T = law_->theta();
+    done_ = true;
+  }
+  return out;
+}
+
+}  // namespace fjm

@@ -1,0 +1,83 @@
+#include "fjm/report.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace fjm {
+
+std::string format_double(double x) {
+  if (std::isnan(x)) return "NaN";
+  if (std::isinf(x)) return x > 0 ? "Infinity" : "-Infinity";
+  if (x == 0.0) return std::signbit(x) ? "-0.0" : "0.0";
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::scientific);
+  std::string sci(buf, res.ptr);
+  // sci = [-]d[.ddd]e[+-]XX
+  const std::size_t epos = sci.find('e');
+  const int exp10 = std::atoi(sci.c_str() + epos + 1);
+  std::string mant = sci.substr(0, epos);
+  const bool neg = mant[0] == '-';
+  if (neg) mant.erase(0, 1);
+  std::string digits;
+  for (char c : mant)
+    if (c != '.') digits += c;
+  const int decpt = exp10 + 1;  // value = 0.digits * 10^decpt
+  std::string out = neg ? "-" : "";
+  if (decpt > -4 && decpt <= 16) {
+    if (decpt <= 0) {
+      out += "0." + std::string(std::size_t(-decpt), '0') + digits;
+    } else if (std::size_t(decpt) >= digits.size()) {
+      out += digits + std::string(std::size_t(decpt) - digits.size(), '0') + ".0";
+    } else {
+      out += digits.substr(0, std::size_t(decpt)) + "." + digits.substr(std::size_t(decpt));
+    }
+  } else {
+    out += digits.substr(0, 1);
+    if (digits.size() > 1) out += "." + digits.substr(1);
+    char e[16];
+    std::snprintf(e, sizeof e, "e%c%02d", exp10 < 0 ? '-' : '+', std::abs(exp10));
+    out += e;
+  }
+  return out;
+}
+
+std::string figures_to_json(const IterationFigures& f) {
+  std::string s = "{\"iteration\": " + std::to_string(f.iteration);
+  s += ", \"J\": " + format_double(f.J);
+  s += ", \"max_abs_e1_after_Ts\": " + format_double(f.max_abs_e1_after_Ts);
+  s += std::string(", \"violated\": ") + (f.violated ? "true" : "false");
+  s += ", \"delta_T\": " + format_double(f.delta_T);
+  s += ", \"theta_T\": [";
+  for (int l = 0; l < kRules; ++l) {
+    if (l) s += ", ";
+    s += format_double(f.theta_T[l]);
+  }
+  s += "]";
+  if (f.abort_tick >= 0) s += ", \"abort_tick\": " + std::to_string(f.abort_tick);
+  s += "}";
+  return s;
+}
+
+std::string table_header() {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%4s  %14s  %14s  %-14s  %12s", "k", "J", "max|e1| t>=Ts",
+                "violated", "delta_hat(T)");
+  return buf;
+}
+
+std::string table_row(const IterationFigures& f) {
+  char viol[32];
+  if (f.abort_tick >= 0)
+    std::snprintf(viol, sizeof viol, "abort@%d", f.abort_tick);
+  else
+    std::snprintf(viol, sizeof viol, "%s", f.violated ? "yes" : "no");
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%4d  %14.6e  %14.6e  %-14s  %12.6f", f.iteration, f.J,
+                f.max_abs_e1_after_Ts, viol, f.delta_T);
+  return buf;
+}
+
+}  // namespace fjm

@@ -1,0 +1,22 @@
+#include "fjm/simulator.hpp"
+
+namespace fjm {
+
+Simulator::Simulator(const Scenario& s)
+    : sc_(s), ctrl_(s), plant_(s.plant, s.timing.dt) {}
+
+IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
+  plant_.reset(initial_state_for_iteration(sc_.plant, k));
+  ctrl_.begin_iteration(k, prev_ ? &*prev_ : nullptr);
+  const int n = ctrl_.n();
+  for (int i = 0; i <= n; ++i) {
+    const TickOutput out = ctrl_.step(i, plant_.state());
+    if (on_tick) on_tick(out.sample);
+    if (out.abort) break;
+    if (i < n) plant_.step(out.u);
+  }
+  prev_ = ctrl_.take_learning();
+  return ctrl_.figures();
+}
+
+}  // namespace fjm

@@ -1,0 +1,11 @@
+find_package(nlohmann_json REQUIRED)
+add_executable(test_core
+  test_golden.cpp
+  test_equations.cpp
+  test_laws.cpp
+  test_report.cpp
+)
+target_link_libraries(test_core PRIVATE fjm_core fjm_scenario_io nlohmann_json::nlohmann_json
+  GTest::gtest_main GTest::gmock)
+target_compile_definitions(test_core PRIVATE FJM_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/golden")
+gtest_discover_tests(test_core PROPERTIES LABELS "core")
