@@ -14,6 +14,8 @@ add_library(fjm_core STATIC
 )
 target_include_directories(fjm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fjm_core PUBLIC Eigen3::Eigen)
+# -fno-math-errno: libm calls need not set errno (same results, fewer wrappers and barriers).
+target_compile_options(fjm_core PRIVATE -fno-math-errno)
 
 # fjm_scenario_io: YAML scenario files <-> fjm::Scenario (yaml-cpp), and the JSON result lines.
 add_subdirectory(scenario_io)

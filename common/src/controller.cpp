@@ -22,13 +22,16 @@ Controller::Controller(const Scenario& s)
 void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
   law_->begin_iteration(prev, n_);
   ref_ = Reference(sc_.reference, k);
+  ref_steps_ = ReferenceStepper(ref_, dt_);
   k_ = k;
   next_tick_ = 0;
   done_ = false;
   fig_ = IterationFigures{};
   fig_.iteration = k;
   learn_.iteration = k;
-  if (learn_.samples() != std::size_t(n_) + 1) learn_.resize(n_);
+  // Every sample 0..n is written during the iteration (held values after an abort).
+  if (learn_.samples() != std::size_t(n_) + 1 || learn_.theta.size() != (std::size_t(n_) + 1) * kRules)
+    learn_.resize(n_);
 }
 
 LearningTrajectory Controller::take_learning() {
@@ -52,7 +55,7 @@ TickOutput Controller::step(int i, const State& x) {
   const double t = i * dt_;
 
   // 1. measure, transform (10), errors (12), desired error trajectory, eps (24), s (25), phi.
-  const ReferenceSample r = ref_.at(t);
+  const ReferenceSample r = ref_steps_.at_tick(i);
   const double d13 = x[0] - x[2];
   const double z3 = -K_over_I_ * d13 - MgL_over_I_ * std::sin(x[0]);
   const double z4 = -K_over_I_ * (x[1] - x[3]) - MgL_over_I_ * x[1] * std::cos(x[0]);

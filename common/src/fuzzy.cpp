@@ -16,18 +16,24 @@ FuzzyBasis::FuzzyBasis(double width) : w_(width), e20_(std::exp(20.0)), e30_(std
 }
 
 Basis FuzzyBasis::operator()(const State& x) const {
-  double s1 = 0.0, s2 = 0.0, den_lo = 1.0, den_hi = 1.0;
+  double s1 = 0.0, s2 = 0.0, den_lo = 1.0, num_hi = 1.0, den_hi = 1.0;
   for (int i = 0; i < 4; ++i) {
     const double v = x[i];
     s1 += v;
     s2 += v * v;
     const double b = std::exp(2.0 * v);
-    den_lo *= 1.0 + e20_ * (b * b);         // 1 + exp(4(v + 5))
-    den_hi *= 1.0 + e30_ / (b * b * b);     // 1 + exp(-6(v - 5))
+    const double b3 = b * b * b;
+    den_lo *= 1.0 + e20_ * (b * b);  // 1 + exp(4(v + 5))
+    num_hi *= b3;                    // 1/(1 + exp(-6(v - 5))) = b^3 / (b^3 + e^30)
+    den_hi *= b3 + e30_;
   }
   Basis p;
   p[0] = 1.0 / den_lo;
-  p[10] = 1.0 / den_hi;
+  p[10] = num_hi / den_hi;
+  if (!(p[10] >= 0.0 && p[10] <= 1.0)) {  // inf/inf or 0/0 for |x_i| beyond ~50: per input
+    p[10] = 1.0;
+    for (int i = 0; i < 4; ++i) p[10] /= 1.0 + std::exp(-6.0 * (x[i] - 5.0));
+  }
   const double e0 = std::exp(-w_ * s2);
   const double r = std::exp(-2.0 * w_ * s1);  // factor per unit of c
   const double ri = 1.0 / r;

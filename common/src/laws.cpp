@@ -12,13 +12,13 @@ void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n) {
       throw std::invalid_argument("previous learning trajectory has " +
                                   std::to_string(prev->samples()) + " samples, expected " +
                                   std::to_string(n + 1));
-    prev_ = *prev;
-    has_prev_ = true;
-    const double* th = prev_.theta_at(n);
-    for (int l = 0; l < kRules; ++l) theta_[l] = th[l];
-    delta_ = prev_.delta[std::size_t(n)];
+    prev_ = prev;
+    const double* th = prev->theta_at(n);
+    // M3 has no theta: its theta stays zero whatever the stored trajectory holds.
+    for (int l = 0; l < kRules; ++l) theta_[l] = method() == Method::M3 ? 0.0 : th[l];
+    delta_ = prev->delta[std::size_t(n)];
   } else {
-    has_prev_ = false;
+    prev_ = nullptr;
     theta_.fill(0.0);
     delta_ = 0.0;
   }

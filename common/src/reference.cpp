@@ -26,4 +26,36 @@ ReferenceSample Reference::at(double t) const {
   return r;
 }
 
+ReferenceStepper::ReferenceStepper(const Reference& ref, double dt)
+    : offset_(ref.offset()), dt_(dt) {
+  for (const auto& tr : ref.terms())
+    terms_.push_back({tr.a, tr.w, tr.phase, std::cos(tr.w * dt), std::sin(tr.w * dt), 0.0, 0.0});
+}
+
+ReferenceSample ReferenceStepper::at_tick(int i) {
+  const bool anchor = i != last_ + 1 || i % kAnchor == 0;
+  last_ = i;
+  const double t = i * dt_;
+  ReferenceSample r;
+  r.y = offset_;
+  for (auto& tr : terms_) {
+    if (anchor) {
+      const double arg = tr.w * t + tr.phase;
+      tr.sn = std::sin(arg);
+      tr.cs = std::cos(arg);
+    } else {
+      const double sn = tr.sn * tr.cw + tr.cs * tr.sw;
+      const double cs = tr.cs * tr.cw - tr.sn * tr.sw;
+      tr.sn = sn;
+      tr.cs = cs;
+    }
+    const double aw = tr.a * tr.w, aw2 = aw * tr.w, aw3 = aw2 * tr.w;
+    r.y += tr.a * tr.sn;
+    r.yd += aw * tr.cs;
+    r.ydd -= aw2 * tr.sn;
+    r.yddd -= aw3 * tr.cs;
+  }
+  return r;
+}
+
 }  // namespace fjm

@@ -31,6 +31,11 @@ std::string num(double v) {
   return std::string(buf, r.ptr);
 }
 
+// " + 2 s^2" / " - 1": one signed polynomial term for messages.
+std::string term(double coef, const char* power) {
+  return (std::signbit(coef) ? " - " + num(-coef) : " + " + num(coef)) + power;
+}
+
 std::string idx(const std::string& key, std::size_t i) {
   return key + "[" + std::to_string(i) + "]";
 }
@@ -129,9 +134,9 @@ void check_controller(const ControllerParams& c) {
     if (!(l1 > 0 && l2 > 0 && l3 > 0 && l3 * l2 > l1))
       throw ScenarioError(
           "controller.lambda",
-          "s^3 + " + num(l3) + " s^2 + " + num(l2) + " s + " + num(l1) +
-              " is not Hurwitz (need lambda1, lambda2, lambda3 > 0 and lambda3*lambda2 > lambda1; got [" +
-              num(l1) + ", " + num(l2) + ", " + num(l3) + "])");
+          "s^3" + term(l3, " s^2") + term(l2, " s") + term(l1, "") +
+              " is not Hurwitz (need lambda1, lambda2, lambda3 > 0 and lambda3*lambda2 > lambda1;"
+              " got [" + num(l1) + ", " + num(l2) + ", " + num(l3) + "])");
   }
   positive("controller.iota", c.iota);
   open_unit("controller.zeta", c.zeta);

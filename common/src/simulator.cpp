@@ -15,7 +15,8 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
     if (out.abort) break;
     if (i < n) plant_.step(out.u);
   }
-  prev_ = ctrl_.take_learning();
+  if (!prev_) prev_.emplace();
+  ctrl_.swap_learning(*prev_);  // the old prev_ storage becomes the next iteration's buffer
   return ctrl_.figures();
 }
 

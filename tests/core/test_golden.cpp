@@ -27,6 +27,7 @@ std::vector<std::string> golden_names() {
   return names;
 }
 
+// Worst relative error over every compared value (also those that pass by the absolute bound).
 struct Worst {
   double rel = 0;
   std::string where;
@@ -38,7 +39,7 @@ class Golden : public ::testing::TestWithParam<std::string> {};
 void expect_close(double got, double want, const std::string& what, Worst& worst) {
   const double diff = std::fabs(got - want);
   const double rel = want != 0 ? diff / std::fabs(want) : (diff == 0 ? 0 : INFINITY);
-  if (diff > 1e-8 && rel > worst.rel) worst = {rel, what};
+  if (rel > worst.rel) worst = {rel, what};
   EXPECT_TRUE(diff <= 1e-8 || rel <= 1e-5)
       << what << ": got " << got << " want " << want << " (rel " << rel << ")";
 }

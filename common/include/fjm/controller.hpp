@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <utility>
 
 #include "fjm/error_trajectory.hpp"
 #include "fjm/fuzzy.hpp"
@@ -44,7 +45,8 @@ class Controller {
   explicit Controller(const Scenario& s);
 
   // Starts iteration k; prev = iteration k-1's learning samples (nullptr for the first iteration
-  // or a fresh run: all estimates zero).
+  // or a fresh run: all estimates zero). prev is read during the iteration, not copied: keep it
+  // alive and unchanged until done().
   void begin_iteration(int k, const LearningTrajectory* prev);
   // Tick i with the measured state x(t_i). Ticks must come in order 0..n; throws otherwise.
   TickOutput step(int tick, const State& x);
@@ -58,6 +60,9 @@ class Controller {
   const LearningTrajectory& learning() const { return learn_; }
   // Hands over the iteration's learning samples (leaves an empty trajectory behind).
   LearningTrajectory take_learning();
+  // Exchanges the iteration's learning samples with `other` (no copy; the next iteration reuses
+  // other's storage, every sample of which it overwrites).
+  void swap_learning(LearningTrajectory& other) { std::swap(learn_, other); }
   const ControlLaw& law() const { return *law_; }
 
  private:
@@ -71,6 +76,7 @@ class Controller {
   FuzzyBasis basis_;
   std::unique_ptr<ControlLaw> law_;
   Reference ref_;
+  ReferenceStepper ref_steps_;
   ErrorTrajectory er_;
   int k_ = -1;
   int next_tick_ = 0;

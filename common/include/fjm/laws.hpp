@@ -54,7 +54,8 @@ class ControlLaw {
   virtual Method method() const = 0;
 
   // Starts an iteration: prev is the previous iteration's learning trajectory (nullptr: all zero,
-  // the first iteration). Estimates are aligned: theta_hat_k(0) = theta_hat_{k-1}(T).
+  // the first iteration); it is read, not copied, and must stay alive until the iteration ends.
+  // Estimates are aligned: theta_hat_k(0) = theta_hat_{k-1}(T).
   void begin_iteration(const LearningTrajectory* prev, int n);
 
   // u_i from the estimates at t_i.
@@ -68,14 +69,13 @@ class ControlLaw {
  protected:
   explicit ControlLaw(const ControllerParams& p) : p_(p) {}
   double sw(double v) const;  // tanh(v/iota) or sign(v)
-  double prev_delta(int i) const { return has_prev_ ? prev_.delta[std::size_t(i)] : 0.0; }
-  const double* prev_theta(int i) const { return has_prev_ ? prev_.theta_at(i) : zeros_.data(); }
+  double prev_delta(int i) const { return prev_ ? prev_->delta[std::size_t(i)] : 0.0; }
+  const double* prev_theta(int i) const { return prev_ ? prev_->theta_at(i) : zeros_.data(); }
 
   ControllerParams p_;
   Basis theta_{};
   double delta_ = 0;
-  LearningTrajectory prev_;
-  bool has_prev_ = false;
+  const LearningTrajectory* prev_ = nullptr;
   Basis zeros_{};
 };
 

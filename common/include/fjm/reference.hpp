@@ -17,12 +17,36 @@ class Reference {
   Reference(const ReferenceSpec& spec, int iteration);
   ReferenceSample at(double t) const;
 
- private:
   struct Term {
     double a, w, phase;
   };
+  const std::vector<Term>& terms() const { return terms_; }
+  double offset() const { return offset_; }
+
+ private:
   double offset_;
   std::vector<Term> terms_;
+};
+
+// The reference at consecutive ticks t_i = i dt without a sin/cos per term and tick: the angle
+// of each term is advanced by a rotation through w dt, and re-anchored with an exact sin/cos of
+// (w t_i + phase) every kAnchor ticks (and on any tick that does not follow the previous one), so
+// the rounding drift stays below about kAnchor ulps (measured: < 1e-14 relative, tests/core).
+class ReferenceStepper {
+ public:
+  static constexpr int kAnchor = 32;
+  ReferenceStepper() = default;
+  ReferenceStepper(const Reference& ref, double dt);
+  ReferenceSample at_tick(int i);
+
+ private:
+  struct Term {
+    double a, w, phase, cw, sw;  // cw, sw = cos(w dt), sin(w dt)
+    double sn, cs;               // sin, cos of the angle at the last tick
+  };
+  double offset_ = 0, dt_ = 0;
+  std::vector<Term> terms_;
+  int last_ = -2;
 };
 
 }  // namespace fjm

@@ -1,0 +1,72 @@
+// YAML scenario files <-> fjm::Scenario, the canonical dump and the scenario hash.
+//
+// Schema (every key below is the only one accepted at its level; any other key is an error):
+//
+//   name: string                      optional; default: the file stem, or "scenario"
+//   plant:                            required
+//     M, L, K, I, J, g: number        required
+//     u_min, u_max: number            required
+//     initial_state: [4 numbers]      required
+//     initial_drift:                  optional (default: no drift)
+//       std: [4 numbers]              required in the block
+//       seed: unsigned 64-bit integer required in the block
+//   model:                            optional; M, L, K, I, J, g each optional (default: plant's)
+//   reference:                        required
+//     offset: number                  optional, default 0
+//     terms:                          required, a sequence of mappings:
+//       - amplitude: number           required
+//         amplitude_per_iteration     optional, default 0
+//         frequency: number           required
+//         frequency_per_iteration     optional, default 0
+//         phase: number               optional, default 0
+//   timing:                           required
+//     T, dt, Ts: number; iterations: integer     all required
+//   controller:                       required
+//     method: M1 | M2 | M3            required
+//     c1, iota, zeta, eta: number; lambda: [3 numbers]   required for every method
+//     alpha, beta: number             required for M1 and M2; an error for M3
+//     kc: number                      required for M1; optional for M2/M3 (monitor only)
+//     switching: tanh | sign          optional, default tanh (accepted for M2, which ignores it)
+//     delta_law: abs | smooth         optional, default abs
+//     on_violation: abort | monitor   optional; M1 default abort; M2/M3 only 'monitor' (their
+//                                     default, stored as ViolationPolicy::Monitor)
+//     fuzzy_width: number             optional, default 0.01
+//
+// Numbers accept YAML's .nan / .inf / -.inf so that validate() reports them as non-finite.
+// Flow and block styles are both accepted.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "fjm/scenario.hpp"
+
+namespace fjm {
+
+// Parses a scenario from YAML text and then calls validate(). Throws ScenarioError (one line,
+// naming the key) for YAML syntax errors (key = source_name, with line/column), missing required
+// keys, unknown keys, wrong types, unknown enum values and every validate() failure.
+// When `name` is absent it defaults to the stem of source_name ("dir/foo.yaml" -> "foo"), or to
+// "scenario" when source_name is empty or starts with '<' (e.g. the default "<string>").
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name = "<string>");
+
+// Reads and parses a file; the name defaults to the file stem. An unreadable file throws
+// ScenarioError(path, "cannot open file").
+Scenario load_scenario_file(const std::string& path);
+
+// Canonical dump: block style, fixed key order, every key explicit (defaults included), doubles
+// with 17 significant digits, so that parse_scenario(scenario_to_yaml(s)) == s field by field for
+// any scenario that parse_scenario produced. Omitted only when they carry no value: kc when
+// absent, plant.initial_drift when absent, alpha/beta for M3 (not used). For M2/M3
+// on_violation is always written as 'monitor' (they never abort).
+std::string scenario_to_yaml(const Scenario& s);
+
+// FNV-1a 64 of scenario_to_yaml(s) WITHOUT its first line (the `name:` line): renaming a
+// scenario does not change its hash; changing any other dumped value does. Two scenarios that
+// differ only in a value the dump omits or normalizes (see scenario_to_yaml) hash the same.
+std::uint64_t scenario_hash(const Scenario& s);
+
+// scenario_hash(s) as 16 lowercase hex digits.
+std::string scenario_hash_hex(const Scenario& s);
+
+}  // namespace fjm

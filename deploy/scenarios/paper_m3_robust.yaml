@@ -1,0 +1,43 @@
+# Paper, comparison method M3 (robust AILC, single learned bound), eta = 20.
+#
+# Leaves the kc = 0.07 band in the first iteration (paper Figure 2); kc is only monitored.
+# 7 iterations of 6 s at dt = 0.2 ms.
+# Values identical to tests/golden/paper_m3.yaml (checked by tests/scenario).
+
+name: paper-m3-robust-ailc
+plant:
+  M: 2.0            # link mass
+  L: 1.0            # link length
+  K: 10.0           # joint stiffness
+  I: 0.5            # link inertia
+  J: 2.0            # motor inertia
+  g: 9.8
+  u_min: -8.0       # actuator saturation
+  u_max: 20.0
+  initial_state: [0.5, -0.02, 1.45, -0.05]   # [q1, q1', q2, q2'] (nonzero initial error)
+reference:
+  # y_d,k(t) = (0.5 + 0.01 k/7) sin((1 + 0.01 k/7) t) + 0.2 cos t
+  offset: 0.0
+  terms:
+    - amplitude: 0.5
+      amplitude_per_iteration: 0.0014285714285714286   # 0.01/7
+      frequency: 1.0
+      frequency_per_iteration: 0.0014285714285714286   # 0.01/7
+      phase: 0.0
+    - amplitude: 0.2
+      frequency: 1.0
+      phase: 1.5707963267948966                        # pi/2: 0.2 cos t
+timing:
+  T: 6.0            # iteration length [s]
+  dt: 0.0002        # 0.2 ms step (at 1 ms the paper's M1 gains chatter)
+  Ts: 0.9           # desired error trajectory reaches zero at Ts [s]
+  iterations: 7
+controller:
+  method: M3        # robust AILC (comparison): one learned bound f_hat, no fuzzy system
+  c1: 5.0
+  lambda: [5.0, 5.0, 2.0]
+  iota: 12.0
+  kc: 0.07          # monitored only: M3 never aborts
+  zeta: 0.96
+  eta: 20.0
+  switching: tanh

@@ -1,0 +1,64 @@
+// ns per tick of the in-process simulator (controller step + plant RK4 step) for each law on the
+// paper scenario (dt = 0.2 ms, T = 6 s: 30 001 ticks per iteration), plus the fuzzy basis alone.
+//   fjm-bench-core --benchmark_format=json
+#include <benchmark/benchmark.h>
+
+#include "fjm/fuzzy.hpp"
+#include "fjm/simulator.hpp"
+
+namespace {
+
+fjm::Scenario paper(fjm::Method m) {
+  fjm::Scenario s;
+  s.name = "bench";
+  s.plant = {2.0, 1.0, 10.0, 0.5, 2.0, 9.8, -8.0, 20.0, {0.5, -0.02, 1.45, -0.05}, std::nullopt};
+  s.model = {2.0, 1.0, 10.0, 0.5, 2.0, 9.8};
+  s.reference.terms.push_back({0.5, 0.01 / 7, 1.0, 0.01 / 7, 0.0});
+  s.reference.terms.push_back({0.2, 0.0, 1.0, 0.0, 1.5707963267948966});
+  s.timing = {6.0, 0.0002, 0.9, 7};
+  auto& c = s.controller;
+  c.method = m;
+  c.iota = 12;
+  c.kc = 0.07;
+  if (m == fjm::Method::M1) {
+    c.c1 = 2; c.lambda = {1, 2, 2}; c.zeta = 0.9; c.eta = 10; c.alpha = 0.9; c.beta = 2;
+  } else {
+    c.c1 = 5; c.lambda = {5, 5, 2}; c.zeta = 0.96; c.eta = m == fjm::Method::M2 ? 10 : 20;
+    c.alpha = 0.9; c.beta = 2;
+  }
+  return s;
+}
+
+// One benchmark iteration = one full trial iteration; the learning carries over, as in a run.
+void BM_Tick(benchmark::State& state, fjm::Method m) {
+  const fjm::Scenario s = paper(m);
+  fjm::Simulator sim(s);
+  int k = 0;
+  const int ticks = s.timing.ticks() + 1;
+  for (auto _ : state) {
+    auto f = sim.run_iteration(k++ % 7);
+    benchmark::DoNotOptimize(f);
+  }
+  // time / (iterations * ticks), in ns.
+  state.counters["ns_per_tick"] = benchmark::Counter(
+      ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_CAPTURE(BM_Tick, M1, fjm::Method::M1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Tick, M2, fjm::Method::M2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Tick, M3, fjm::Method::M3)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_Basis(benchmark::State& state, bool fast) {
+  const fjm::FuzzyBasis b;
+  fjm::State x{0.5, -0.02, 1.45, -0.05};
+  for (auto _ : state) {
+    auto p = fast ? b(x) : b.reference(x);
+    benchmark::DoNotOptimize(p);
+    x[0] += 1e-9;
+  }
+}
+BENCHMARK_CAPTURE(BM_Basis, fast, true);
+BENCHMARK_CAPTURE(BM_Basis, formulas, false);
+
+}  // namespace
+
+BENCHMARK_MAIN();
