@@ -1,2 +1,12 @@
+find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 add_subdirectory(sim)
+
+if(FJM_BUILD_SERVICES)
+  add_subdirectory(transport)
+  add_subdirectory(protocol)
+  add_subdirectory(app)
+  add_subdirectory(plant)
+  add_subdirectory(controller)
+  add_subdirectory(bench_pingpong)
+endif()

@@ -1,0 +1,8 @@
+# fjm_app: what every service process shares: common flags, logging, QoS profile lookup, signals.
+find_package(spdlog REQUIRED)
+add_library(fjm_app STATIC src/app.cpp)
+target_include_directories(fjm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fjm_app PUBLIC fjm_transport spdlog::spdlog CLI11::CLI11)
+target_compile_definitions(fjm_app PRIVATE
+  FJM_SOURCE_QOS_PROFILE="${CMAKE_SOURCE_DIR}/deploy/qos/fjm_fastdds_profiles.xml"
+  FJM_INSTALL_QOS_PROFILE="${CMAKE_INSTALL_PREFIX}/share/fjm-ailc/qos/fjm_fastdds_profiles.xml")

@@ -1,0 +1,45 @@
+// Shared by the service executables: the common flags (--domain, --run-id, --log-level,
+// --profile, --udp-only), logging set-up, QoS profile lookup and SIGINT/SIGTERM handling.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <string>
+
+#include "fjm/transport/participant.hpp"
+
+namespace fjm::app {
+
+struct CommonOptions {
+  int domain = -1;  // -1: FJM_DOMAIN, else 0
+  std::string run_id = "default";
+  std::string log_level = "info";
+  std::string profile;     // empty: default lookup; "none": Fast DDS defaults
+  std::string profile_name;
+  bool udp_only = false;
+};
+
+void add_common_options(CLI::App& app, CommonOptions& o);
+
+// After parsing: sets up spdlog (stderr, "[time] [name] [level] msg") for the named service.
+void setup_logging(const std::string& service, const std::string& level);
+
+// --profile if given; else $FJM_QOS_PROFILE; else the installed or source-tree
+// deploy/qos/fjm_fastdds_profiles.xml; "" if none exists (Fast DDS defaults).
+std::string resolve_profile(const CommonOptions& o);
+
+// Domain id from the options (or FJM_DOMAIN, else 0) and the participant with the profile.
+transport::Participant make_participant(const CommonOptions& o, const std::string& name);
+
+// SIGINT / SIGTERM set the stop flag (installed once).
+void install_signal_handlers();
+bool stop_requested();
+void request_stop();
+
+// Monotonic seconds, for logs and timing.
+inline double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace fjm::app

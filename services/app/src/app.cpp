@@ -1,0 +1,80 @@
+#include "fjm/app.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+
+namespace fjm::app {
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+std::string exe_dir() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : p.parent_path().string();
+}
+}  // namespace
+
+void add_common_options(CLI::App& app, CommonOptions& o) {
+  app.add_option("--domain", o.domain, "DDS domain id (default: $FJM_DOMAIN, else 0)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--run-id", o.run_id, "Run id: every sample carries it (default 'default')");
+  app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error (default info)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  app.add_option("--profile", o.profile,
+                 "Fast DDS XML profiles file (default: $FJM_QOS_PROFILE, else the installed "
+                 "deploy/qos/fjm_fastdds_profiles.xml; 'none': Fast DDS defaults)");
+  app.add_option("--profile-name", o.profile_name,
+                 "Participant profile in that file (default: the is_default_profile one)");
+  app.add_flag("--udp-only", o.udp_only, "UDPv4 only, no shared memory (containers, netns)");
+}
+
+void setup_logging(const std::string& service, const std::string& level) {
+  auto logger = spdlog::stderr_color_mt(service);
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  logger->set_level(spdlog::level::from_str(level));
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+std::string resolve_profile(const CommonOptions& o) {
+  if (o.profile == "none") return "";
+  if (!o.profile.empty()) return o.profile;  // missing file: the transport reports it
+  if (const char* env = std::getenv("FJM_QOS_PROFILE"); env && *env) return env;
+  const std::string candidates[] = {
+      exe_dir() + "/../share/fjm-ailc/qos/fjm_fastdds_profiles.xml",
+      FJM_INSTALL_QOS_PROFILE,
+      FJM_SOURCE_QOS_PROFILE,
+  };
+  for (const auto& c : candidates)
+    if (std::filesystem::exists(c)) return c;
+  return "";
+}
+
+transport::Participant make_participant(const CommonOptions& o, const std::string& name) {
+  transport::ParticipantOptions po;
+  po.domain_id = o.domain >= 0 ? o.domain : transport::domain_from_env_or(0);
+  po.profile_file = resolve_profile(o);
+  po.profile_name = o.profile_name;
+  po.udp_only = o.udp_only;
+  po.name = name;
+  spdlog::info("domain {}, QoS profile {}{}", po.domain_id,
+               po.profile_file.empty() ? "(Fast DDS defaults)" : po.profile_file,
+               po.udp_only ? ", UDPv4 only" : "");
+  return transport::Participant(po);
+}
+
+void install_signal_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+bool stop_requested() { return g_stop.load(); }
+void request_stop() { g_stop.store(true); }
+
+}  // namespace fjm::app

@@ -1,0 +1,142 @@
+#include "fjm/protocol.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace fjm::protocol {
+
+namespace {
+void fnv(std::uint64_t& h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+}
+bool finite_all(const double* v, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+}  // namespace
+
+std::uint64_t checksum(const LearningTrajectory& lt) {
+  std::uint64_t h = 14695981039346656037ull;
+  fnv(h, lt.theta.data(), lt.theta.size() * sizeof(double));
+  fnv(h, lt.delta.data(), lt.delta.size() * sizeof(double));
+  return h;
+}
+
+IterationSummary to_summary(const std::string& run_id, const IterationFigures& f, int ticks,
+                            double wall_time_s) {
+  IterationSummary s;
+  s.run_id(run_id);
+  s.iteration(f.iteration);
+  s.J(f.J);
+  s.max_abs_e1_after_Ts(f.max_abs_e1_after_Ts);
+  s.violated(f.violated);
+  s.abort_tick(f.abort_tick);
+  s.delta_T(f.delta_T);
+  std::array<double, 11> th;
+  std::copy(f.theta_T.begin(), f.theta_T.end(), th.begin());
+  s.theta_T(th);
+  s.wall_time_s(wall_time_s);
+  s.ticks(ticks);
+  return s;
+}
+
+IterationFigures from_summary(const IterationSummary& s) {
+  IterationFigures f;
+  f.iteration = s.iteration();
+  f.J = s.J();
+  f.max_abs_e1_after_Ts = s.max_abs_e1_after_Ts();
+  f.violated = s.violated();
+  f.abort_tick = s.abort_tick();
+  f.delta_T = s.delta_T();
+  std::copy(s.theta_T().begin(), s.theta_T().end(), f.theta_T.begin());
+  return f;
+}
+
+TrackingError to_tracking_error(const std::string& run_id, int iteration, const TrackingSample& s) {
+  TrackingError e;
+  e.run_id(run_id);
+  e.iteration(iteration);
+  e.tick(s.tick);
+  e.t(s.t);
+  e.y_d(s.y_d);
+  e.x1(s.x1);
+  e.e1(s.e1);
+  e.e_r(s.e_r);
+  e.eps1(s.eps1);
+  e.s(s.s);
+  e.lower(s.lower);
+  e.upper(s.upper);
+  e.u(s.u);
+  e.u_sat(s.u_sat);
+  return e;
+}
+
+std::vector<LearningChunk> to_chunks(const std::string& run_id, const LearningTrajectory& lt,
+                                     int chunk_ticks) {
+  std::vector<LearningChunk> out;
+  const int total = lt.n + 1;
+  for (int first = 0; first < total; first += chunk_ticks) {
+    const int count = std::min(chunk_ticks, total - first);
+    LearningChunk c;
+    c.run_id(run_id);
+    c.iteration(lt.iteration);
+    c.first_tick(first);
+    c.count(count);
+    c.total_ticks(total);
+    c.theta().assign(lt.theta_at(first), lt.theta_at(first) + std::size_t(count) * kRules);
+    c.delta().assign(lt.delta.begin() + first, lt.delta.begin() + first + count);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+ChunkAssembler::ChunkAssembler(std::string run_id, int iteration, int n) : run_id_(std::move(run_id)) {
+  lt_.resize(n);
+  lt_.iteration = iteration;
+  have_.assign(std::size_t(n) + 1, false);
+}
+
+ChunkAssembler::Added ChunkAssembler::add(const LearningChunk& c, std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return Added::Invalid;
+  };
+  if (str(c.run_id()) != run_id_ || c.iteration() != lt_.iteration) return Added::Foreign;
+  const int total = lt_.n + 1;
+  if (c.total_ticks() != total)
+    return fail("total_ticks " + std::to_string(c.total_ticks()) + ", expected " + std::to_string(total));
+  if (c.count() <= 0 || c.first_tick() < 0 || c.first_tick() + c.count() > total)
+    return fail("chunk [" + std::to_string(c.first_tick()) + ", +" + std::to_string(c.count()) +
+                ") outside 0.." + std::to_string(total - 1));
+  if (c.theta().size() != std::size_t(c.count()) * kRules || c.delta().size() != std::size_t(c.count()))
+    return fail("chunk sizes do not match its count");
+  if (!all_finite(c)) return fail("non-finite number in learning chunk");
+  if (have_[std::size_t(c.first_tick())]) return Added::Duplicate;
+  std::copy(c.theta().begin(), c.theta().end(), lt_.theta_at(c.first_tick()));
+  std::copy(c.delta().begin(), c.delta().end(), lt_.delta.begin() + c.first_tick());
+  for (int i = 0; i < c.count(); ++i) {
+    if (!have_[std::size_t(c.first_tick() + i)]) ++received_;
+    have_[std::size_t(c.first_tick() + i)] = true;
+  }
+  return Added::Ok;
+}
+
+bool all_finite(const PlantState& s) {
+  return std::isfinite(s.t()) && finite_all(s.x().data(), 4) && std::isfinite(s.applied_torque());
+}
+bool all_finite(const ControlCommand& c) { return std::isfinite(c.u()); }
+bool all_finite(const LearningChunk& c) {
+  return finite_all(c.theta().data(), c.theta().size()) && finite_all(c.delta().data(), c.delta().size());
+}
+bool all_finite(const IterationSummary& s) {
+  return std::isfinite(s.J()) && std::isfinite(s.max_abs_e1_after_Ts()) && std::isfinite(s.delta_T()) &&
+         finite_all(s.theta_T().data(), 11);
+}
+
+}  // namespace fjm::protocol
