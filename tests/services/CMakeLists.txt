@@ -1,0 +1,12 @@
+# Service tests: real processes over DDS on this host. Each test has its own domain id.
+find_program(SQLITE3 sqlite3 REQUIRED)
+set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart scenario_mismatch foreign_run)
+set(domain 150)
+foreach(t ${FJM_SERVICE_TESTS})
+  add_test(NAME services.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
+  set_tests_properties(services.${t} PROPERTIES
+    LABELS "services;dds"
+    TIMEOUT 300
+    ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain}")
+  math(EXPR domain "${domain} + 1")
+endforeach()

@@ -1,0 +1,54 @@
+# Helpers of the service tests (sourced). Each test gets its own DDS domain (FJM_TEST_DOMAIN,
+# set per test by CMake) and its own temporary directory; every process it starts is killed on
+# exit, also when the test fails.
+set -euo pipefail
+: "${FJM_BIN:?FJM_BIN (the build's services directory) must be set}"
+: "${FJM_SRC:?FJM_SRC (the source tree) must be set}"
+export FJM_DOMAIN=${FJM_TEST_DOMAIN:-$((100 + $$ % 100))}
+# Fast DDS over loopback and shared memory only (no multicast to other interfaces).
+export FJM_QOS_PROFILE=${FJM_QOS_PROFILE:-$FJM_SRC/deploy/qos/fjm_fastdds_profiles.xml}
+T=$(mktemp -d "${TMPDIR:-/tmp}/fjm-test.XXXXXX")
+PIDS=()
+SIM=$FJM_BIN/sim/fjm-sim
+MEMORY=$FJM_BIN/memory/fjm-memory
+PLANT=$FJM_BIN/plant/fjm-plant
+CONTROLLER=$FJM_BIN/controller/fjm-controller
+SHORT=$FJM_SRC/deploy/scenarios/short_m1_T1.yaml
+
+cleanup() {
+  local rc=$?
+  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  if [ $rc -ne 0 ]; then
+    echo "--- test failed (exit $rc); logs in $T:"
+    for f in "$T"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -20 "$f"; }; done
+  else
+    rm -rf "$T"
+  fi
+  exit $rc
+}
+trap cleanup EXIT
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+note() { echo "[$(date +%T.%N | cut -c1-12)] $*"; }
+
+# start NAME CMD... : runs CMD in the background with its stderr+stdout in $T/NAME.log;
+# the pid is in PID_<NAME>.
+start() {
+  local name=$1; shift
+  "$@" >"$T/$name.log" 2>&1 &
+  PIDS+=($!)
+  printf -v "PID_$name" '%s' $!
+}
+
+# wait_log FILE PATTERN [SECONDS]: waits until the file contains the pattern.
+wait_log() {
+  local f=$1 pat=$2 secs=${3:-30} i=0
+  while ! grep -q -- "$pat" "$f" 2>/dev/null; do
+    i=$((i + 1))
+    [ $i -le $((secs * 20)) ] || fail "'$pat' did not appear in $(basename "$f") within ${secs}s"
+    sleep 0.05
+  done
+}
+
+sql() { sqlite3 -batch -noheader "$1" "$2"; }

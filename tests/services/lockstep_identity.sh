@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Three processes on the short paper M1 scenario (T = 1 s, 3 iterations): the controller's JSON
+# lines are byte-identical to fjm-sim --json, and the memory holds every sample.
+source "$(dirname "$0")/lib.sh"
+"$SIM" "$SHORT" --json -q >"$T/sim.jsonl"
+start memory "$MEMORY" --db "$T/h.db"
+start plant "$PLANT" --scenario "$SHORT" --run-id ident
+"$CONTROLLER" --scenario "$SHORT" --run-id ident --json >"$T/ctl.jsonl" 2>"$T/controller.log" \
+  || fail "controller exit $?"
+cmp "$T/sim.jsonl" "$T/ctl.jsonl" || { diff "$T/sim.jsonl" "$T/ctl.jsonl" | head; fail "JSON lines differ"; }
+[ "$(wc -l <"$T/ctl.jsonl")" -eq 3 ] || fail "expected 3 iterations"
+n=$(sql "$T/h.db" "SELECT COUNT(*) FROM learning WHERE run_id = 'ident'")
+[ "$n" -eq $((3 * 5001)) ] || fail "learning rows: $n"
+[ "$(sql "$T/h.db" 'PRAGMA integrity_check')" = ok ] || fail "integrity_check"
+echo "ok: distributed JSON lines == fjm-sim --json ($(wc -l <"$T/ctl.jsonl") iterations), $n learning rows"
