@@ -76,6 +76,7 @@ TickOutput Controller::step(int i, const State& x) {
     fig_.max_abs_e1_after_Ts = std::fabs(e[0]);
 
   TickOutput out;
+  out.abort = false;
   TrackingSample& ts = out.sample;
   ts.tick = i;
   ts.t = t;

@@ -26,17 +26,19 @@ struct IterationFigures {
   Basis theta_T{};
 };
 
-// One tick of the tracking signals, for traces and the tracking-error topic.
+// One tick of the tracking signals, for traces and the tracking-error topic. (No default member
+// initialisers: Controller::step sets every field, and zero-filling this on every tick costs a
+// measurable share of the tick.)
 struct TrackingSample {
-  int tick = 0;
-  double t = 0, y_d = 0, x1 = 0, e1 = 0, e_r = 0, eps1 = 0, s = 0;
-  double lower = 0, upper = 0;  // y_d + e_r -/+ kc (NaN when kc is not set)
-  double u = 0, u_sat = 0;      // u = NaN when the tick aborted (no control computed)
+  int tick;
+  double t, y_d, x1, e1, e_r, eps1, s;
+  double lower, upper;  // y_d + e_r -/+ kc (NaN when kc is not set)
+  double u, u_sat;      // NaN when the tick aborted (no control computed)
 };
 
 struct TickOutput {
-  bool abort = false;  // M1 violation: no control; the plant stops
-  double u = 0;
+  bool abort;  // M1 violation: no control; the plant stops
+  double u;
   TrackingSample sample;
 };
 

@@ -41,11 +41,11 @@ struct LearningTrajectory {
   double* theta_at(int i) { return theta.data() + std::size_t(i) * kRules; }
 };
 
-// What a law needs of one tick.
+// What a law needs of one tick (no initialisers: built on every tick, every field set).
 struct TickSignals {
-  double eps1 = 0;
-  double s = 0;
-  Basis phi{};
+  double eps1;
+  double s;
+  Basis phi;
 };
 
 class ControlLaw {
