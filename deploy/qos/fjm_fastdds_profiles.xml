@@ -1,0 +1,119 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  Fast DDS (2.9) XML profiles of fjm-ailc.
+
+  Load with the services' flag profile FILE (the transport library calls
+  load_XML_profiles_file(FILE) and then load_profiles(); Fast DDS itself ignores the
+  is_default_profile entries of a file for the default participant QoS until load_profiles()).
+
+    (default)  participant "fjm_default": the lockstep loop on one host. Builtin transports
+               (shared memory + UDPv4): Fast DDS picks shared memory between processes of one host.
+    udp_only   participant "fjm_udp_only": UDPv4 only, for containers / network namespaces where
+               /dev/shm is not shared. Uncomment initialPeersList when multicast discovery does
+               not cross the network (e.g. some container networks).
+
+  Data-sharing is not a transport: with its default (AUTO) Fast DDS moves bounded samples between
+  endpoints of one host through /dev/shm even when the participant has UDPv4 only. It is an
+  endpoint QoS, so a participant profile cannot turn it off; fjm_transport does, on every endpoint
+  of a participant that has no shared-memory transport (this udp_only profile, or --udp-only).
+
+  The code sets the semantics of each topic (reliability, history, durability, liveliness:
+  docs/architecture.md); the default data_writer / data_reader profiles below carry the
+  reliability timing: a lost sample of the lockstep is repaired within one heartbeat period
+  (Fast DDS default: 3 s) instead of stalling the loop.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>fjm_udpv4</transport_id>
+        <type>UDPv4</type>
+        <sendBufferSize>1048576</sendBufferSize>
+        <receiveBufferSize>1048576</receiveBufferSize>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="fjm_default" is_default_profile="true">
+      <rtps>
+        <name>fjm_default</name>
+        <builtin>
+          <discovery_config>
+            <!-- a dead process is dropped after 10 s (Fast DDS default 20 s); the plant detects
+                 a dead controller sooner through writer liveliness and its command timeout -->
+            <leaseDuration>
+              <sec>10</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>2</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="udp_only">
+      <rtps>
+        <name>fjm_udp_only</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>fjm_udpv4</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>10</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>2</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+          <!-- Initial peers (unicast discovery), e.g. for compose services "plant", "controller"
+               and "memory" on a network without multicast. Fast DDS then does not announce to the
+               default multicast group; list every peer (an IP address, or a host name).
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>172.20.0.11</address>
+              </udpv4>
+            </locator>
+            <locator>
+              <udpv4>
+                <address>172.20.0.12</address>
+              </udpv4>
+            </locator>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+          -->
+        </builtin>
+      </rtps>
+    </participant>
+
+    <data_writer profile_name="fjm_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+        <nackResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </nackResponseDelay>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="fjm_reader" is_default_profile="true">
+      <times>
+        <heartbeatResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </heartbeatResponseDelay>
+      </times>
+    </data_reader>
+
+  </profiles>
+</dds>

@@ -1,0 +1,312 @@
+// fjm-bench-pingpong: round trip of the lockstep payload over Fast DDS between two processes.
+//
+// ping writes ControlCommand(tick) on fjm/control_command; pong answers PlantState(tick) on
+// fjm/plant_state from its listener callback (as the plant should); ping times write -> answer.
+// Reliable, keep all, volatile: the QoS of the lockstep topics. Without --role the binary forks
+// into both roles (before any DDS entity exists); with --role ping|pong run it twice with the
+// same --domain.
+//
+// Prints one JSON line:
+// {"bench":"fastdds_pingpong","payload":"PlantState/ControlCommand","n":..,"p50_us":..,...}
+
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "fjm.h"
+#include "fjmPubSubTypes.h"
+#include "fjm/transport/participant.hpp"
+#include "fjm/transport/qos.hpp"
+#include "fjm/transport/reader.hpp"
+#include "fjm/transport/writer.hpp"
+
+namespace ft = fjm::transport;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+namespace {
+
+using CommandWriter = ft::Writer<fjm::ControlCommand, fjm::ControlCommandPubSubType>;
+using CommandReader = ft::Reader<fjm::ControlCommand, fjm::ControlCommandPubSubType>;
+using StateWriter = ft::Writer<fjm::PlantState, fjm::PlantStatePubSubType>;
+using StateReader = ft::Reader<fjm::PlantState, fjm::PlantStatePubSubType>;
+
+constexpr int32_t kStopTick = -1;
+const char* kRunId = "bench-pingpong";
+
+struct Options {
+  std::string role = "both";
+  int domain = -1;
+  int n = 20000;
+  int warmup = 1000;
+  std::string profile;
+  std::string profile_name;
+  bool udp_only = false;
+  bool no_data_sharing = false;
+  bool ping_callback = false;
+};
+
+ft::ParticipantOptions participant_options(const Options& o, const char* role) {
+  ft::ParticipantOptions p;
+  p.domain_id = o.domain;
+  p.profile_file = o.profile;
+  p.profile_name = o.profile_name;
+  p.udp_only = o.udp_only;
+  p.data_sharing = !o.no_data_sharing;
+  p.name = std::string("fjm_bench_") + role;
+  return p;
+}
+
+// Answers every command from the listener callback until the stop tick.
+int run_pong(const Options& o) {
+  ft::Participant participant(participant_options(o, "pong"));
+  const ft::Qos qos = ft::qos_keep_all_reliable();
+  StateWriter states(participant, fjm::TOPIC_PLANT_STATE, qos);
+
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool stop = false;
+  fjm::PlantState state;
+  state.run_id(kRunId);
+  CommandReader commands(participant, fjm::TOPIC_CONTROL_COMMAND, qos,
+                         [&](const fjm::ControlCommand& c) {
+                           if (c.tick() == kStopTick) {
+                             std::lock_guard<std::mutex> lock(mutex);
+                             stop = true;
+                             cv.notify_all();
+                             return;
+                           }
+                           state.iteration(c.iteration());
+                           state.tick(c.tick());
+                           state.t(c.tick() * 1e-3);
+                           state.x({c.u(), 0.0, -c.u(), 0.0});
+                           state.applied_torque(c.u());
+                           states.write(state);
+                         });
+  std::unique_lock<std::mutex> lock(mutex);
+  if (!cv.wait_for(lock, 600s, [&] { return stop; })) {
+    std::fprintf(stderr, "pong: no stop within 600 s, giving up\n");
+    return 1;
+  }
+  return 0;
+}
+
+struct PingResult {
+  std::vector<double> rtt_us;
+  bool data_sharing = false;
+  bool ok = false;
+};
+
+PingResult run_ping(const Options& o) {
+  ft::Participant participant(participant_options(o, "ping"));
+  const ft::Qos qos = ft::qos_keep_all_reliable();
+  const int total = o.warmup + o.n;
+
+  std::mutex mutex;
+  std::condition_variable cv;
+  int32_t last_tick = -1;  // highest tick answered
+  constexpr int32_t kMaxHandshake = 100;
+  std::vector<Clock::time_point> sent(static_cast<size_t>(kMaxHandshake + total) + 2);
+  std::vector<double> rtt_us;
+  rtt_us.reserve(static_cast<size_t>(o.n));
+  std::atomic<int32_t> first_tick{0};  // first tick after the handshake (0: handshake)
+  bool done = false;
+
+  CommandWriter commands(participant, fjm::TOPIC_CONTROL_COMMAND, qos);
+  fjm::ControlCommand command;
+  command.run_id(kRunId);
+  command.iteration(1);
+
+  auto send = [&](int32_t tick) {
+    command.tick(tick);
+    command.u(0.001 * tick);
+    sent[static_cast<size_t>(tick)] = Clock::now();
+    return commands.write(command);
+  };
+
+  StateReader states(participant, fjm::TOPIC_PLANT_STATE, qos, [&](const fjm::PlantState& s) {
+    const auto now = Clock::now();
+    const int32_t tick = s.tick();
+    const int32_t first = first_tick.load();
+    if (o.ping_callback && first > 0 && tick >= first) {
+      // Chained: time and send the next command from the callback (no thread wake-up).
+      if (tick >= first + o.warmup) {
+        rtt_us.push_back(std::chrono::duration<double, std::micro>(now - sent[tick]).count());
+      }
+      if (tick - first + 1 < total) {
+        send(tick + 1);
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      done = true;
+      last_tick = tick;
+      cv.notify_all();
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      last_tick = std::max(last_tick, tick);
+    }
+    cv.notify_all();
+  });
+
+  PingResult result;
+  result.data_sharing = participant.data_sharing();
+  if (!commands.wait_for_matched(20s) || !states.wait_for_matched(20s)) {
+    std::fprintf(stderr, "ping: pong not matched within 20 s (same --domain?)\n");
+    return result;
+  }
+  // Handshake: volatile samples reach only readers the writer knows already, so resend until
+  // the first answer proves that both directions are matched on both sides.
+  int32_t tick = 0;
+  for (;;) {
+    ++tick;
+    send(tick);
+    std::unique_lock<std::mutex> lock(mutex);
+    if (cv.wait_for(lock, 200ms, [&] { return last_tick >= 1; })) break;
+    if (tick >= kMaxHandshake) {
+      std::fprintf(stderr, "ping: no answer to the handshake\n");
+      return result;
+    }
+  }
+  {
+    // Let stray handshake answers arrive before timing.
+    std::this_thread::sleep_for(50ms);
+    std::lock_guard<std::mutex> lock(mutex);
+    first_tick = tick + 1;
+  }
+
+  if (o.ping_callback) {
+    send(first_tick.load());
+    std::unique_lock<std::mutex> lock(mutex);
+    if (!cv.wait_for(lock, 600s, [&] { return done; })) {
+      std::fprintf(stderr, "ping: chained run did not finish\n");
+      return result;
+    }
+  } else {
+    for (int i = 0; i < total; ++i) {
+      const int32_t t = first_tick + i;
+      if (!send(t)) {
+        std::fprintf(stderr, "ping: write refused at tick %d\n", t);
+        return result;
+      }
+      std::unique_lock<std::mutex> lock(mutex);
+      if (!cv.wait_for(lock, 5s, [&] { return last_tick >= t; })) {
+        std::fprintf(stderr, "ping: no answer to tick %d within 5 s\n", t);
+        return result;
+      }
+      const auto now = Clock::now();
+      if (i >= o.warmup) {
+        rtt_us.push_back(std::chrono::duration<double, std::micro>(now - sent[t]).count());
+      }
+    }
+  }
+  command.tick(kStopTick);
+  commands.write(command);
+  commands.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  result.rtt_us = std::move(rtt_us);
+  result.ok = true;
+  return result;
+}
+
+double percentile(const std::vector<double>& sorted, double p) {
+  const auto i = static_cast<size_t>(p * static_cast<double>(sorted.size() - 1) + 0.5);
+  return sorted[std::min(i, sorted.size() - 1)];
+}
+
+void print_json(const Options& o, bool data_sharing, std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  // udp_only (forced), else the participant profile used, else Fast DDS builtin (SHM + UDPv4).
+  const std::string transport = o.udp_only                 ? "udp_only"
+                                : !o.profile_name.empty()  ? o.profile_name
+                                : !o.profile.empty()       ? "xml_default_profile"
+                                                           : "builtin";
+  std::printf(
+      "{\"bench\":\"fastdds_pingpong\",\"payload\":\"PlantState/ControlCommand\",\"n\":%zu,"
+      "\"p50_us\":%.1f,\"p90_us\":%.1f,\"p99_us\":%.1f,\"mean_us\":%.1f,\"max_us\":%.1f,"
+      "\"transport\":\"%s\",\"data_sharing\":%s,\"ping_side\":\"%s\",\"domain\":%d}\n",
+      v.size(), percentile(v, 0.50), percentile(v, 0.90), percentile(v, 0.99),
+      sum / static_cast<double>(v.size()), v.back(), transport.c_str(),
+      data_sharing ? "true" : "false", o.ping_callback ? "callback" : "thread", o.domain);
+  std::fflush(stdout);
+}
+
+int run_ping_and_print(const Options& o) {
+  PingResult r = run_ping(o);
+  if (!r.ok || r.rtt_us.empty()) return 1;
+  print_json(o, r.data_sharing, std::move(r.rtt_us));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"Fast DDS ping-pong round trip of the lockstep payload"};
+  app.add_option("--role", o.role, "both (fork), ping or pong")
+      ->check(CLI::IsMember({"both", "ping", "pong"}));
+  app.add_option("--domain", o.domain,
+                 "DDS domain id (default: $FJM_DOMAIN, else random 200..232 with --role both)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--n", o.n, "timed round trips")->check(CLI::PositiveNumber);
+  app.add_option("--warmup", o.warmup, "untimed round trips first")->check(CLI::NonNegativeNumber);
+  app.add_option("--profile", o.profile, "Fast DDS XML profiles file")->check(CLI::ExistingFile);
+  app.add_option("--profile-name", o.profile_name, "participant profile (default: the default one)");
+  app.add_flag("--udp-only", o.udp_only, "UDPv4 transport only (no shared memory, no data-sharing)");
+  app.add_flag("--no-data-sharing", o.no_data_sharing,
+               "turn Fast DDS data-sharing off (samples then go through the SHM transport)");
+  app.add_flag("--ping-callback", o.ping_callback,
+               "ping sends the next command from its listener callback (no thread wake-up)");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (o.domain < 0) o.domain = ft::domain_from_env_or(-1);
+    if (o.domain < 0) {
+      if (o.role != "both") {
+        std::fprintf(stderr, "--role %s needs --domain (or FJM_DOMAIN)\n", o.role.c_str());
+        return 2;
+      }
+      o.domain = 200 + static_cast<int>(std::random_device{}() % 33);
+    }
+    if (o.role == "pong") return run_pong(o);
+    if (o.role == "ping") return run_ping_and_print(o);
+
+    // Fork before any DDS entity (and thread) exists.
+    const pid_t child = fork();
+    if (child < 0) {
+      std::perror("fork");
+      return 1;
+    }
+    if (child == 0) _exit(run_pong(o));
+    const int rc = run_ping_and_print(o);
+    for (int i = 0; i < 100; ++i) {  // up to 5 s for the pong to see the stop tick
+      int status = 0;
+      if (waitpid(child, &status, WNOHANG) == child) {
+        return rc != 0 ? rc : (WIFEXITED(status) ? WEXITSTATUS(status) : 1);
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    kill(child, SIGTERM);
+    waitpid(child, nullptr, 0);
+    return rc;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fjm-bench-pingpong: %s\n", e.what());
+    return 1;
+  }
+}

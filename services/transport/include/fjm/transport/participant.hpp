@@ -1,0 +1,79 @@
+// Participant: RAII owner of one Fast DDS DomainParticipant (plus its publisher, subscriber and
+// topics). Writers and readers share ownership of it, so destruction order does not matter.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+}  // namespace eprosima::fastdds::dds
+
+namespace fjm::transport {
+
+// Every failure of the DDS glue (missing profile file, entity not created, ...).
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// FJM_DOMAIN if set (0..232, else TransportError), otherwise `def`.
+int domain_from_env_or(int def);
+
+struct ParticipantOptions {
+  int domain_id = 0;
+  // Fast DDS XML profiles file. Empty: Fast DDS defaults (and whatever Fast DDS itself loads:
+  // ./DEFAULT_FASTRTPS_PROFILES.xml or $FASTRTPS_DEFAULT_PROFILES_FILE).
+  std::string profile_file;
+  // Participant profile in that file. Empty: the one marked is_default_profile="true".
+  std::string profile_name;
+  // Force UDPv4 only (no shared memory), on top of the profile: for containers / netns.
+  bool udp_only = false;
+  // Fast DDS data-sharing (AUTO: endpoints of one host exchange bounded samples through
+  // /dev/shm whatever the transports are). It is turned off on this participant's endpoints
+  // when false, with udp_only, or when the participant has no shared-memory transport.
+  bool data_sharing = true;
+  // Participant name shown to discovery tools. Empty: keep the profile's.
+  std::string name;
+};
+
+namespace detail {
+struct ParticipantCore;
+}
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);
+  explicit Participant(int domain_id, const std::string& profile_file = {},
+                       const std::string& profile_name = {});
+  ~Participant();
+  Participant(Participant&&) noexcept;
+  Participant& operator=(Participant&&) noexcept;
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  int domain_id() const;
+  std::string name() const;
+  // Whether this participant's writers and readers may use data-sharing (see ParticipantOptions).
+  bool data_sharing() const;
+  eprosima::fastdds::dds::DomainParticipant* raw() const;
+  eprosima::fastdds::dds::Publisher* publisher() const;
+  eprosima::fastdds::dds::Subscriber* subscriber() const;
+  // The topic `topic_name` of `type`, registering the type and creating the topic on first use.
+  // TransportError if the name is already used with another type.
+  eprosima::fastdds::dds::Topic* topic(const std::string& topic_name,
+                                       eprosima::fastdds::dds::TypeSupport type);
+
+  const std::shared_ptr<detail::ParticipantCore>& core() const { return core_; }
+
+ private:
+  std::shared_ptr<detail::ParticipantCore> core_;
+};
+
+}  // namespace fjm::transport

@@ -1,0 +1,104 @@
+// Reader<T, PubSubType>: one topic + DataReader on a Participant's subscriber.
+//
+// With a callback, every valid sample is taken and handed to it from on_data_available (a Fast
+// DDS thread: answering from there is the low-latency path). Without one, poll with take().
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "fjm/transport/participant.hpp"
+#include "fjm/transport/qos.hpp"
+
+namespace fjm::transport {
+
+// Optional callbacks, invoked from Fast DDS threads (keep them short, do not throw).
+struct ReaderEvents {
+  std::function<void(const eprosima::fastdds::dds::SubscriptionMatchedStatus&)> on_matched;
+  std::function<void(const eprosima::fastdds::dds::LivelinessChangedStatus&)>
+      on_liveliness_changed;
+};
+
+namespace detail {
+
+class ReaderBase : private eprosima::fastdds::dds::DataReaderListener {
+ public:
+  // Takes and dispatches the available samples; empty: leave them for take().
+  using Drain = std::function<void(eprosima::fastdds::dds::DataReader*)>;
+
+  ReaderBase(Participant& participant, const std::string& topic_name,
+             eprosima::fastdds::dds::TypeSupport type, const Qos& qos, ReaderEvents events,
+             Drain drain);
+  ~ReaderBase() override;
+  ReaderBase(const ReaderBase&) = delete;
+  ReaderBase& operator=(const ReaderBase&) = delete;
+
+  // Blocks until at least `min_count` writers are matched; false on timeout.
+  bool wait_for_matched(std::chrono::milliseconds timeout, int min_count = 1) const;
+  int matched_count() const;
+  const std::string& topic_name() const { return topic_name_; }
+  eprosima::fastdds::dds::DataReader* raw() const { return reader_; }
+
+ protected:
+  bool take_raw(void* sample);
+
+ private:
+  void on_data_available(eprosima::fastdds::dds::DataReader*) override;
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus&) override;
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus&) override;
+  void on_requested_incompatible_qos(
+      eprosima::fastdds::dds::DataReader*,
+      const eprosima::fastdds::dds::RequestedIncompatibleQosStatus&) override;
+
+  std::shared_ptr<ParticipantCore> core_;
+  std::string topic_name_;
+  ReaderEvents events_;
+  Drain drain_;
+  mutable std::mutex mutex_;
+  mutable std::condition_variable matched_cv_;
+  int matched_ = 0;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+}  // namespace detail
+
+template <class T, class PubSubType>
+class Reader : public detail::ReaderBase {
+ public:
+  using Callback = std::function<void(const T&)>;
+
+  Reader(Participant& participant, const std::string& topic_name, const Qos& qos,
+         Callback on_data = {}, ReaderEvents events = {})
+      : ReaderBase(participant, topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType()),
+                   qos, std::move(events), make_drain(std::move(on_data))) {}
+
+  // Polling: the next valid sample, false if none is available.
+  bool take(T& out) { return take_raw(&out); }
+
+ private:
+  static Drain make_drain(Callback on_data) {
+    if (!on_data) return {};
+    return [on_data = std::move(on_data)](eprosima::fastdds::dds::DataReader* reader) {
+      T sample;
+      eprosima::fastdds::dds::SampleInfo info;
+      while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data) on_data(sample);
+      }
+    };
+  }
+};
+
+}  // namespace fjm::transport

@@ -1,0 +1,172 @@
+#include "fjm/transport/participant.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include "participant_core.hpp"
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace fjm::transport {
+
+namespace {
+
+constexpr int kMaxDomainId = 232;  // RTPS port mapping limit (ports must stay below 65536)
+
+void check_domain(int domain_id, const std::string& what) {
+  if (domain_id < 0 || domain_id > kMaxDomainId) {
+    throw TransportError(what + ": DDS domain id " + std::to_string(domain_id) +
+                         " out of range 0.." + std::to_string(kMaxDomainId));
+  }
+}
+
+fdds::DomainParticipantQos participant_qos(const ParticipantOptions& options) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  const std::string& file = options.profile_file;
+  if (!file.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      throw TransportError("Fast DDS XML profile file not found: '" + file + "'");
+    }
+    if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+      throw TransportError("Fast DDS could not load the XML profile file '" + file +
+                           "': not a valid Fast DDS profiles document (the Fast DDS error log "
+                           "says where)");
+    }
+  }
+  // Without this the factory's default participant QoS ignores the XML default profile.
+  factory->load_profiles();
+
+  fdds::DomainParticipantQos qos;
+  if (!options.profile_name.empty()) {
+    if (factory->get_participant_qos_from_profile(options.profile_name, qos) !=
+        ReturnCode_t::RETCODE_OK) {
+      throw TransportError("no Fast DDS participant profile named '" + options.profile_name +
+                           "'" + (file.empty() ? std::string(" (no profile file given)")
+                                               : " in '" + file + "'"));
+    }
+  } else {
+    // load_profiles() copies the XML default profile into the factory only once per process:
+    // re-read it, so that a file loaded after an earlier participant still takes effect.
+    factory->set_default_participant_qos(fdds::PARTICIPANT_QOS_DEFAULT);
+    qos = factory->get_default_participant_qos();
+  }
+
+  if (options.udp_only) {
+    qos.transport().use_builtin_transports = false;
+    qos.transport().user_transports.clear();
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  }
+  if (!options.name.empty()) qos.name(options.name);
+  return qos;
+}
+
+bool has_shared_memory(const fdds::DomainParticipantQos& qos) {
+  if (qos.transport().use_builtin_transports) return true;  // builtin: SHM + UDPv4
+  for (const auto& t : qos.transport().user_transports) {
+    if (dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get()))
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int domain_from_env_or(int def) {
+  const char* value = std::getenv("FJM_DOMAIN");
+  if (value == nullptr || *value == '\0') return def;
+  char* end = nullptr;
+  errno = 0;
+  long parsed = std::strtol(value, &end, 10);
+  if (errno != 0 || end == value || *end != '\0' || parsed < 0 || parsed > kMaxDomainId) {
+    throw TransportError(std::string("FJM_DOMAIN='") + value +
+                         "' is not a DDS domain id (an integer 0.." +
+                         std::to_string(kMaxDomainId) + ")");
+  }
+  return static_cast<int>(parsed);
+}
+
+namespace detail {
+
+ParticipantCore::~ParticipantCore() {
+  if (participant == nullptr) return;
+  participant->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+}
+
+}  // namespace detail
+
+Participant::Participant(const ParticipantOptions& options)
+    : core_(std::make_shared<detail::ParticipantCore>()) {
+  check_domain(options.domain_id, "Participant");
+  const fdds::DomainParticipantQos qos = participant_qos(options);
+  core_->data_sharing = options.data_sharing && !options.udp_only && has_shared_memory(qos);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id),
+                                                   qos, nullptr, fdds::StatusMask::none());
+  if (core_->participant == nullptr) {
+    throw TransportError("Fast DDS could not create a participant on domain " +
+                         std::to_string(options.domain_id) + " (see the Fast DDS error log)");
+  }
+  core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (core_->publisher == nullptr || core_->subscriber == nullptr) {
+    throw TransportError("Fast DDS could not create the publisher / subscriber");
+  }
+}
+
+Participant::Participant(int domain_id, const std::string& profile_file,
+                         const std::string& profile_name)
+    : Participant([&] {
+        ParticipantOptions o;
+        o.domain_id = domain_id;
+        o.profile_file = profile_file;
+        o.profile_name = profile_name;
+        return o;
+      }()) {}
+
+Participant::~Participant() = default;
+Participant::Participant(Participant&&) noexcept = default;
+Participant& Participant::operator=(Participant&&) noexcept = default;
+
+int Participant::domain_id() const { return static_cast<int>(core_->participant->get_domain_id()); }
+bool Participant::data_sharing() const { return core_->data_sharing; }
+std::string Participant::name() const { return core_->participant->get_qos().name().to_string(); }
+fdds::DomainParticipant* Participant::raw() const { return core_->participant; }
+fdds::Publisher* Participant::publisher() const { return core_->publisher; }
+fdds::Subscriber* Participant::subscriber() const { return core_->subscriber; }
+
+fdds::Topic* Participant::topic(const std::string& topic_name, fdds::TypeSupport type) {
+  std::lock_guard<std::mutex> lock(core_->mutex);
+  const std::string type_name = type.get_type_name();
+  auto found = core_->topics.find(topic_name);
+  if (found != core_->topics.end()) {
+    if (found->second->get_type_name() != type_name) {
+      throw TransportError("topic '" + topic_name + "' already has type '" +
+                           found->second->get_type_name() + "', not '" + type_name + "'");
+    }
+    return found->second;
+  }
+  if (core_->participant->find_type(type_name).empty() &&
+      type.register_type(core_->participant) != ReturnCode_t::RETCODE_OK) {
+    throw TransportError("Fast DDS could not register type '" + type_name + "'");
+  }
+  fdds::Topic* topic =
+      core_->participant->create_topic(topic_name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) {
+    throw TransportError("Fast DDS could not create topic '" + topic_name + "'");
+  }
+  core_->topics.emplace(topic_name, topic);
+  return topic;
+}
+
+}  // namespace fjm::transport

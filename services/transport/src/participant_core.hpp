@@ -1,0 +1,29 @@
+// Internal: what a Participant shares with its writers and readers.
+#pragma once
+
+#include <map>
+#include <mutex>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+namespace fjm::transport::detail {
+
+struct ParticipantCore {
+  eprosima::fastdds::dds::DomainParticipant* participant = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber = nullptr;
+  bool data_sharing = true;  // false: endpoints are created with data_sharing().off()
+  std::mutex mutex;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics;
+
+  ParticipantCore() = default;
+  ParticipantCore(const ParticipantCore&) = delete;
+  ParticipantCore& operator=(const ParticipantCore&) = delete;
+  ~ParticipantCore();
+};
+
+}  // namespace fjm::transport::detail

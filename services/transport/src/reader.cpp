@@ -1,0 +1,87 @@
+#include "fjm/transport/reader.hpp"
+
+#include <exception>
+
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <spdlog/spdlog.h>
+
+#include "participant_core.hpp"
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace fjm::transport::detail {
+
+ReaderBase::ReaderBase(Participant& participant, const std::string& topic_name,
+                       fdds::TypeSupport type, const Qos& qos, ReaderEvents events, Drain drain)
+    : core_(participant.core()),
+      topic_name_(topic_name),
+      events_(std::move(events)),
+      drain_(std::move(drain)) {
+  fdds::Topic* topic = participant.topic(topic_name, type);
+  fdds::Subscriber* subscriber = participant.subscriber();
+  fdds::DataReaderQos reader_qos = to_reader_qos(qos, subscriber->get_default_datareader_qos());
+  if (!core_->data_sharing) reader_qos.data_sharing().off();
+  reader_ = subscriber->create_datareader(topic, reader_qos, this);
+  if (reader_ == nullptr) {
+    throw TransportError("Fast DDS could not create a reader on '" + topic_name +
+                         "' (inconsistent QoS? see the Fast DDS error log)");
+  }
+}
+
+ReaderBase::~ReaderBase() {
+  reader_->set_listener(nullptr);
+  core_->subscriber->delete_datareader(reader_);
+}
+
+bool ReaderBase::take_raw(void* sample) {
+  fdds::SampleInfo info;
+  while (reader_->take_next_sample(sample, &info) ==
+         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) return true;
+  }
+  return false;
+}
+
+bool ReaderBase::wait_for_matched(std::chrono::milliseconds timeout, int min_count) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return matched_cv_.wait_for(lock, timeout, [&] { return matched_ >= min_count; });
+}
+
+int ReaderBase::matched_count() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return matched_;
+}
+
+void ReaderBase::on_data_available(fdds::DataReader* reader) {
+  if (!drain_) return;
+  try {
+    drain_(reader);
+  } catch (const std::exception& e) {
+    spdlog::error("reader '{}': data callback threw: {}", topic_name_, e.what());
+  } catch (...) {
+    spdlog::error("reader '{}': data callback threw", topic_name_);
+  }
+}
+
+void ReaderBase::on_subscription_matched(fdds::DataReader*,
+                                         const fdds::SubscriptionMatchedStatus& status) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    matched_ = status.current_count;
+  }
+  matched_cv_.notify_all();
+  if (events_.on_matched) events_.on_matched(status);
+}
+
+void ReaderBase::on_liveliness_changed(fdds::DataReader*,
+                                       const fdds::LivelinessChangedStatus& status) {
+  if (events_.on_liveliness_changed) events_.on_liveliness_changed(status);
+}
+
+void ReaderBase::on_requested_incompatible_qos(
+    fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus& status) {
+  spdlog::warn("reader '{}': a writer offers incompatible QoS (policy id {})", topic_name_,
+               status.last_policy_id);
+}
+
+}  // namespace fjm::transport::detail
