@@ -6,8 +6,9 @@
   load_XML_profiles_file(FILE) and then load_profiles(); Fast DDS itself ignores the
   is_default_profile entries of a file for the default participant QoS until load_profiles()).
 
-    (default)  participant "fjm_default": the lockstep loop on one host. Builtin transports
-               (shared memory + UDPv4): Fast DDS picks shared memory between processes of one host.
+    (default)  participant "fjm_default": the lockstep loop on one host, loopback only: shared
+               memory + UDPv4 restricted to 127.0.0.1 (discovery included), so nothing leaves
+               the host. Fast DDS picks shared memory between processes of one host.
     udp_only   participant "fjm_udp_only": UDPv4 only, for containers / network namespaces where
                /dev/shm is not shared. Uncomment initialPeersList when multicast discovery does
                not cross the network (e.g. some container networks).
@@ -27,6 +28,17 @@
 
     <transport_descriptors>
       <transport_descriptor>
+        <transport_id>fjm_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>fjm_udpv4_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+      <transport_descriptor>
         <transport_id>fjm_udpv4</transport_id>
         <type>UDPv4</type>
         <sendBufferSize>1048576</sendBufferSize>
@@ -37,6 +49,11 @@
     <participant profile_name="fjm_default" is_default_profile="true">
       <rtps>
         <name>fjm_default</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>fjm_shm</transport_id>
+          <transport_id>fjm_udpv4_loopback</transport_id>
+        </userTransports>
         <builtin>
           <discovery_config>
             <!-- a dead process is dropped after 10 s (Fast DDS default 20 s); the plant detects

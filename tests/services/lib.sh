@@ -2,7 +2,7 @@
 # set per test by CMake) and its own temporary directory; every process it starts is killed on
 # exit, also when the test fails.
 set -euo pipefail
-: "${FJM_BIN:?FJM_BIN (the build's services directory) must be set}"
+: "${FJM_BIN:?FJM_BIN (the services directory of the build) must be set}"
 : "${FJM_SRC:?FJM_SRC (the source tree) must be set}"
 export FJM_DOMAIN=${FJM_TEST_DOMAIN:-$((100 + $$ % 100))}
 # Fast DDS over loopback and shared memory only (no multicast to other interfaces).

@@ -24,6 +24,8 @@ eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
   return eprosima::fastrtps::Duration_t(static_cast<long double>(ms.count()) / 1000.0L);
 }
 
+constexpr int kKeepAllMaxSamples = 200000;
+
 // Fields shared by DataWriterQos and DataReaderQos.
 template <class EndpointQos>
 void apply_common(const Qos& q, EndpointQos& e) {
@@ -33,6 +35,14 @@ void apply_common(const Qos& q, EndpointQos& e) {
       q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   if (q.keep_all) {
     e.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    // A reader that died keeps its match until its participant's lease expires (10 s in the
+    // profile) and acknowledges nothing meanwhile, so a keep-all writer's history grows by one
+    // sample per tick: with Fast DDS's default limit of 5000 samples the plant's writes block and
+    // fail 1 s (5 kHz) into the next trial. Room for 200 000 samples (40 s at 5 kHz, about 30 MB
+    // at most; memory is only allocated as the history grows) outlasts the lease.
+    auto& limits = e.resource_limits();
+    limits.max_samples = kKeepAllMaxSamples;
+    limits.max_samples_per_instance = kKeepAllMaxSamples;
   } else {
     e.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     e.history().depth = q.depth;
