@@ -56,7 +56,7 @@ struct Options {
   std::string profile;
   std::string profile_name;
   bool udp_only = false;
-  bool no_data_sharing = false;
+  bool data_sharing = false;
   bool ping_callback = false;
 };
 
@@ -66,7 +66,7 @@ ft::ParticipantOptions participant_options(const Options& o, const char* role) {
   p.profile_file = o.profile;
   p.profile_name = o.profile_name;
   p.udp_only = o.udp_only;
-  p.data_sharing = !o.no_data_sharing;
+  p.data_sharing = o.data_sharing;
   p.name = std::string("fjm_bench_") + role;
   return p;
 }
@@ -269,8 +269,8 @@ int main(int argc, char** argv) {
   app.add_option("--profile", o.profile, "Fast DDS XML profiles file")->check(CLI::ExistingFile);
   app.add_option("--profile-name", o.profile_name, "participant profile (default: the default one)");
   app.add_flag("--udp-only", o.udp_only, "UDPv4 transport only (no shared memory, no data-sharing)");
-  app.add_flag("--no-data-sharing", o.no_data_sharing,
-               "turn Fast DDS data-sharing off (samples then go through the SHM transport)");
+  app.add_flag("--data-sharing", o.data_sharing,
+               "turn Fast DDS data-sharing on (off by default, as in the services)");
   app.add_flag("--ping-callback", o.ping_callback,
                "ping sends the next command from its listener callback (no thread wake-up)");
   CLI11_PARSE(app, argc, argv);

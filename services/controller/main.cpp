@@ -124,7 +124,7 @@ class ControllerService {
     const std::string hash = fjm::scenario_hash_hex(sc_);
     req.scenario_hash(hash);
     req.new_run(o_.new_run);
-    request_id_ = rng_();
+    request_id_ = rng_() | 1;  // nonzero: the memory answers a repeated request id again
     req.request_id(request_id_);
     req.scenario_yaml(fjm::scenario_to_yaml(sc_));
     req_w_.write(req);

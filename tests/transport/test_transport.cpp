@@ -353,6 +353,8 @@ TEST(TransportProfile, UdpOnlyProfile) {
 TEST(TransportProfile, UdpOnlyOptionTurnsDataSharingOff) {
   ft::ParticipantOptions o;
   o.domain_id = test_domain();
+  EXPECT_FALSE(ft::Participant(o).data_sharing());  // off by default
+  o.data_sharing = true;
   EXPECT_TRUE(ft::Participant(o).data_sharing());
   o.udp_only = true;
   ft::Participant p(o);

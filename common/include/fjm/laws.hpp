@@ -15,6 +15,7 @@
 //   (1 - zeta) f_hat' = -zeta f_hat + zeta f_prev(t) + eta |s|
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -40,6 +41,10 @@ struct LearningTrajectory {
   const double* theta_at(int i) const { return theta.data() + std::size_t(i) * kRules; }
   double* theta_at(int i) { return theta.data() + std::size_t(i) * kRules; }
 };
+
+// FNV-1a 64 over the bytes of theta then delta (IEEE doubles, host order): the controller and the
+// learning memory both compute it on what they hold, so a commit confirms every bit was stored.
+std::uint64_t checksum(const LearningTrajectory& lt);
 
 // What a law needs of one tick (no initialisers: built on every tick, every field set).
 struct TickSignals {

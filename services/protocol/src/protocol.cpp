@@ -7,13 +7,6 @@
 namespace fjm::protocol {
 
 namespace {
-void fnv(std::uint64_t& h, const void* data, std::size_t n) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-}
 bool finite_all(const double* v, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return false;
@@ -21,12 +14,7 @@ bool finite_all(const double* v, std::size_t n) {
 }
 }  // namespace
 
-std::uint64_t checksum(const LearningTrajectory& lt) {
-  std::uint64_t h = 14695981039346656037ull;
-  fnv(h, lt.theta.data(), lt.theta.size() * sizeof(double));
-  fnv(h, lt.delta.data(), lt.delta.size() * sizeof(double));
-  return h;
-}
+std::uint64_t checksum(const LearningTrajectory& lt) { return fjm::checksum(lt); }
 
 IterationSummary to_summary(const std::string& run_id, const IterationFigures& f, int ticks,
                             double wall_time_s) {

@@ -15,8 +15,7 @@ namespace fjm::protocol {
 // Learning samples per LearningChunk: 500 ticks x 12 doubles = 48 kB per sample.
 constexpr int kChunkTicks = 500;
 
-// FNV-1a 64 over the bytes of theta then delta (IEEE doubles, host order): both ends compute it
-// on what they hold, so a commit confirms every bit arrived and was stored.
+// fjm::checksum (laws.hpp): the checksum of LearningCommitted.
 std::uint64_t checksum(const LearningTrajectory& lt);
 
 IterationSummary to_summary(const std::string& run_id, const IterationFigures& f, int ticks,

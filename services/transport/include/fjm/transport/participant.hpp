@@ -36,9 +36,11 @@ struct ParticipantOptions {
   // Force UDPv4 only (no shared memory), on top of the profile: for containers / netns.
   bool udp_only = false;
   // Fast DDS data-sharing (AUTO: endpoints of one host exchange bounded samples through
-  // /dev/shm whatever the transports are). It is turned off on this participant's endpoints
-  // when false, with udp_only, or when the participant has no shared-memory transport.
-  bool data_sharing = true;
+  // /dev/shm whatever the transports are). Off by default: it pre-allocates each writer's whole
+  // history in /dev/shm (120 MB per keep-all writer with the 200 000-sample limit, never freed
+  // when a process is killed; measured here), and it was not faster than the SHM transport.
+  // It is also off with udp_only or when the participant has no shared-memory transport.
+  bool data_sharing = false;
   // Participant name shown to discovery tools. Empty: keep the profile's.
   std::string name;
 };

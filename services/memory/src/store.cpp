@@ -1,0 +1,650 @@
+#include "fjm/store.hpp"
+
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <limits>
+#include <stdexcept>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+#include <sqlite3.h>
+
+namespace fjm {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The schema (see store.hpp). Value columns carry no type on purpose: REAL affinity would store
+// whole-number doubles as integers and lose the sign of -0.0.
+constexpr const char* kSchema = R"sql(
+CREATE TABLE meta(
+  key TEXT PRIMARY KEY,
+  value TEXT
+);
+CREATE TABLE runs(
+  run_id TEXT PRIMARY KEY,
+  scenario_name TEXT NOT NULL,
+  method TEXT NOT NULL,               -- M1 | M2 | M3
+  scenario_yaml TEXT NOT NULL,        -- canonical scenario text
+  scenario_hash TEXT NOT NULL,        -- 16 hex digits (scenario_hash_hex)
+  n_ticks INTEGER NOT NULL,           -- n: ticks are 0..n
+  dt REAL NOT NULL,
+  iterations_planned INTEGER NOT NULL,
+  created_utc TEXT NOT NULL,          -- ISO 8601 UTC
+  archived_from TEXT                  -- original run_id of an archived run, else NULL
+);
+CREATE TABLE iterations(
+  run_id TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  -- value columns without a type: IEEE doubles stored bit for bit (REAL affinity loses -0.0)
+  J, max_abs_e1_after_Ts,
+  violated INTEGER NOT NULL,          -- 0 / 1
+  abort_tick INTEGER,                 -- NULL: not aborted
+  delta_T,
+  theta_T_1, theta_T_2, theta_T_3, theta_T_4, theta_T_5, theta_T_6,
+  theta_T_7, theta_T_8, theta_T_9, theta_T_10, theta_T_11,
+  samples INTEGER NOT NULL,           -- learning samples (n + 1)
+  checksum TEXT NOT NULL,             -- FNV-1a 64 of theta then delta, 16 hex digits
+  wall_time_s REAL,                   -- controller wall time of the iteration
+  commit_time_s REAL,                 -- transaction time up to its COMMIT
+  committed_utc TEXT NOT NULL,
+  PRIMARY KEY(run_id, iteration)
+);
+CREATE TABLE learning(
+  run_id TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  tick INTEGER NOT NULL,
+  t,                                  -- tick * dt
+  delta_hat,
+  theta_1, theta_2, theta_3, theta_4, theta_5, theta_6,
+  theta_7, theta_8, theta_9, theta_10, theta_11,
+  PRIMARY KEY(run_id, iteration, tick)
+) WITHOUT ROWID;
+CREATE TABLE traces(
+  run_id TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  tick INTEGER NOT NULL,
+  t, y_d, x1, e1, e_r, eps1, s,
+  lower, upper, u, u_sat,             -- NULL where NaN (no bound / aborted tick)
+  PRIMARY KEY(run_id, iteration, tick)
+) WITHOUT ROWID;
+)sql";
+
+constexpr const char* kInsertLearning =
+    "INSERT INTO learning(run_id, iteration, tick, t, delta_hat, theta_1, theta_2, theta_3, "
+    "theta_4, theta_5, theta_6, theta_7, theta_8, theta_9, theta_10, theta_11) "
+    "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+// Learning rows go in blocks of kBlockRows per INSERT (about a third less CPU than one row per
+// statement); the remainder one by one.
+constexpr int kBlockRows = 32;
+constexpr int kLearningColumns = 16;
+
+std::string insert_learning_block_sql() {
+  std::string sql = kInsertLearning;
+  for (int r = 1; r < kBlockRows; ++r) sql += ",(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+  return sql;
+}
+
+constexpr const char* kInsertTrace =
+    "INSERT INTO traces(run_id, iteration, tick, t, y_d, x1, e1, e_r, eps1, s, lower, upper, u, "
+    "u_sat) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+constexpr const char* kInsertIteration =
+    "INSERT INTO iterations(run_id, iteration, J, max_abs_e1_after_Ts, violated, abort_tick, "
+    "delta_T, theta_T_1, theta_T_2, theta_T_3, theta_T_4, theta_T_5, theta_T_6, theta_T_7, "
+    "theta_T_8, theta_T_9, theta_T_10, theta_T_11, samples, checksum, wall_time_s, "
+    "commit_time_s, committed_utc) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+constexpr const char* kRunColumns =
+    "run_id, scenario_name, method, scenario_yaml, scenario_hash, n_ticks, dt, "
+    "iterations_planned, created_utc, archived_from";
+
+// NaN -> NULL (SQLite would do the same; explicit so that the rule is visible).
+void bind_real(SQLite::Statement& st, int index, double v) {
+  if (std::isnan(v)) {
+    st.bind(index);
+  } else {
+    st.bind(index, v);
+  }
+}
+
+double get_real(const SQLite::Column& c) {
+  return c.isNull() ? std::numeric_limits<double>::quiet_NaN() : c.getDouble();
+}
+
+RunInfo read_run(SQLite::Statement& st) {
+  RunInfo r;
+  r.run_id = st.getColumn(0).getString();
+  r.scenario_name = st.getColumn(1).getString();
+  r.method = st.getColumn(2).getString();
+  r.scenario_yaml = st.getColumn(3).getString();
+  r.scenario_hash = st.getColumn(4).getString();
+  r.n_ticks = st.getColumn(5).getInt();
+  r.dt = st.getColumn(6).getDouble();
+  r.iterations_planned = st.getColumn(7).getInt();
+  r.created_utc = st.getColumn(8).getString();
+  if (!st.getColumn(9).isNull()) r.archived_from = st.getColumn(9).getString();
+  return r;
+}
+
+std::string utc_stamp(bool compact) {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t secs = std::chrono::system_clock::to_time_t(now);
+  const long ms = static_cast<long>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, compact ? "%Y%m%dT%H%M%S" : "%Y-%m-%dT%H:%M:%S", &tm);
+  char out[48];
+  std::snprintf(out, sizeof out, "%s.%03ldZ", buf, ms);
+  return out;
+}
+
+// Resets a statement and drops its bindings (bindNoCopy pointers) when leaving a scope, also
+// when an exception leaves it mid-step.
+struct ResetOnExit {
+  SQLite::Statement& st;
+  ~ResetOnExit() {
+    try {
+      st.reset();
+      st.clearBindings();
+    } catch (...) {
+    }
+  }
+};
+
+}  // namespace
+
+struct LearningStore::Impl {
+  std::string path;
+  bool read_only = false;
+  SQLite::Database db;
+  std::unique_ptr<SQLite::Statement> ins_learning, ins_learning_block, ins_trace, ins_iteration;
+
+  Impl(const std::string& p, bool ro, int flags) : path(p), read_only(ro), db(p, flags, 5000) {}
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error(path + ": " + what);
+  }
+  void require_writable() const {
+    if (read_only) fail("opened read-only");
+  }
+  bool has_table(const char* name) {
+    SQLite::Statement st(db, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name=?");
+    st.bind(1, name);
+    st.executeStep();
+    return st.getColumn(0).getInt() > 0;
+  }
+  std::optional<std::string> meta(const char* key) {
+    SQLite::Statement st(db, "SELECT value FROM meta WHERE key=?");
+    st.bind(1, key);
+    if (!st.executeStep() || st.getColumn(0).isNull()) return std::nullopt;
+    return st.getColumn(0).getString();
+  }
+  bool run_exists(const std::string& id) {
+    SQLite::Statement st(db, "SELECT 1 FROM runs WHERE run_id=?");
+    st.bind(1, id);
+    return st.executeStep();
+  }
+  void check_or_create();
+  void create_schema();
+};
+
+void LearningStore::Impl::check_or_create() {
+  int tables = 0;
+  try {
+    SQLite::Statement st(db, "SELECT count(*) FROM sqlite_master");
+    st.executeStep();
+    tables = st.getColumn(0).getInt();
+  } catch (const SQLite::Exception& e) {
+    fail(std::string("not an SQLite database (") + e.what() + ")");
+  }
+  if (!has_table("meta")) {
+    if (tables == 0 && !read_only) {
+      create_schema();
+      return;
+    }
+    fail("not an fjm-ailc database (no meta table)");
+  }
+  const auto app = meta("application");
+  if (!app) fail("not an fjm-ailc database (no application in its meta table)");
+  if (*app != "fjm-ailc") fail("not an fjm-ailc database (application '" + *app + "')");
+  const auto version = meta("schema_version");
+  if (!version) fail("not an fjm-ailc database (no schema_version in its meta table)");
+  long v = 0;
+  try {
+    std::size_t pos = 0;
+    v = std::stol(*version, &pos);
+    if (pos != version->size()) throw std::invalid_argument(*version);
+  } catch (const std::exception&) {
+    fail("schema version '" + *version + "' is not a number");
+  }
+  if (v > kStoreSchemaVersion) {
+    fail("schema version " + std::to_string(v) + " is newer than this fjm-ailc (" +
+         std::to_string(kStoreSchemaVersion) + ")");
+  }
+  if (v < 1) fail("schema version " + std::to_string(v) + " is not valid");
+  // v == 1: the only version so far (a later version migrates older files here).
+}
+
+void LearningStore::Impl::create_schema() {
+  SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+  if (has_table("meta")) return;  // another process created it meanwhile: checked on reopen
+  db.exec(kSchema);
+  SQLite::Statement ins(db, "INSERT INTO meta(key, value) VALUES(?, ?)");
+  ins.bind(1, "application");
+  ins.bind(2, "fjm-ailc");
+  ins.exec();
+  ins.reset();
+  ins.bind(1, "schema_version");
+  ins.bind(2, std::to_string(kStoreSchemaVersion));
+  ins.exec();
+  tx.commit();
+}
+
+LearningStore::LearningStore(const std::string& path, bool read_only, Durability durability) {
+  const int flags =
+      read_only ? SQLite::OPEN_READONLY : (SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+  try {
+    impl_ = std::make_unique<Impl>(path, read_only, flags);
+  } catch (const SQLite::Exception& e) {
+    throw std::runtime_error(path + ": cannot open: " + e.what());
+  }
+  try {
+    if (!read_only) {
+      // journal_mode is persistent in the file; set only once the file is known to be ours or
+      // new (a refused file must stay untouched).
+      int tables = -1;
+      bool ours = false;
+      try {
+        tables = impl_->db.execAndGet("SELECT count(*) FROM sqlite_master").getInt();
+        ours = impl_->has_table("meta");
+      } catch (const SQLite::Exception&) {
+      }
+      if (tables == 0 || ours) {
+        const std::string mode = impl_->db.execAndGet("PRAGMA journal_mode=WAL").getString();
+        if (mode != "wal") impl_->fail("cannot switch to WAL journal mode (got '" + mode + "')");
+      }
+    }
+    impl_->check_or_create();
+    if (read_only) {
+      impl_->db.exec("PRAGMA query_only=1");
+    } else {
+      impl_->db.exec(durability == Durability::Full ? "PRAGMA synchronous=FULL"
+                                                    : "PRAGMA synchronous=NORMAL");
+    }
+  } catch (const SQLite::Exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+}
+
+LearningStore::~LearningStore() = default;
+LearningStore::LearningStore(LearningStore&&) noexcept = default;
+LearningStore& LearningStore::operator=(LearningStore&&) noexcept = default;
+
+const std::string& LearningStore::path() const { return impl_->path; }
+bool LearningStore::read_only() const { return impl_->read_only; }
+
+std::optional<RunInfo> LearningStore::find_run(const std::string& run_id) {
+  SQLite::Statement st(impl_->db,
+                       std::string("SELECT ") + kRunColumns + " FROM runs WHERE run_id=?");
+  st.bind(1, run_id);
+  if (!st.executeStep()) return std::nullopt;
+  return read_run(st);
+}
+
+std::vector<RunInfo> LearningStore::runs() {
+  SQLite::Statement st(impl_->db, std::string("SELECT ") + kRunColumns +
+                                      " FROM runs ORDER BY created_utc, run_id");
+  std::vector<RunInfo> out;
+  while (st.executeStep()) out.push_back(read_run(st));
+  return out;
+}
+
+void LearningStore::create_run(const RunInfo& info) {
+  impl_->require_writable();
+  if (info.run_id.empty()) throw std::invalid_argument("create_run: empty run id");
+  if (info.n_ticks < 1)
+    throw std::invalid_argument("create_run: n_ticks must be >= 1, got " +
+                                std::to_string(info.n_ticks));
+  if (!(info.dt > 0)) throw std::invalid_argument("create_run: dt must be > 0");
+  SQLite::Transaction tx(impl_->db, SQLite::TransactionBehavior::IMMEDIATE);
+  if (impl_->run_exists(info.run_id))
+    throw std::runtime_error("run '" + info.run_id + "' already exists");
+  SQLite::Statement st(impl_->db, std::string("INSERT INTO runs(") + kRunColumns +
+                                      ") VALUES(?,?,?,?,?,?,?,?,?,?)");
+  st.bind(1, info.run_id);
+  st.bind(2, info.scenario_name);
+  st.bind(3, info.method);
+  st.bind(4, info.scenario_yaml);
+  st.bind(5, info.scenario_hash);
+  st.bind(6, info.n_ticks);
+  st.bind(7, info.dt);
+  st.bind(8, info.iterations_planned);
+  st.bind(9, info.created_utc.empty() ? utc_now_iso() : info.created_utc);
+  if (info.archived_from) {
+    st.bind(10, *info.archived_from);
+  } else {
+    st.bind(10);
+  }
+  st.exec();
+  tx.commit();
+}
+
+std::string LearningStore::archive_run(const std::string& run_id) {
+  impl_->require_writable();
+  SQLite::Transaction tx(impl_->db, SQLite::TransactionBehavior::IMMEDIATE);
+  if (!impl_->run_exists(run_id)) throw std::runtime_error("run '" + run_id + "' does not exist");
+  const std::string base = run_id + "@archived-" + utc_stamp(true);
+  std::string new_id = base;
+  for (int i = 2; impl_->run_exists(new_id); ++i) new_id = base + "-" + std::to_string(i);
+  {
+    SQLite::Statement st(impl_->db,
+                         "UPDATE runs SET run_id=?, archived_from=? WHERE run_id=?");
+    st.bind(1, new_id);
+    st.bind(2, run_id);
+    st.bind(3, run_id);
+    st.exec();
+  }
+  for (const char* table : {"iterations", "learning", "traces"}) {
+    SQLite::Statement st(impl_->db,
+                         std::string("UPDATE ") + table + " SET run_id=? WHERE run_id=?");
+    st.bind(1, new_id);
+    st.bind(2, run_id);
+    st.exec();
+  }
+  tx.commit();
+  return new_id;
+}
+
+int LearningStore::last_committed(const std::string& run_id) {
+  SQLite::Statement st(impl_->db,
+                       "SELECT iteration FROM iterations WHERE run_id=? ORDER BY iteration");
+  st.bind(1, run_id);
+  int expect = 0;
+  while (st.executeStep()) {
+    const int k = st.getColumn(0).getInt();
+    if (k == expect) {
+      ++expect;
+    } else if (k > expect) {
+      break;
+    }
+  }
+  return expect - 1;
+}
+
+std::vector<IterationRow> LearningStore::iterations(const std::string& run_id) {
+  SQLite::Statement st(
+      impl_->db,
+      "SELECT iteration, J, max_abs_e1_after_Ts, violated, abort_tick, delta_T, theta_T_1, "
+      "theta_T_2, theta_T_3, theta_T_4, theta_T_5, theta_T_6, theta_T_7, theta_T_8, theta_T_9, "
+      "theta_T_10, theta_T_11, samples, checksum, wall_time_s, commit_time_s, committed_utc "
+      "FROM iterations WHERE run_id=? ORDER BY iteration");
+  st.bind(1, run_id);
+  std::vector<IterationRow> out;
+  while (st.executeStep()) {
+    IterationRow r;
+    IterationFigures& f = r.figures;
+    f.iteration = st.getColumn(0).getInt();
+    f.J = get_real(st.getColumn(1));
+    f.max_abs_e1_after_Ts = get_real(st.getColumn(2));
+    f.violated = st.getColumn(3).getInt() != 0;
+    f.abort_tick = st.getColumn(4).isNull() ? -1 : st.getColumn(4).getInt();
+    f.delta_T = get_real(st.getColumn(5));
+    for (int j = 0; j < kRules; ++j) f.theta_T[std::size_t(j)] = get_real(st.getColumn(6 + j));
+    r.samples = st.getColumn(17).getInt();
+    r.checksum = std::strtoull(st.getColumn(18).getString().c_str(), nullptr, 16);
+    r.wall_time_s = get_real(st.getColumn(19));
+    r.commit_time_s = get_real(st.getColumn(20));
+    r.committed_utc = st.getColumn(21).getString();
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+double LearningStore::commit_iteration(const std::string& run_id, const IterationFigures& f,
+                                       const LearningTrajectory& lt,
+                                       const std::vector<TraceRow>& traces, double wall_time_s) {
+  impl_->require_writable();
+  const auto t0 = Clock::now();
+  const auto run = find_run(run_id);
+  if (!run) throw std::runtime_error("commit: run '" + run_id + "' is unknown");
+  const int n = run->n_ticks;
+  const int k = f.iteration;
+  const std::string what = "commit of iteration " + std::to_string(k) + " of run '" + run_id + "'";
+  if (k < 0) throw std::invalid_argument(what + ": negative iteration");
+  if (lt.iteration != k)
+    throw std::invalid_argument(what + ": learning trajectory is of iteration " +
+                                std::to_string(lt.iteration));
+  if (lt.n != n || lt.delta.size() != std::size_t(n) + 1 ||
+      lt.theta.size() != (std::size_t(n) + 1) * kRules)
+    throw std::invalid_argument(what + ": learning trajectory has n = " + std::to_string(lt.n) +
+                                " (" + std::to_string(lt.delta.size()) + " samples), the run " +
+                                std::to_string(n));
+  for (double v : lt.theta)
+    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite theta sample");
+  for (double v : lt.delta)
+    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite delta sample");
+  const std::uint64_t sum = checksum(lt);
+
+  auto& db = impl_->db;
+  if (!impl_->ins_learning) {
+    impl_->ins_learning = std::make_unique<SQLite::Statement>(db, kInsertLearning);
+    impl_->ins_learning_block =
+        std::make_unique<SQLite::Statement>(db, insert_learning_block_sql());
+    impl_->ins_trace = std::make_unique<SQLite::Statement>(db, kInsertTrace);
+    impl_->ins_iteration = std::make_unique<SQLite::Statement>(db, kInsertIteration);
+  }
+  SQLite::Statement& sl = *impl_->ins_learning;
+  SQLite::Statement& sb = *impl_->ins_learning_block;
+  SQLite::Statement& st = *impl_->ins_trace;
+  SQLite::Statement& si = *impl_->ins_iteration;
+
+  SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+  // Declared after tx: on an exception the statements are reset before the rollback.
+  ResetOnExit r1{sl}, r2{st}, r3{si}, r4{sb};
+  const double dt = run->dt;
+  // Binds learning row i at parameter offset `base` of `stmt`.
+  auto bind_learning = [&](SQLite::Statement& stmt, int base, int i) {
+    stmt.bindNoCopy(base + 1, run_id);
+    stmt.bind(base + 2, k);
+    stmt.bind(base + 3, i);
+    stmt.bind(base + 4, i * dt);
+    stmt.bind(base + 5, lt.delta[std::size_t(i)]);
+    const double* th = lt.theta_at(i);
+    for (int j = 0; j < kRules; ++j) stmt.bind(base + 6 + j, th[j]);
+  };
+  int i = 0;
+  for (; i + kBlockRows <= n + 1; i += kBlockRows) {
+    sb.reset();
+    for (int r = 0; r < kBlockRows; ++r) bind_learning(sb, r * kLearningColumns, i + r);
+    sb.exec();
+  }
+  for (; i <= n; ++i) {
+    sl.reset();
+    bind_learning(sl, 0, i);
+    sl.exec();
+  }
+  st.reset();
+  st.bindNoCopy(1, run_id);
+  st.bind(2, k);
+  for (const TraceRow& r : traces) {
+    st.reset();
+    st.bind(3, r.tick);
+    bind_real(st, 4, r.t);
+    bind_real(st, 5, r.y_d);
+    bind_real(st, 6, r.x1);
+    bind_real(st, 7, r.e1);
+    bind_real(st, 8, r.e_r);
+    bind_real(st, 9, r.eps1);
+    bind_real(st, 10, r.s);
+    bind_real(st, 11, r.lower);
+    bind_real(st, 12, r.upper);
+    bind_real(st, 13, r.u);
+    bind_real(st, 14, r.u_sat);
+    st.exec();
+  }
+  // The iteration row last: it is what makes the iteration count as committed.
+  si.reset();
+  si.bindNoCopy(1, run_id);
+  si.bind(2, k);
+  bind_real(si, 3, f.J);
+  bind_real(si, 4, f.max_abs_e1_after_Ts);
+  si.bind(5, f.violated ? 1 : 0);
+  if (f.abort_tick >= 0) {
+    si.bind(6, f.abort_tick);
+  } else {
+    si.bind(6);
+  }
+  bind_real(si, 7, f.delta_T);
+  for (int j = 0; j < kRules; ++j) bind_real(si, 8 + j, f.theta_T[std::size_t(j)]);
+  si.bind(19, static_cast<int64_t>(lt.samples()));
+  const std::string sum_hex = checksum_hex(sum);
+  si.bind(20, sum_hex);
+  bind_real(si, 21, wall_time_s);
+  si.bind(22, seconds_since(t0));
+  si.bind(23, utc_now_iso());
+  si.exec();
+  tx.commit();
+  return seconds_since(t0);
+}
+
+LearningTrajectory LearningStore::load_learning(const std::string& run_id, int iteration,
+                                                double dt) {
+  const std::string what = "iteration " + std::to_string(iteration) + " of run '" + run_id + "'";
+  const auto run = find_run(run_id);
+  if (!run) throw std::runtime_error("run '" + run_id + "' is unknown");
+  if (dt != run->dt) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "run '%s' was stored with dt = %.17g, not %.17g",
+                  run_id.c_str(), run->dt, dt);
+    throw std::runtime_error(buf);
+  }
+  const auto stored = stored_checksum(run_id, iteration);
+  if (!stored) throw std::runtime_error(what + " is not committed");
+  const int n = run->n_ticks;
+  LearningTrajectory lt;
+  lt.resize(n);
+  lt.iteration = iteration;
+  SQLite::Statement st(impl_->db,
+                       "SELECT tick, delta_hat, theta_1, theta_2, theta_3, theta_4, theta_5, "
+                       "theta_6, theta_7, theta_8, theta_9, theta_10, theta_11 FROM learning "
+                       "WHERE run_id=? AND iteration=? ORDER BY tick");
+  st.bind(1, run_id);
+  st.bind(2, iteration);
+  int expect = 0;
+  while (st.executeStep()) {
+    const int tick = st.getColumn(0).getInt();
+    if (tick != expect || tick > n)
+      throw std::runtime_error(what + ": learning samples incomplete (tick " +
+                               std::to_string(tick) + " where " + std::to_string(expect) +
+                               " was expected, n = " + std::to_string(n) + ")");
+    lt.delta[std::size_t(tick)] = get_real(st.getColumn(1));
+    double* th = lt.theta_at(tick);
+    for (int j = 0; j < kRules; ++j) th[j] = get_real(st.getColumn(2 + j));
+    ++expect;
+  }
+  if (expect != n + 1)
+    throw std::runtime_error(what + ": learning samples incomplete (" + std::to_string(expect) +
+                             " of " + std::to_string(n + 1) + ")");
+  const std::uint64_t sum = checksum(lt);
+  if (sum != *stored)
+    throw std::runtime_error(what + ": learning samples do not match the stored checksum (" +
+                             checksum_hex(sum) + " != " + checksum_hex(*stored) + ")");
+  return lt;
+}
+
+std::optional<std::uint64_t> LearningStore::stored_checksum(const std::string& run_id,
+                                                            int iteration) {
+  SQLite::Statement st(impl_->db,
+                       "SELECT checksum FROM iterations WHERE run_id=? AND iteration=?");
+  st.bind(1, run_id);
+  st.bind(2, iteration);
+  if (!st.executeStep()) return std::nullopt;
+  const std::string hex = st.getColumn(0).getString();
+  char* end = nullptr;
+  const std::uint64_t v = std::strtoull(hex.c_str(), &end, 16);
+  if (hex.size() != 16 || end != hex.c_str() + hex.size())
+    throw std::runtime_error("iteration " + std::to_string(iteration) + " of run '" + run_id +
+                             "': stored checksum '" + hex + "' is not 16 hex digits");
+  return v;
+}
+
+std::vector<TraceRow> LearningStore::load_traces(const std::string& run_id, int iteration) {
+  SQLite::Statement st(impl_->db,
+                       "SELECT tick, t, y_d, x1, e1, e_r, eps1, s, lower, upper, u, u_sat "
+                       "FROM traces WHERE run_id=? AND iteration=? ORDER BY tick");
+  st.bind(1, run_id);
+  st.bind(2, iteration);
+  std::vector<TraceRow> out;
+  while (st.executeStep()) {
+    TraceRow r;
+    r.tick = st.getColumn(0).getInt();
+    r.t = get_real(st.getColumn(1));
+    r.y_d = get_real(st.getColumn(2));
+    r.x1 = get_real(st.getColumn(3));
+    r.e1 = get_real(st.getColumn(4));
+    r.e_r = get_real(st.getColumn(5));
+    r.eps1 = get_real(st.getColumn(6));
+    r.s = get_real(st.getColumn(7));
+    r.lower = get_real(st.getColumn(8));
+    r.upper = get_real(st.getColumn(9));
+    r.u = get_real(st.getColumn(10));
+    r.u_sat = get_real(st.getColumn(11));
+    out.push_back(r);
+  }
+  return out;
+}
+
+LearningStore::Counts LearningStore::counts(const std::string& run_id) {
+  Counts c;
+  long long* dst[] = {&c.iterations, &c.learning, &c.traces};
+  const char* tables[] = {"iterations", "learning", "traces"};
+  for (int i = 0; i < 3; ++i) {
+    SQLite::Statement st(impl_->db,
+                         std::string("SELECT count(*) FROM ") + tables[i] + " WHERE run_id=?");
+    st.bind(1, run_id);
+    st.executeStep();
+    *dst[i] = st.getColumn(0).getInt64();
+  }
+  return c;
+}
+
+void LearningStore::set_auto_checkpoint(bool on) {
+  impl_->require_writable();
+  impl_->db.exec(on ? "PRAGMA wal_autocheckpoint=1000" : "PRAGMA wal_autocheckpoint=0");
+}
+
+double LearningStore::checkpoint() {
+  impl_->require_writable();
+  const auto t0 = Clock::now();
+  const int rc = sqlite3_wal_checkpoint_v2(impl_->db.getHandle(), nullptr,
+                                           SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+  if (rc != SQLITE_OK && rc != SQLITE_BUSY)
+    impl_->fail(std::string("checkpoint failed: ") + sqlite3_errstr(rc));
+  return seconds_since(t0);
+}
+
+std::string LearningStore::integrity_check() {
+  SQLite::Statement st(impl_->db, "PRAGMA integrity_check");
+  if (!st.executeStep()) return "no answer";
+  return st.getColumn(0).getString();
+}
+
+std::uint64_t LearningStore::checksum(const LearningTrajectory& lt) { return fjm::checksum(lt); }
+
+std::string LearningStore::checksum_hex(std::uint64_t c) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, c);
+  return buf;
+}
+
+std::string LearningStore::utc_now_iso() { return utc_stamp(false); }
+
+}  // namespace fjm

@@ -1,0 +1,13 @@
+# fjm-monitor: reads the tracking error and the iteration summaries with Eclipse Cyclone DDS
+# (C API, types from idlc), the proof that another vendor's application reads the fjm topics.
+# Configured only when Cyclone DDS is installed (idl/ then defines fjm_idl_cyclone).
+# find_package again: imported targets (CycloneDDS::ddsc) are visible only in the directory that
+# found them (idl/), and fjm_idl_cyclone's PUBLIC link to it resolves here.
+find_package(CycloneDDS REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_executable(fjm-monitor main.cpp)
+target_link_libraries(fjm-monitor PRIVATE fjm_idl_cyclone CycloneDDS::ddsc CLI11::CLI11)
+install(TARGETS fjm-monitor RUNTIME DESTINATION bin)
+# Cyclone config for one host (all traffic on 127.0.0.1): CYCLONEDDS_URI=file://<this file>
+install(FILES ${PROJECT_SOURCE_DIR}/deploy/cyclonedds_loopback.xml DESTINATION share/fjm-ailc/qos)

@@ -1,0 +1,615 @@
+// fjm::LearningStore (services/memory): round trips bit for bit, run archiving, refusals,
+// read-only use, integrity and all-or-nothing transactions (also under SIGKILL).
+#include <signal.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+#include <gtest/gtest.h>
+
+#include "fjm/protocol.hpp"
+#include "fjm/store.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A fresh directory under /tmp per test, removed afterwards.
+class TempDir {
+ public:
+  TempDir() {
+    char tmpl[] = "/tmp/fjm_test_store_XXXXXX";
+    if (mkdtemp(tmpl) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+fjm::RunInfo make_run(const std::string& id, int n = 1000, double dt = 0.001) {
+  fjm::RunInfo r;
+  r.run_id = id;
+  r.scenario_name = "synthetic";
+  r.method = "M1";
+  r.scenario_yaml = "name: synthetic\n# not a real scenario\n";
+  r.scenario_hash = "0123456789abcdef";
+  r.n_ticks = n;
+  r.dt = dt;
+  r.iterations_planned = 10;
+  return r;
+}
+
+// Deterministic learning samples with the awkward doubles: -0.0, whole numbers (which a REAL
+// column would store as integers), the smallest subnormal, huge values, 1 ulp above 1.
+fjm::LearningTrajectory make_lt(int k, int n) {
+  fjm::LearningTrajectory lt;
+  lt.resize(n);
+  lt.iteration = k;
+  for (std::size_t i = 0; i < lt.theta.size(); ++i)
+    lt.theta[i] = std::sin(0.37 * double(i) + k) * std::pow(10.0, double(i % 7) - 3.0);
+  for (std::size_t i = 0; i < lt.delta.size(); ++i) lt.delta[i] = std::cos(0.11 * double(i) + k);
+  lt.theta[0] = -0.0;
+  lt.theta[1] = 1.0;
+  lt.theta[2] = -3.0;
+  lt.theta[3] = std::numeric_limits<double>::denorm_min();
+  lt.theta[4] = 1.7e308;
+  lt.theta[5] = std::nextafter(1.0, 2.0);
+  lt.delta[0] = -0.0;
+  lt.delta[1] = 0.0;
+  lt.delta[2] = -std::numeric_limits<double>::denorm_min();
+  return lt;
+}
+
+fjm::IterationFigures make_figures(int k) {
+  fjm::IterationFigures f;
+  f.iteration = k;
+  f.J = 0.1 / (k + 1);
+  f.max_abs_e1_after_Ts = -0.0;  // not a real value; checks the sign survives
+  f.violated = (k % 2) == 1;
+  f.abort_tick = (k % 2) == 1 ? 17 : -1;
+  f.delta_T = 2.0;
+  for (int j = 0; j < fjm::kRules; ++j) f.theta_T[std::size_t(j)] = std::exp(-j) * (k + 1);
+  return f;
+}
+
+std::vector<fjm::TraceRow> make_traces(int n, int every) {
+  std::vector<fjm::TraceRow> out;
+  for (int i = 0; i <= n; i += every) {
+    fjm::TraceRow r;
+    r.tick = i;
+    r.t = i * 0.001;
+    r.y_d = std::sin(r.t);
+    r.x1 = r.y_d + 1e-3;
+    r.e1 = i == 0 ? -0.0 : 1e-3;
+    r.e_r = 0.5;
+    r.eps1 = r.e1 - r.e_r;
+    r.s = -1.0;
+    r.lower = i % 3 == 0 ? kNaN : r.y_d - 0.07;
+    r.upper = i % 3 == 0 ? kNaN : r.y_d + 0.07;
+    r.u = i == n ? kNaN : 3.0;
+    r.u_sat = i == n ? kNaN : 3.0;
+    out.push_back(r);
+  }
+  return out;
+}
+
+void expect_same_trace(const fjm::TraceRow& a, const fjm::TraceRow& b) {
+  EXPECT_EQ(a.tick, b.tick);
+  const double fa[] = {a.t, a.y_d, a.x1, a.e1, a.e_r, a.eps1, a.s, a.lower, a.upper, a.u, a.u_sat};
+  const double fb[] = {b.t, b.y_d, b.x1, b.e1, b.e_r, b.eps1, b.s, b.lower, b.upper, b.u, b.u_sat};
+  for (int j = 0; j < 11; ++j) {
+    if (std::isnan(fa[j])) {
+      EXPECT_TRUE(std::isnan(fb[j])) << "tick " << a.tick << " field " << j;
+    } else {
+      EXPECT_TRUE(same_bits(fa[j], fb[j])) << "tick " << a.tick << " field " << j;
+    }
+  }
+}
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no exception)";
+}
+
+long long count_rows(const std::string& db_path, const std::string& sql) {
+  SQLite::Database db(db_path, SQLite::OPEN_READONLY);
+  return db.execAndGet(sql).getInt64();
+}
+
+}  // namespace
+
+TEST(Store, CreatesSchemaAndMeta) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  { fjm::LearningStore store(path); }
+  SQLite::Database db(path, SQLite::OPEN_READONLY);
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='application'").getString(),
+            "fjm-ailc");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='schema_version'").getString(), "1");
+  EXPECT_EQ(db.execAndGet("PRAGMA journal_mode").getString(), "wal");
+  for (const char* t : {"meta", "runs", "iterations", "learning", "traces"})
+    EXPECT_TRUE(db.tableExists(t)) << t;
+}
+
+TEST(Store, RoundTripIsBitExact) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 1000;
+  const auto lt = make_lt(0, n);
+  const auto fig = make_figures(0);
+  const auto traces = make_traces(n, 10);
+  {
+    fjm::LearningStore store(path);
+    store.create_run(make_run("r1", n));
+    EXPECT_FALSE(store.find_run("nope"));
+    const double secs = store.commit_iteration("r1", fig, lt, traces, 1.25);
+    EXPECT_GT(secs, 0.0);
+  }
+  fjm::LearningStore store(path);  // reopened: everything comes from the file
+  const auto run = store.find_run("r1");
+  ASSERT_TRUE(run);
+  const auto want = make_run("r1", n);
+  EXPECT_EQ(run->scenario_name, want.scenario_name);
+  EXPECT_EQ(run->method, want.method);
+  EXPECT_EQ(run->scenario_yaml, want.scenario_yaml);
+  EXPECT_EQ(run->scenario_hash, want.scenario_hash);
+  EXPECT_EQ(run->n_ticks, n);
+  EXPECT_TRUE(same_bits(run->dt, want.dt));
+  EXPECT_EQ(run->iterations_planned, 10);
+  EXPECT_EQ(run->created_utc.size(), 24u) << run->created_utc;  // 2024-05-01T12:34:56.789Z
+  EXPECT_FALSE(run->archived_from);
+
+  const auto loaded = store.load_learning("r1", 0, 0.001);
+  EXPECT_EQ(loaded.iteration, 0);
+  EXPECT_EQ(loaded.n, n);
+  EXPECT_TRUE(same_bits(loaded.theta, lt.theta));
+  EXPECT_TRUE(same_bits(loaded.delta, lt.delta));
+  EXPECT_TRUE(std::signbit(loaded.theta[0]));  // -0.0 survived
+  EXPECT_TRUE(std::signbit(loaded.delta[0]));
+
+  const auto rows = store.iterations("r1");
+  ASSERT_EQ(rows.size(), 1u);
+  const auto& f = rows[0].figures;
+  EXPECT_EQ(f.iteration, 0);
+  EXPECT_TRUE(same_bits(f.J, fig.J));
+  EXPECT_TRUE(same_bits(f.max_abs_e1_after_Ts, fig.max_abs_e1_after_Ts));
+  EXPECT_EQ(f.violated, fig.violated);
+  EXPECT_EQ(f.abort_tick, -1);
+  EXPECT_TRUE(same_bits(f.delta_T, fig.delta_T));
+  EXPECT_EQ(std::memcmp(f.theta_T.data(), fig.theta_T.data(), sizeof f.theta_T), 0);
+  EXPECT_EQ(rows[0].samples, n + 1);
+  EXPECT_EQ(rows[0].checksum, fjm::protocol::checksum(lt));
+  EXPECT_EQ(fjm::LearningStore::checksum(lt), fjm::protocol::checksum(lt));
+  EXPECT_EQ(store.stored_checksum("r1", 0), fjm::protocol::checksum(lt));
+  EXPECT_FALSE(store.stored_checksum("r1", 1));
+  EXPECT_TRUE(same_bits(rows[0].wall_time_s, 1.25));
+  EXPECT_GT(rows[0].commit_time_s, 0.0);
+
+  const auto back = store.load_traces("r1", 0);
+  ASSERT_EQ(back.size(), traces.size());
+  for (std::size_t i = 0; i < back.size(); ++i) expect_same_trace(traces[i], back[i]);
+  EXPECT_TRUE(std::signbit(back[0].e1));
+  // NaN is stored as NULL.
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM traces WHERE lower IS NULL"),
+            (n / 10) / 3 + 1);
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM traces WHERE u IS NULL"), 1);
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM learning WHERE typeof(theta_2) != 'real'"), 0);
+  // The t column is tick * dt.
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM learning WHERE t != tick * 0.001"), 0);
+}
+
+TEST(Store, AbortedIterationFigures) {
+  TempDir dir;
+  fjm::LearningStore store(dir.file("m.db"));
+  store.create_run(make_run("r", 50));
+  store.commit_iteration("r", make_figures(0), make_lt(0, 50), {}, 0);
+  store.commit_iteration("r", make_figures(1), make_lt(1, 50), {}, 0);
+  const auto rows = store.iterations("r");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1].figures.abort_tick, 17);
+  EXPECT_TRUE(rows[1].figures.violated);
+  EXPECT_FALSE(rows[0].figures.violated);
+}
+
+TEST(Store, LastCommittedWithGaps) {
+  TempDir dir;
+  fjm::LearningStore store(dir.file("m.db"));
+  const int n = 20;
+  store.create_run(make_run("a", n));
+  store.create_run(make_run("b", n));
+  EXPECT_EQ(store.last_committed("a"), -1);
+  EXPECT_EQ(store.last_committed("unknown"), -1);
+  for (int k : {0, 1, 3, 4}) store.commit_iteration("a", make_figures(k), make_lt(k, n), {}, 0);
+  EXPECT_EQ(store.last_committed("a"), 1);
+  store.commit_iteration("a", make_figures(2), make_lt(2, n), {}, 0);
+  EXPECT_EQ(store.last_committed("a"), 4);
+  store.commit_iteration("b", make_figures(1), make_lt(1, n), {}, 0);
+  EXPECT_EQ(store.last_committed("b"), -1);  // 0 missing
+  EXPECT_EQ(store.iterations("a").size(), 5u);
+}
+
+TEST(Store, ArchiveRunKeepsEveryRow) {
+  TempDir dir;
+  fjm::LearningStore store(dir.file("m.db"));
+  const int n = 100;
+  store.create_run(make_run("r", n));
+  store.create_run(make_run("other", n));
+  for (int k = 0; k < 3; ++k)
+    store.commit_iteration("r", make_figures(k), make_lt(k, n), make_traces(n, 7), 0);
+  store.commit_iteration("other", make_figures(0), make_lt(0, n), make_traces(n, 7), 0);
+  const auto before = store.counts("r");
+  const auto other_before = store.counts("other");
+  EXPECT_EQ(before.iterations, 3);
+  EXPECT_EQ(before.learning, 3 * (n + 1));
+
+  const std::string a1 = store.archive_run("r");
+  EXPECT_EQ(a1.rfind("r@archived-", 0), 0u) << a1;
+  EXPECT_FALSE(store.find_run("r"));
+  const auto arch = store.find_run(a1);
+  ASSERT_TRUE(arch);
+  EXPECT_EQ(arch->archived_from, std::optional<std::string>("r"));
+  const auto after = store.counts(a1);
+  EXPECT_EQ(after.iterations, before.iterations);
+  EXPECT_EQ(after.learning, before.learning);
+  EXPECT_EQ(after.traces, before.traces);
+  const auto gone = store.counts("r");
+  EXPECT_EQ(gone.iterations + gone.learning + gone.traces, 0);
+  EXPECT_EQ(store.last_committed(a1), 2);
+  const auto lt = store.load_learning(a1, 2, 0.001);
+  EXPECT_TRUE(same_bits(lt.theta, make_lt(2, n).theta));
+  // Other runs untouched.
+  const auto other_after = store.counts("other");
+  EXPECT_EQ(other_after.learning, other_before.learning);
+  EXPECT_EQ(other_after.traces, other_before.traces);
+
+  // The id is free again; a second archive within the same millisecond still gets its own id.
+  store.create_run(make_run("r", n));
+  store.commit_iteration("r", make_figures(0), make_lt(0, n), {}, 0);
+  const std::string a2 = store.archive_run("r");
+  store.create_run(make_run("r", n));
+  const std::string a3 = store.archive_run("r");
+  EXPECT_NE(a1, a2);
+  EXPECT_NE(a2, a3);
+  EXPECT_EQ(store.runs().size(), 4u);  // other + three archives
+  EXPECT_THROW(store.archive_run("r"), std::runtime_error);
+  EXPECT_EQ(store.integrity_check(), "ok");
+}
+
+TEST(Store, RefusesAForeignSqliteFile) {
+  TempDir dir;
+  const std::string path = dir.file("foreign.db");
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+    db.exec("CREATE TABLE foo(x); INSERT INTO foo VALUES(1)");
+  }
+  const std::string bytes = read_bytes(path);
+  EXPECT_EQ(message_of([&] { fjm::LearningStore s(path); }),
+            path + ": not an fjm-ailc database (no meta table)");
+  EXPECT_EQ(message_of([&] { fjm::LearningStore s(path, true); }),
+            path + ": not an fjm-ailc database (no meta table)");
+  EXPECT_EQ(read_bytes(path), bytes);  // untouched (no WAL switch either)
+
+  // A meta table of someone else.
+  const std::string path2 = dir.file("other_app.db");
+  {
+    SQLite::Database db(path2, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+    db.exec("CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
+            "INSERT INTO meta VALUES('application', 'photos')");
+  }
+  EXPECT_EQ(message_of([&] { fjm::LearningStore s(path2); }),
+            path2 + ": not an fjm-ailc database (application 'photos')");
+
+  // Not SQLite at all.
+  const std::string path3 = dir.file("text.db");
+  std::ofstream(path3) << "this is not a database, it is a text file of some length\n"
+                       << std::string(600, 'x');
+  const std::string text = read_bytes(path3);
+  const std::string msg = message_of([&] { fjm::LearningStore s(path3); });
+  EXPECT_EQ(msg.rfind(path3 + ": not an SQLite database", 0), 0u) << msg;
+  EXPECT_EQ(read_bytes(path3), text);
+}
+
+TEST(Store, RefusesANewerSchemaVersion) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  { fjm::LearningStore store(path); }
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("UPDATE meta SET value='3' WHERE key='schema_version'");
+  }
+  EXPECT_EQ(message_of([&] { fjm::LearningStore s(path); }),
+            path + ": schema version 3 is newer than this fjm-ailc (1)");
+  EXPECT_EQ(message_of([&] { fjm::LearningStore s(path, true); }),
+            path + ": schema version 3 is newer than this fjm-ailc (1)");
+}
+
+TEST(Store, ReadOnlyNeverModifiesTheFile) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 200;
+  {
+    fjm::LearningStore store(path);
+    store.create_run(make_run("r", n));
+    store.commit_iteration("r", make_figures(0), make_lt(0, n), make_traces(n, 5), 0);
+  }  // last connection closed: WAL checkpointed into the file
+  const std::string bytes = read_bytes(path);
+  struct stat st0 {};
+  ASSERT_EQ(stat(path.c_str(), &st0), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // an mtime change would show
+  {
+    fjm::LearningStore ro(path, true);
+    EXPECT_TRUE(ro.read_only());
+    ASSERT_TRUE(ro.find_run("r"));
+    EXPECT_EQ(ro.last_committed("r"), 0);
+    EXPECT_TRUE(same_bits(ro.load_learning("r", 0, 0.001).theta, make_lt(0, n).theta));
+    EXPECT_EQ(ro.integrity_check(), "ok");
+    EXPECT_THROW(ro.create_run(make_run("s", n)), std::runtime_error);
+    EXPECT_THROW(ro.commit_iteration("r", make_figures(1), make_lt(1, n), {}, 0),
+                 std::runtime_error);
+    EXPECT_THROW(ro.archive_run("r"), std::runtime_error);
+    EXPECT_EQ(message_of([&] { ro.create_run(make_run("s", n)); }), path + ": opened read-only");
+  }
+  struct stat st1 {};
+  ASSERT_EQ(stat(path.c_str(), &st1), 0);
+  EXPECT_EQ(read_bytes(path), bytes);
+  EXPECT_EQ(st0.st_mtim.tv_sec, st1.st_mtim.tv_sec);
+  EXPECT_EQ(st0.st_mtim.tv_nsec, st1.st_mtim.tv_nsec);
+  EXPECT_EQ(st0.st_size, st1.st_size);
+
+  // Read-only never creates a file.
+  const std::string missing = dir.file("missing.db");
+  const std::string msg = message_of([&] { fjm::LearningStore s(missing, true); });
+  EXPECT_EQ(msg.rfind(missing + ": cannot open", 0), 0u) << msg;
+  EXPECT_FALSE(fs::exists(missing));
+}
+
+TEST(Store, ReadOnlyWhileAWriterIsOpen) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 50;
+  fjm::LearningStore rw(path);
+  rw.create_run(make_run("r", n));
+  rw.commit_iteration("r", make_figures(0), make_lt(0, n), {}, 0);
+  fjm::LearningStore ro(path, true);  // WAL: readers and the writer side by side
+  EXPECT_EQ(ro.last_committed("r"), 0);
+  rw.commit_iteration("r", make_figures(1), make_lt(1, n), {}, 0);
+  EXPECT_EQ(ro.last_committed("r"), 1);
+}
+
+TEST(Store, IntegrityCheckAfterCommits) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 2000;
+  {
+    fjm::LearningStore store(path);
+    store.create_run(make_run("r", n));
+    for (int k = 0; k < 5; ++k)
+      store.commit_iteration("r", make_figures(k), make_lt(k, n), make_traces(n, 10), 0);
+    EXPECT_EQ(store.integrity_check(), "ok");
+  }
+  SQLite::Database db(path, SQLite::OPEN_READONLY);
+  EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM learning").getInt64(), 5 * (n + 1));
+}
+
+TEST(Store, AFailedTransactionLeavesNothing) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 300;
+  fjm::LearningStore store(path);
+  store.create_run(make_run("r", n));
+  store.commit_iteration("r", make_figures(0), make_lt(0, n), make_traces(n, 3), 0);
+  const auto c0 = store.counts("r");
+
+  // The same iteration again: the first learning row already conflicts.
+  EXPECT_THROW(store.commit_iteration("r", make_figures(0), make_lt(0, n), make_traces(n, 3), 0),
+               std::exception);
+  auto c = store.counts("r");
+  EXPECT_EQ(c.iterations, c0.iterations);
+  EXPECT_EQ(c.learning, c0.learning);
+  EXPECT_EQ(c.traces, c0.traces);
+
+  // Iteration 1 failing at its very end (a duplicate trace tick, after all learning rows).
+  auto bad = make_traces(n, 3);
+  bad.push_back(bad.back());
+  EXPECT_THROW(store.commit_iteration("r", make_figures(1), make_lt(1, n), bad, 0),
+               std::exception);
+  c = store.counts("r");
+  EXPECT_EQ(c.iterations, c0.iterations);
+  EXPECT_EQ(c.learning, c0.learning);
+  EXPECT_EQ(c.traces, c0.traces);
+  EXPECT_EQ(store.last_committed("r"), 0);
+  EXPECT_FALSE(store.stored_checksum("r", 1));
+
+  // The store is still usable and the proper commit goes through.
+  store.commit_iteration("r", make_figures(1), make_lt(1, n), make_traces(n, 3), 0);
+  EXPECT_EQ(store.last_committed("r"), 1);
+  EXPECT_EQ(store.counts("r").learning, 2 * (n + 1));
+  EXPECT_EQ(store.integrity_check(), "ok");
+}
+
+TEST(Store, RejectsInconsistentCommits) {
+  TempDir dir;
+  fjm::LearningStore store(dir.file("m.db"));
+  const int n = 40;
+  store.create_run(make_run("r", n));
+  EXPECT_THROW(store.create_run(make_run("r", n)), std::runtime_error);
+  EXPECT_THROW(store.create_run(make_run("", n)), std::invalid_argument);
+  EXPECT_THROW(store.commit_iteration("nope", make_figures(0), make_lt(0, n), {}, 0),
+               std::runtime_error);
+  EXPECT_THROW(store.commit_iteration("r", make_figures(0), make_lt(0, n + 1), {}, 0),
+               std::invalid_argument);
+  EXPECT_THROW(store.commit_iteration("r", make_figures(1), make_lt(0, n), {}, 0),
+               std::invalid_argument);
+  auto lt = make_lt(0, n);
+  lt.theta[7] = kNaN;
+  EXPECT_THROW(store.commit_iteration("r", make_figures(0), lt, {}, 0), std::invalid_argument);
+  const auto c = store.counts("r");
+  EXPECT_EQ(c.iterations + c.learning + c.traces, 0);
+}
+
+TEST(Store, LoadLearningDetectsMissingAndDamagedSamples) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 60;
+  fjm::LearningStore store(path);
+  store.create_run(make_run("r", n));
+  for (int k = 0; k < 3; ++k) store.commit_iteration("r", make_figures(k), make_lt(k, n), {}, 0);
+  EXPECT_THROW(store.load_learning("r", 3, 0.001), std::runtime_error);     // not committed
+  EXPECT_THROW(store.load_learning("x", 0, 0.001), std::runtime_error);     // unknown run
+  EXPECT_THROW(store.load_learning("r", 0, 0.002), std::runtime_error);     // other dt
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("DELETE FROM learning WHERE iteration=1 AND tick=30");
+    db.exec("UPDATE learning SET theta_5 = theta_5 * 2 + 1 WHERE iteration=2 AND tick=10");
+  }
+  const std::string m1 = message_of([&] { store.load_learning("r", 1, 0.001); });
+  EXPECT_NE(m1.find("incomplete"), std::string::npos) << m1;
+  const std::string m2 = message_of([&] { store.load_learning("r", 2, 0.001); });
+  EXPECT_NE(m2.find("checksum"), std::string::npos) << m2;
+  EXPECT_NO_THROW(store.load_learning("r", 0, 0.001));
+}
+
+// SIGKILL a process in the middle of its commits, again and again: every iteration is either
+// fully there (all n + 1 learning rows, its trace) or not at all.
+TEST(Store, SigkillNeverLeavesAPartialIteration) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 30000;
+  {
+    fjm::LearningStore store(path);
+    store.create_run(make_run("r", n));
+  }
+  // Kill at varied points; go on until at least two iterations made it (a loaded machine commits
+  // slowly), at most 30 rounds.
+  const int delays_ms[] = {5, 40, 90, 150, 23, 61, 120, 210, 75, 300};
+  int last_seen = -1;
+  for (int round = 0; round < 30 && (round < 6 || last_seen < 1); ++round) {
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      try {
+        fjm::LearningStore store(path);
+        for (int k = store.last_committed("r") + 1;; ++k)
+          store.commit_iteration("r", make_figures(k), make_lt(k, n), make_traces(n, 10), 0);
+      } catch (...) {
+      }
+      _exit(3);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delays_ms[round % 10] + 30 * round));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status)) << "the child ended on its own: " << status;
+
+    fjm::LearningStore store(path);
+    EXPECT_EQ(store.integrity_check(), "ok");
+    const auto rows = store.iterations("r");
+    const int last = store.last_committed("r");
+    EXPECT_EQ(int(rows.size()), last + 1);
+    const auto c = store.counts("r");
+    EXPECT_EQ(c.learning, (last + 1) * (long long)(n + 1)) << "round " << round;
+    EXPECT_EQ(c.traces, (last + 1) * (long long)(n / 10 + 1)) << "round " << round;
+    if (last >= 0) {
+      EXPECT_TRUE(same_bits(store.load_learning("r", last, 0.001).theta, make_lt(last, n).theta));
+    }
+    EXPECT_GE(last, last_seen);
+    last_seen = last;
+  }
+  fjm::LearningStore store(path);
+  EXPECT_GE(store.last_committed("r"), 1) << "the commits were too slow to test anything";
+}
+
+// Not a pass/fail benchmark: prints the commit time of a 30001-tick iteration (30001 learning
+// rows, 3001 trace rows) for both synchronous modes, with SQLite's automatic checkpoints and with
+// the deferred ones fjm-memory uses; fails only if it is absurdly slow.
+TEST(Store, CommitTimeOfA30001TickIteration) {
+  TempDir dir;
+  const int n = 30000;
+  const auto traces = make_traces(n, 10);
+  for (auto mode : {fjm::Durability::Full, fjm::Durability::Normal}) {
+    for (bool deferred : {false, true}) {
+      const char* sync = mode == fjm::Durability::Full ? "FULL" : "NORMAL";
+      const std::string path = dir.file(std::string(sync) + (deferred ? "_d.db" : "_a.db"));
+      fjm::LearningStore store(path, false, mode);
+      if (deferred) store.set_auto_checkpoint(false);
+      store.create_run(make_run("r", n, 1e-4));
+      std::vector<double> times, cpu, checkpoints;
+      for (int k = 0; k < 8; ++k) {
+        const auto lt = make_lt(k, n);
+        const double c0 = thread_cpu_s();
+        times.push_back(store.commit_iteration("r", make_figures(k), lt, traces, 0));
+        cpu.push_back(thread_cpu_s() - c0);
+        if (deferred) checkpoints.push_back(store.checkpoint());
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto lt = store.load_learning("r", 7, 1e-4);
+      const double load_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      auto median = [](std::vector<double> v) {
+        if (v.empty()) return 0.0;
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+      };
+      char extra[64] = "";
+      if (deferred)
+        std::snprintf(extra, sizeof extra, ", then checkpoint median %.1f ms",
+                      median(checkpoints) * 1e3);
+      std::printf("[ timing ] synchronous=%-6s %s checkpoints: commit median %.1f ms "
+                  "(cpu %.1f ms), max %.1f ms%s; load_learning %.1f ms\n",
+                  sync, deferred ? "deferred" : "auto    ", median(times) * 1e3,
+                  median(cpu) * 1e3, *std::max_element(times.begin(), times.end()) * 1e3, extra,
+                  load_ms);
+      EXPECT_LT(median(times), 2.0);
+      EXPECT_EQ(lt.samples(), std::size_t(n + 1));
+      EXPECT_EQ(store.integrity_check(), "ok");
+    }
+  }
+}

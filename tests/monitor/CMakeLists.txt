@@ -1,0 +1,11 @@
+# fjm-monitor (Cyclone DDS) reads what the Fast DDS services publish, all on 127.0.0.1.
+# The test picks its own domain id (60 + pid % 40) unless FJM_TEST_DOMAIN is set.
+if(TARGET fjm-monitor)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)  # the checker reads the memory's SQLite file
+  add_test(NAME monitor.cyclone_reads_fastdds
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_reads_fastdds.sh)
+  set_tests_properties(monitor.cyclone_reads_fastdds PROPERTIES
+    LABELS "monitor;dds"
+    TIMEOUT 300
+    ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};PYTHON3=${Python3_EXECUTABLE}")
+endif()

@@ -1,0 +1,108 @@
+// The wire side of the core: learning chunks reassemble bit for bit in any order, duplicates and
+// foreign samples are recognised, non-finite numbers are caught, summaries round-trip.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "fjm/protocol.hpp"
+
+namespace {
+
+namespace proto = fjm::protocol;
+
+fjm::LearningTrajectory synthetic(int n, int k) {
+  fjm::LearningTrajectory lt;
+  lt.resize(n);
+  lt.iteration = k;
+  std::mt19937_64 rng(42 + k);
+  std::uniform_real_distribution<double> U(-3, 3);
+  for (double& v : lt.theta) v = U(rng);
+  for (double& v : lt.delta) v = U(rng);
+  return lt;
+}
+
+TEST(Protocol, ChunksReassembleBitForBitInAnyOrder) {
+  const auto lt = synthetic(1234, 5);
+  auto chunks = proto::to_chunks("run", lt, 100);
+  ASSERT_EQ(chunks.size(), 13u);  // 1235 samples in chunks of 100
+  EXPECT_EQ(chunks.back().count(), 35);
+  std::mt19937 rng(3);
+  std::shuffle(chunks.begin(), chunks.end(), rng);
+  proto::ChunkAssembler as("run", 5, 1234);
+  for (std::size_t i = 0; i < chunks.size(); ++i) {
+    EXPECT_FALSE(as.complete());
+    EXPECT_EQ(as.add(chunks[i]), proto::ChunkAssembler::Added::Ok);
+  }
+  ASSERT_TRUE(as.complete());
+  EXPECT_EQ(std::memcmp(as.trajectory().theta.data(), lt.theta.data(), lt.theta.size() * 8), 0);
+  EXPECT_EQ(std::memcmp(as.trajectory().delta.data(), lt.delta.data(), lt.delta.size() * 8), 0);
+  EXPECT_EQ(proto::checksum(as.trajectory()), proto::checksum(lt));
+}
+
+TEST(Protocol, DuplicatesForeignAndInvalidChunks) {
+  const auto lt = synthetic(99, 2);
+  auto chunks = proto::to_chunks("run", lt, 50);
+  proto::ChunkAssembler as("run", 2, 99);
+  EXPECT_EQ(as.add(chunks[0]), proto::ChunkAssembler::Added::Ok);
+  EXPECT_EQ(as.add(chunks[0]), proto::ChunkAssembler::Added::Duplicate);
+  EXPECT_EQ(as.received(), 50u);
+  auto other_run = chunks[1];
+  other_run.run_id("intruder");
+  EXPECT_EQ(as.add(other_run), proto::ChunkAssembler::Added::Foreign);
+  auto stale = chunks[1];
+  stale.iteration(1);
+  EXPECT_EQ(as.add(stale), proto::ChunkAssembler::Added::Foreign);
+  auto bad = chunks[1];
+  bad.delta()[3] = std::nan("");
+  std::string why;
+  EXPECT_EQ(as.add(bad, &why), proto::ChunkAssembler::Added::Invalid);
+  EXPECT_NE(why.find("non-finite"), std::string::npos);
+  auto outside = chunks[1];
+  outside.first_tick(90);
+  EXPECT_EQ(as.add(outside, &why), proto::ChunkAssembler::Added::Invalid);
+  EXPECT_FALSE(as.complete());
+  EXPECT_EQ(as.add(chunks[1]), proto::ChunkAssembler::Added::Ok);
+  EXPECT_TRUE(as.complete());
+}
+
+TEST(Protocol, ChecksumSeesEveryBit) {
+  auto lt = synthetic(10, 0);
+  const auto a = proto::checksum(lt);
+  lt.delta[7] = std::nextafter(lt.delta[7], 10.0);
+  EXPECT_NE(proto::checksum(lt), a);
+}
+
+TEST(Protocol, SummaryRoundTripAndFiniteChecks) {
+  fjm::IterationFigures f;
+  f.iteration = 3;
+  f.J = 0.0123;
+  f.max_abs_e1_after_Ts = 0.01;
+  f.violated = true;
+  f.abort_tick = 77;
+  f.delta_T = 4.5;
+  for (int l = 0; l < fjm::kRules; ++l) f.theta_T[l] = 0.1 * l;
+  const auto s = proto::to_summary("r", f, 1000, 1.5);
+  EXPECT_TRUE(proto::all_finite(s));
+  const auto g = proto::from_summary(s);
+  EXPECT_EQ(g.iteration, 3);
+  EXPECT_EQ(g.J, f.J);
+  EXPECT_EQ(g.abort_tick, 77);
+  EXPECT_EQ(g.theta_T, f.theta_T);
+  auto bad = s;
+  bad.delta_T(INFINITY);
+  EXPECT_FALSE(proto::all_finite(bad));
+
+  fjm::PlantState ps;
+  ps.x({0, 1, 2, 3});
+  EXPECT_TRUE(proto::all_finite(ps));
+  ps.x()[2] = std::nan("");
+  EXPECT_FALSE(proto::all_finite(ps));
+  fjm::ControlCommand c;
+  c.u(-INFINITY);
+  EXPECT_FALSE(proto::all_finite(c));
+}
+
+}  // namespace
