@@ -1,0 +1,99 @@
+# fjm-ailc on one host with Docker Compose (or podman-compose): learning memory, plant and
+# controller as three containers of one image (docker/Dockerfile) on one network, one DDS domain,
+# DDS over UDP (shared memory does not cross containers: participant profile "udp_only").
+#
+#   docker compose -f deploy/compose.yaml up --build            # build the image, run the demo
+#   docker compose -f deploy/compose.yaml logs -f controller    # per-iteration JSON lines
+#   docker compose -f deploy/compose.yaml --profile monitor up  # also the Cyclone DDS monitor
+#   docker compose -f deploy/compose.yaml down                  # keeps the history volume
+#
+# Environment (defaults in brackets):
+#   FJM_IMAGE     image name                                   [fjm-ailc:latest]
+#   FJM_DOMAIN    DDS domain id                                [0]
+#   FJM_SCENARIO  scenario file inside the image               [paper_m1_kc0.07.yaml]
+#   FJM_RUN_ID    run id (a restarted controller resumes it)   [paper-m1]
+# The SQLite history is /data/fjm-memory.db in the named volume "fjm-history":
+#   docker compose -f deploy/compose.yaml run --rm --no-deps memory sqlite3 /data/fjm-memory.db \
+#     'SELECT run_id, iteration, J FROM iterations'
+#
+# Validate without an engine: docker-compose -f deploy/compose.yaml config
+
+x-fjm-service: &fjm-service
+  image: ${FJM_IMAGE:-fjm-ailc:latest}
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+  environment:
+    FJM_DOMAIN: "${FJM_DOMAIN:-0}"
+  networks:
+    - fjm
+  stop_grace_period: 15s
+
+services:
+  memory:
+    <<: *fjm-service
+    command:
+      - memory
+      - --db
+      - /data/fjm-memory.db
+      - --domain
+      - "${FJM_DOMAIN:-0}"
+      - --profile-name
+      - udp_only
+    volumes:
+      - fjm-history:/data
+    restart: unless-stopped
+
+  plant:
+    <<: *fjm-service
+    command:
+      - plant
+      - --scenario
+      - "${FJM_SCENARIO:-/opt/fjm-ailc/share/fjm-ailc/scenarios/paper_m1_kc0.07.yaml}"
+      - --run-id
+      - "${FJM_RUN_ID:-paper-m1}"
+      - --domain
+      - "${FJM_DOMAIN:-0}"
+      - --profile-name
+      - udp_only
+    restart: unless-stopped
+
+  # Exits 0 when the run is complete (then it stays stopped); after a crash it is restarted and
+  # resumes at the first iteration the memory has not committed.
+  controller:
+    <<: *fjm-service
+    command:
+      - controller
+      - --scenario
+      - "${FJM_SCENARIO:-/opt/fjm-ailc/share/fjm-ailc/scenarios/paper_m1_kc0.07.yaml}"
+      - --run-id
+      - "${FJM_RUN_ID:-paper-m1}"
+      - --domain
+      - "${FJM_DOMAIN:-0}"
+      - --profile-name
+      - udp_only
+      - --json
+    depends_on:
+      - memory
+      - plant
+    restart: on-failure
+
+  # Optional: another vendor's DDS (Cyclone, default UDP configuration) prints the tracking
+  # error and the iteration summaries. Started only with --profile monitor.
+  monitor:
+    <<: *fjm-service
+    command:
+      - monitor
+      - --domain
+      - "${FJM_DOMAIN:-0}"
+      - --run-id
+      - "${FJM_RUN_ID:-paper-m1}"
+    profiles:
+      - monitor
+
+networks:
+  fjm:
+    driver: bridge
+
+volumes:
+  fjm-history: {}

@@ -1,0 +1,13 @@
+# The container test (tests/container/run_container_test.sh): podman image of docker/Dockerfile,
+# memory + plant + controller as containers on one podman network, history and JSON checks.
+# Needs root, podman, runc and debootstrap; skipped (exit 77) without them. Cold (debootstrap,
+# apt in the build stage, full compile) it takes far longer than the unit tests: it carries the
+# label "container", exclude it from the default run with `ctest -LE container`, run it alone
+# with `ctest -L container` (or `bash tests/container/run_container_test.sh`).
+add_test(NAME container.distributed_run
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_container_test.sh)
+set_tests_properties(container.distributed_run PROPERTIES
+  LABELS "container"
+  SKIP_RETURN_CODE 77
+  RUN_SERIAL TRUE
+  TIMEOUT 3600)
