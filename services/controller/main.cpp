@@ -127,12 +127,21 @@ class ControllerService {
     request_id_ = rng_() | 1;  // nonzero: the memory answers a repeated request id again
     req.request_id(request_id_);
     req.scenario_yaml(fjm::scenario_to_yaml(sc_));
-    req_w_.write(req);
 
+    // A volatile sample written right after discovery can miss a reader that has not matched this
+    // writer yet on its side: repeat the request (same id; the memory answers a repeat again,
+    // without acting twice) until the reply comes.
     std::unique_lock<std::mutex> lk(m_);
-    if (!cv_.wait_until(lk, deadline, [&] { return reply_.has_value(); }))
-      throw Failure(kExitNoMemory, "the learning memory did not answer the resume request within " +
-                                       std::to_string(o_.memory_timeout_ms) + " ms");
+    for (;;) {
+      lk.unlock();
+      req_w_.write(req);
+      lk.lock();
+      if (cv_.wait_for(lk, milliseconds(1000), [&] { return reply_.has_value(); })) break;
+      if (steady_clock::now() > deadline)
+        throw Failure(kExitNoMemory, "the learning memory did not answer the resume request within " +
+                                         std::to_string(o_.memory_timeout_ms) + " ms");
+      spdlog::info("no answer to the resume request yet: sending it again");
+    }
     const fjm::ResumeReply r = *reply_;
     if (r.status() == fjm::RESUME_REFUSED)
       throw Failure(kExitRefused, "the learning memory refused run '" + run_id_ + "': " + proto::str(r.message()));
