@@ -6,9 +6,13 @@
   load_XML_profiles_file(FILE) and then load_profiles(); Fast DDS itself ignores the
   is_default_profile entries of a file for the default participant QoS until load_profiles()).
 
-    (default)  participant "fjm_default": the lockstep loop on one host, loopback only: shared
-               memory + UDPv4 restricted to 127.0.0.1 (discovery included), so nothing leaves
-               the host. Fast DDS picks shared memory between processes of one host.
+    (default)  participant "fjm_default": the lockstep loop on one host, loopback only: UDPv4
+               restricted to 127.0.0.1 (discovery included), so nothing leaves the host.
+               No shared-memory transport: a process killed with SIGKILL can leave its peers'
+               shared-memory ports unusable (measured here: a memory SIGKILLed mid-run left the
+               controller receiving nothing more), and UDP over loopback was as fast as shared
+               memory for the lockstep round trip (tests/bench). The transport "fjm_shm" is kept
+               below for users who want it (add it to userTransports).
     udp_only   participant "fjm_udp_only": UDPv4 only, for containers / network namespaces where
                /dev/shm is not shared. Uncomment initialPeersList when multicast discovery does
                not cross the network (e.g. some container networks).
@@ -51,7 +55,6 @@
         <name>fjm_default</name>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>fjm_shm</transport_id>
           <transport_id>fjm_udpv4_loopback</transport_id>
         </userTransports>
         <builtin>

@@ -324,10 +324,10 @@ TEST(TransportProfile, DefaultProfileLoadsAndApplies) {
   ft::Participant before(test_domain());  // a participant before the file: it must still apply
   ft::Participant p(test_domain(), FJM_PROFILE_FILE);
   EXPECT_EQ(p.name(), "fjm_default");
-  // Loopback only: shared memory + UDPv4 restricted to 127.0.0.1, no builtin transports.
+  // Loopback only: UDPv4 restricted to 127.0.0.1, no builtin transports (no shared memory).
   const auto& t = p.raw()->get_qos().transport();
   EXPECT_FALSE(t.use_builtin_transports);
-  EXPECT_EQ(t.user_transports.size(), 2u);
+  EXPECT_EQ(t.user_transports.size(), 1u);
   EXPECT_EQ(p.raw()->get_qos().wire_protocol().builtin.discovery_config.leaseDuration.seconds, 10);
   // The default data_writer / data_reader profiles reach the publisher / subscriber defaults.
   const auto wq = p.publisher()->get_default_datawriter_qos();
