@@ -131,6 +131,7 @@ class ControllerService {
     // A volatile sample written right after discovery can miss a reader that has not matched this
     // writer yet on its side: repeat the request (same id; the memory answers a repeat again,
     // without acting twice) until the reply comes.
+    const auto t_request = steady_clock::now();
     std::unique_lock<std::mutex> lk(m_);
     for (;;) {
       lk.unlock();
@@ -169,8 +170,10 @@ class ControllerService {
     }
     prev_ = as.take();
     has_prev_ = true;
-    spdlog::info("run '{}' resumes at iteration {} (iteration {} restored, {} samples, in {:.1f} ms)",
+    spdlog::info("run '{}' resumes at iteration {} (iteration {} restored, {} samples, in {:.1f} ms "
+                 "from the request; {:.1f} ms with discovery)",
                  run_id_, r.next_iteration(), last, n_ + 1,
+                 duration<double, std::milli>(steady_clock::now() - t_request).count(),
                  duration<double, std::milli>(steady_clock::now() - t0).count());
     return r.next_iteration();
   }
