@@ -11,3 +11,8 @@ set_tests_properties(container.distributed_run PROPERTIES
   SKIP_RETURN_CODE 77
   RUN_SERIAL TRUE
   TIMEOUT 3600)
+
+# The compose file is valid for Docker Compose (docker-compose v1 validates without an engine).
+add_test(NAME container.compose_config
+  COMMAND bash -c "command -v docker-compose >/dev/null || exit 77; docker-compose -f ${CMAKE_SOURCE_DIR}/deploy/compose.yaml config -q")
+set_tests_properties(container.compose_config PROPERTIES LABELS "container" SKIP_RETURN_CODE 77)
