@@ -15,3 +15,5 @@ target_compile_definitions(test_memory_service PRIVATE
 add_dependencies(test_memory_service fjm-memory)
 gtest_discover_tests(test_memory_service DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300
                      LABELS "memory;dds")
+target_include_directories(test_store PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
+target_include_directories(test_memory_service PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)

@@ -24,6 +24,8 @@
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <gtest/gtest.h>
 
+#include "temp_dir.hpp"
+
 #include "fjm.h"
 #include "fjmPubSubTypes.h"
 #include "fjm/protocol.hpp"
@@ -135,23 +137,7 @@ class Inbox {
   std::vector<T> samples_;
 };
 
-// A fresh directory under /tmp per test, removed afterwards.
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/fjm_test_memory_XXXXXX";
-    if (mkdtemp(tmpl) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
+using TempDir = fjm::testing::TempDir;
 
 // The fjm-memory child process; killed (SIGKILL) and reaped whenever the guard goes, also when
 // a test fails or throws. Its stderr goes to a log file, printed when the test failed.

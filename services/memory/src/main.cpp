@@ -490,20 +490,7 @@ class MemoryService {
           id, k, e.tick(), p->traces.back().tick, p->traces.size());
       p->traces.clear();
     }
-    fjm::TraceRow r;
-    r.tick = e.tick();
-    r.t = e.t();
-    r.y_d = e.y_d();
-    r.x1 = e.x1();
-    r.e1 = e.e1();
-    r.e_r = e.e_r();
-    r.eps1 = e.eps1();
-    r.s = e.s();
-    r.lower = e.lower();
-    r.upper = e.upper();
-    r.u = e.u();
-    r.u_sat = e.u_sat();
-    p->traces.push_back(r);
+    p->traces.push_back(fjm::protocol::from_tracking_error(e));
     p->last_trace = Clock::now();
     if (p->ready_since) try_complete(id, k);  // waiting for this trace tail
   }

@@ -65,6 +65,23 @@ TrackingError to_tracking_error(const std::string& run_id, int iteration, const 
   return e;
 }
 
+TrackingSample from_tracking_error(const TrackingError& e) {
+  TrackingSample s;
+  s.tick = e.tick();
+  s.t = e.t();
+  s.y_d = e.y_d();
+  s.x1 = e.x1();
+  s.e1 = e.e1();
+  s.e_r = e.e_r();
+  s.eps1 = e.eps1();
+  s.s = e.s();
+  s.lower = e.lower();
+  s.upper = e.upper();
+  s.u = e.u();
+  s.u_sat = e.u_sat();
+  return s;
+}
+
 std::vector<LearningChunk> to_chunks(const std::string& run_id, const LearningTrajectory& lt,
                                      int chunk_ticks) {
   std::vector<LearningChunk> out;

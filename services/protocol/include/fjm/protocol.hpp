@@ -23,6 +23,7 @@ IterationSummary to_summary(const std::string& run_id, const IterationFigures& f
 IterationFigures from_summary(const IterationSummary& s);
 
 TrackingError to_tracking_error(const std::string& run_id, int iteration, const TrackingSample& s);
+TrackingSample from_tracking_error(const TrackingError& e);
 
 // The chunks of one iteration's learning trajectory (first_tick ascending).
 std::vector<LearningChunk> to_chunks(const std::string& run_id, const LearningTrajectory& lt,
