@@ -228,14 +228,24 @@ class ControllerService {
   }
 
   void wait_for_plant() {
-    bool logged = false;
+    const auto t0 = steady_clock::now();
+    auto next_log = t0;
+    bool waited = false;
     while (!(trial_w_.matched_count() > 0 && cmd_w_.matched_count() > 0 && state_r_.matched_count() > 0)) {
-      if (!logged) spdlog::info("waiting for the plant (fjm-plant) on domain {}", part_.domain_id());
-      logged = true;
+      // No timeout: a controller may be started before its plant. Say so every 10 s.
+      if (steady_clock::now() >= next_log) {
+        spdlog::info("waiting for the plant (fjm-plant --run-id {}) on domain {}{}", run_id_,
+                     part_.domain_id(),
+                     waited ? fmt::format(" ({:.0f} s so far)",
+                                          duration<double>(steady_clock::now() - t0).count())
+                            : "");
+        next_log += seconds(10);
+      }
+      waited = true;
       if (fjm::app::stop_requested()) throw Failure(kExitInterrupted, "interrupted");
       std::this_thread::sleep_for(milliseconds(20));
     }
-    if (logged) spdlog::info("plant found");
+    if (waited) spdlog::info("plant found");
   }
 
   void send_trial(int command, int k, std::uint32_t attempt) {
