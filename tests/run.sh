@@ -6,8 +6,9 @@
 #   bash tests/run.sh -L core                 # only the numerical core
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-# podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables: netns.
-bash "$top/deploy/install-deps.sh" podman buildah runc debootstrap docker-compose iproute2 nftables
+# podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,
+# fastdds-tools (fast-discovery-server): the netns test.
+bash "$top/deploy/install-deps.sh" podman buildah runc debootstrap docker-compose iproute2 nftables fastdds-tools
 bash "$top/deploy/build.sh"
 build=${FJM_BUILD_DIR:-$top/build}
 cd "$build"
