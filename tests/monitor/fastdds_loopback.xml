@@ -5,9 +5,9 @@
   participant configured with deploy/cyclonedds_loopback.xml (no multicast).
 
   What differs from the default profile, and why (measured with Fast DDS 2.9.1, Cyclone 0.10.2):
-    * transports SHM + UDPv4 (as the builtin ones: the services still use shared memory between
-      themselves), the UDPv4 one restricted to 127.0.0.1 (interfaceWhiteList) so that Fast DDS
-      announces loopback locators. With a UDPv4 user transport without it, Cyclone on 127.0.0.1
+    * transport UDPv4 only (as the default profile; no shared memory, which a SIGKILLed peer can
+      leave unusable), restricted to 127.0.0.1 (interfaceWhiteList) so that Fast DDS announces
+      loopback locators. With a UDPv4 user transport without it, Cyclone on 127.0.0.1
       finds no usable unicast locator in the announcement and drops the participant ("no
       unicast address" in its discovery trace); so it does with the default file's udp_only;
     * initialPeersList 127.0.0.1 with maxInitialPeersRange 10 on that transport: each Fast DDS
@@ -45,7 +45,6 @@
         <name>fjm_loopback</name>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>fjm_shm</transport_id>
           <transport_id>fjm_udpv4_loopback</transport_id>
         </userTransports>
         <builtin>

@@ -17,7 +17,13 @@ SHORT=$FJM_SRC/deploy/scenarios/short_m1_T1.yaml
 
 cleanup() {
   local rc=$?
-  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null || true; done
+  # SIGTERM first (the services then close their DDS entities and files), SIGKILL after 2 s.
+  for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  local i=0
+  for p in "${PIDS[@]}"; do
+    while kill -0 "$p" 2>/dev/null && [ $i -lt 40 ]; do sleep 0.05; i=$((i + 1)); done
+    kill -9 "$p" 2>/dev/null || true
+  done
   wait 2>/dev/null || true
   if [ $rc -ne 0 ]; then
     echo "--- test failed (exit $rc); logs in $T:"
