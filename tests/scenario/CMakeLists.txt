@@ -8,4 +8,4 @@ target_link_libraries(test_scenario PRIVATE fjm_scenario_io fjm_core GTest::gmoc
 target_compile_definitions(test_scenario PRIVATE
   FJM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../golden"
   FJM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/scenarios")
-gtest_discover_tests(test_scenario)
+gtest_discover_tests(test_scenario PROPERTIES LABELS "scenario")
