@@ -68,8 +68,7 @@ T=$(mktemp -d "${TMPDIR:-/tmp}/fjm-netns.XXXXXX")
 CREATED_NS=()
 T_START=$EPOCHREALTIME
 
-note() { echo "[$(date +%T.%N | cut -c1-12)] $*"; }
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$FJM_SRC/tests/services/helpers.sh"  # fail, note, wait_log, sql
 elapsed() { awk -v a="$1" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.2f", b - a }'; }
 PHASE_T0=
 TIMINGS=()
@@ -220,15 +219,6 @@ stop() {
   done
   wait "$pid" 2>/dev/null || true
 }
-wait_log() {  # wait_log FILE PATTERN [SECONDS]
-  local f=$1 pat=$2 secs=${3:-30} i=0
-  while ! grep -q -- "$pat" "$f" 2>/dev/null; do
-    i=$((i + 1))
-    [ $i -le $((secs * 100)) ] || fail "'$pat' did not appear in $(basename "$f") within ${secs}s"
-    sleep 0.01
-  done
-}
-sql() { sqlite3 -batch -noheader "$1" "$2"; }
 
 # check_db RUN: the memory's database of run RUN (after the memory stopped).
 LCOLS="iteration, tick, t, delta_hat, theta_1, theta_2, theta_3, theta_4, theta_5, theta_6, theta_7, theta_8, theta_9, theta_10, theta_11"

@@ -35,8 +35,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-fail() { echo "FAIL: $*" >&2; exit 1; }
-note() { echo "[$(date +%T.%N | cut -c1-12)] $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/helpers.sh"
 
 # start NAME CMD... : runs CMD in the background with its stderr+stdout in $T/NAME.log;
 # the pid is in PID_<NAME>.
@@ -46,15 +45,3 @@ start() {
   PIDS+=($!)
   printf -v "PID_$name" '%s' $!
 }
-
-# wait_log FILE PATTERN [SECONDS]: waits until the file contains the pattern.
-wait_log() {
-  local f=$1 pat=$2 secs=${3:-30} i=0
-  while ! grep -q -- "$pat" "$f" 2>/dev/null; do
-    i=$((i + 1))
-    [ $i -le $((secs * 20)) ] || fail "'$pat' did not appear in $(basename "$f") within ${secs}s"
-    sleep 0.05
-  done
-}
-
-sql() { sqlite3 -batch -noheader "$1" "$2"; }

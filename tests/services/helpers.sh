@@ -1,0 +1,17 @@
+# Small shell helpers shared by the process-level tests (sourced by tests/services/lib.sh and
+# tests/netns/run_netns_test.sh). Defines functions only; no traps, no environment.
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+note() { echo "[$(date +%T.%N | cut -c1-12)] $*"; }
+
+# wait_log FILE PATTERN [SECONDS]: waits until the file contains the pattern (polls every 10 ms).
+wait_log() {
+  local f=$1 pat=$2 secs=${3:-30} i=0
+  while ! grep -q -- "$pat" "$f" 2>/dev/null; do
+    i=$((i + 1))
+    [ $i -le $((secs * 100)) ] || fail "'$pat' did not appear in $(basename "$f") within ${secs}s"
+    sleep 0.01
+  done
+}
+
+sql() { sqlite3 -batch -noheader "$1" "$2"; }
