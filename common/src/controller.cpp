@@ -16,13 +16,11 @@ Controller::Controller(const Scenario& s)
       MgL_over_I_(s.model.M * s.model.g * s.model.L / s.model.I),
       sat_model_(s.plant),
       basis_(s.controller.fuzzy_width),
-      law_(make_law(s.controller)),
-      ref_(s.reference, 0) {}
+      law_(make_law(s.controller)) {}
 
 void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
   law_->begin_iteration(prev, n_);
-  ref_ = Reference(sc_.reference, k);
-  ref_steps_ = ReferenceStepper(ref_, dt_);
+  ref_steps_ = ReferenceStepper(Reference(sc_.reference, k), dt_);
   k_ = k;
   next_tick_ = 0;
   done_ = false;
@@ -32,12 +30,6 @@ void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
   // Every sample 0..n is written during the iteration (held values after an abort).
   if (learn_.samples() != std::size_t(n_) + 1 || learn_.theta.size() != (std::size_t(n_) + 1) * kRules)
     learn_.resize(n_);
-}
-
-LearningTrajectory Controller::take_learning() {
-  LearningTrajectory out = std::move(learn_);
-  learn_ = LearningTrajectory{};
-  return out;
 }
 
 void Controller::record(int i) {

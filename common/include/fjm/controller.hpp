@@ -60,8 +60,6 @@ class Controller {
 
   const IterationFigures& figures() const { return fig_; }
   const LearningTrajectory& learning() const { return learn_; }
-  // Hands over the iteration's learning samples (leaves an empty trajectory behind).
-  LearningTrajectory take_learning();
   // Exchanges the iteration's learning samples with `other` (no copy; the next iteration reuses
   // other's storage, every sample of which it overwrites).
   void swap_learning(LearningTrajectory& other) { std::swap(learn_, other); }
@@ -77,7 +75,6 @@ class Controller {
   PlantModel sat_model_;  // for sat(u) in traces only
   FuzzyBasis basis_;
   std::unique_ptr<ControlLaw> law_;
-  Reference ref_;
   ReferenceStepper ref_steps_;
   ErrorTrajectory er_;
   int k_ = -1;
