@@ -16,10 +16,11 @@ option(FJM_BUILD_TESTS "Build the tests" ON)
 option(FJM_BUILD_BENCH "Build the benchmarks" ON)
 option(FJM_BUILD_SERVICES "Build the DDS services (needs Fast DDS)" ON)
 
-add_subdirectory(common)
+# The wire types first: the DDS libraries in common/ link them.
 if(FJM_BUILD_SERVICES)
   add_subdirectory(idl)
 endif()
+add_subdirectory(common)
 add_subdirectory(services)
 if(FJM_BUILD_TESTS)
   enable_testing()

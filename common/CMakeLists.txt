@@ -1,21 +1,27 @@
-# fjm_core: the numerical core. Pure C++17 + Eigen: no DDS, no SQLite, no logging, no file I/O.
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-add_library(fjm_core STATIC
-  src/scenario.cpp
-  src/plant.cpp
-  src/reference.cpp
-  src/error_trajectory.cpp
-  src/fuzzy.cpp
-  src/laws.cpp
-  src/controller.cpp
-  src/drift.cpp
-  src/simulator.cpp
-  src/report.cpp
-)
-target_include_directories(fjm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fjm_core PUBLIC Eigen3::Eigen)
-# -fno-math-errno: libm calls need not set errno (same results, fewer wrappers and barriers).
-target_compile_options(fjm_core PRIVATE -fno-math-errno)
-
-# fjm_scenario_io: YAML scenario files <-> fjm::Scenario (yaml-cpp), and the JSON result lines.
+# Every library of fjm-ailc, one CMake target each, lowest layer first. Each links only what it
+# needs (see deploy/ARCHITECTURE.md for the layers):
+#
+#   fjm_cli          exit-code table, command-line parsing, top-level catch-all (CLI11).
+#   fjm_core         numerical core: plant, reference, error trajectory, fuzzy basis, laws,
+#                    controller, figures. C++17 + Eigen only: no DDS, SQLite, logging or I/O.
+#   fjm_scenario_io  YAML scenario files <-> fjm::Scenario (yaml-cpp), canonical dump and hash.
+#   fjm_store        the learning history's SQLite file (SQLiteCpp). No DDS.
+#   fjm_history      fjm-history's queries, CSV export and gnuplot figures (fjm_store). No DDS.
+#   fjm_protocol     core structs <-> IDL wire types, learning chunks, sample checks (DDS types,
+#                    no DDS entities).               [FJM_BUILD_SERVICES]
+#   fjm_nodes        the service logic (plant, controller, memory nodes) fed by events through
+#                    a port; its test double; the sample filter. No DDS entity. [FJM_BUILD_SERVICES]
+#   fjm_transport    Fast DDS participant, typed readers and writers, topic QoS.  [FJM_BUILD_SERVICES]
+#   fjm_app          flags, logging, QoS profile lookup, signals of the service programs.
+#                                                    [FJM_BUILD_SERVICES]
+add_subdirectory(cli)
+add_subdirectory(core)
 add_subdirectory(scenario_io)
+add_subdirectory(store)
+add_subdirectory(history)
+if(FJM_BUILD_SERVICES)
+  add_subdirectory(protocol)
+  add_subdirectory(nodes)
+  add_subdirectory(transport)
+  add_subdirectory(app)
+endif()

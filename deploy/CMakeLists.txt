@@ -1,4 +1,4 @@
-# Data files of the install tree: the Fast DDS XML profiles (services/app looks them up at
+# Data files of the install tree: the Fast DDS XML profiles (common/app looks them up at
 # <prefix>/share/fjm-ailc/qos/fjm_fastdds_profiles.xml) and the scenarios (the container image and
 # deploy/compose.yaml refer to <prefix>/share/fjm-ailc/scenarios/*.yaml).
 install(DIRECTORY qos/ DESTINATION share/fjm-ailc/qos FILES_MATCHING PATTERN "*.xml")

@@ -1,6 +1,7 @@
 # Wire types generated from fjm.idl at build time (no generated file is committed).
 #
-#   fjm_idl_fastdds  STATIC  Fast DDS C++ types (fastddsgen), headers in ${CMAKE_CURRENT_BINARY_DIR}/fastdds
+#   fjm_idl_types    STATIC  the C++ value types (fastddsgen: fjm.h), fastcdr only, headers in ${CMAKE_CURRENT_BINARY_DIR}/fastdds
+#   fjm_idl_fastdds  STATIC  their Fast DDS type supports (fjmPubSubTypes), links fastrtps
 #   fjm_idl_cyclone  STATIC  Cyclone DDS C types (idlc), headers in ${CMAKE_CURRENT_BINARY_DIR}/cyclone,
 #                            only when Cyclone DDS is installed (for a foreign-vendor monitor)
 #
@@ -30,9 +31,19 @@ add_custom_command(
   COMMENT "fastddsgen: generating Fast DDS types from fjm.idl"
   VERBATIM)
 
-add_library(fjm_idl_fastdds STATIC ${FJM_FASTDDS_GENERATED})
-target_include_directories(fjm_idl_fastdds PUBLIC ${FJM_FASTDDS_DIR})
-target_link_libraries(fjm_idl_fastdds PUBLIC fastrtps fastcdr)
+# fjm_idl_types: the wire types as plain C++ value classes (fjm.h / fjm.cxx): serialisation with
+# fastcdr, and fastrtps' header-only fixed_string; no DDS entity, no libfastrtps. The service
+# logic (common/protocol, common/nodes) uses only these, so it is tested without DDS.
+add_library(fjm_idl_types STATIC ${FJM_FASTDDS_DIR}/fjm.cxx ${FJM_FASTDDS_DIR}/fjm.h)
+# (The include directories are read here: imported targets are visible only in this directory.)
+get_target_property(FJM_FASTRTPS_INCLUDE_DIRS fastrtps INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(fjm_idl_types PUBLIC ${FJM_FASTDDS_DIR} ${FJM_FASTRTPS_INCLUDE_DIRS})
+target_link_libraries(fjm_idl_types PUBLIC fastcdr)
+set_target_properties(fjm_idl_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# fjm_idl_fastdds: the Fast DDS type supports (fjmPubSubTypes), for the transport.
+add_library(fjm_idl_fastdds STATIC ${FJM_FASTDDS_DIR}/fjmPubSubTypes.cxx ${FJM_FASTDDS_DIR}/fjmPubSubTypes.h)
+target_link_libraries(fjm_idl_fastdds PUBLIC fjm_idl_types fastrtps)
 set_target_properties(fjm_idl_fastdds PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 find_package(CycloneDDS QUIET)

@@ -1,16 +1,14 @@
+# Executables only: each main.cpp parses its flags and wires library objects from common/.
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 add_subdirectory(sim)
+add_subdirectory(history)
 
 if(FJM_BUILD_SERVICES)
-  add_subdirectory(transport)
-  add_subdirectory(protocol)
   add_subdirectory(memory)
-  add_subdirectory(app)
   add_subdirectory(plant)
   add_subdirectory(controller)
   add_subdirectory(bench_pingpong)
-  add_subdirectory(history)
   if(TARGET fjm_idl_cyclone)
     add_subdirectory(monitor)
   endif()

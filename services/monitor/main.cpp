@@ -10,7 +10,7 @@
 //   3. one reader each, with QoS compatible with the controller's writers,
 //   4. a waitset loop that takes what arrived and prints it.
 //
-// QoS of the controller's writers (services/transport/src/qos.cpp) and of our readers:
+// QoS of the controller's writers (common/transport/src/qos.cpp) and of our readers:
 //   fjm/tracking_error     writer: reliable, volatile, keep last 1000
 //                          reader: reliable, volatile, keep all (nothing is dropped here)
 //   fjm/iteration_summary  writer: reliable, transient local, keep last 256

@@ -1,8 +1,10 @@
 # fjm_app: what every service process shares: common flags, logging, QoS profile lookup, signals.
 find_package(spdlog REQUIRED)
-add_library(fjm_app STATIC src/app.cpp)
+find_package(CLI11 REQUIRED)
+file(GLOB FJM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(fjm_app STATIC ${FJM_APP_SOURCES})
 target_include_directories(fjm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fjm_app PUBLIC fjm_transport spdlog::spdlog CLI11::CLI11)
+target_link_libraries(fjm_app PUBLIC fjm_transport fjm_nodes fjm_cli spdlog::spdlog CLI11::CLI11)
 target_compile_definitions(fjm_app PRIVATE
   FJM_SOURCE_QOS_PROFILE="${CMAKE_SOURCE_DIR}/deploy/qos/fjm_fastdds_profiles.xml"
   FJM_INSTALL_QOS_PROFILE="${CMAKE_INSTALL_PREFIX}/share/fjm-ailc/qos/fjm_fastdds_profiles.xml")

@@ -639,11 +639,7 @@ std::string LearningStore::integrity_check() {
 
 std::uint64_t LearningStore::checksum(const LearningTrajectory& lt) { return fjm::checksum(lt); }
 
-std::string LearningStore::checksum_hex(std::uint64_t c) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016" PRIx64, c);
-  return buf;
-}
+std::string LearningStore::checksum_hex(std::uint64_t c) { return fjm::checksum_hex(c); }
 
 std::string LearningStore::utc_now_iso() { return utc_stamp(false); }
 

@@ -5,20 +5,6 @@
 
 namespace fjm {
 
-std::uint64_t checksum(const LearningTrajectory& lt) {
-  std::uint64_t h = 14695981039346656037ull;
-  auto fnv = [&h](const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) {
-      h ^= p[i];
-      h *= 1099511628211ull;
-    }
-  };
-  fnv(lt.theta.data(), lt.theta.size() * sizeof(double));
-  fnv(lt.delta.data(), lt.delta.size() * sizeof(double));
-  return h;
-}
-
 void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n) {
   if (prev) {
     if (prev->n != n || prev->samples() != std::size_t(n) + 1 ||

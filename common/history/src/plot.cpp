@@ -27,7 +27,7 @@
 #include <sstream>
 
 #include "fjm/scenario_io.hpp"
-#include "history.hpp"
+#include "fjm/history.hpp"
 
 namespace fjm::history {
 

@@ -2,4 +2,4 @@
 # checksums and sample checks shared by the services (no DDS entities, no I/O).
 add_library(fjm_protocol STATIC src/protocol.cpp)
 target_include_directories(fjm_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fjm_protocol PUBLIC fjm_core fjm_idl_fastdds)
+target_link_libraries(fjm_protocol PUBLIC fjm_core fjm_idl_types)

@@ -1,4 +1,4 @@
-#include "history.hpp"
+#include "fjm/history.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>

@@ -13,7 +13,7 @@
 
 #include "fjm/report.hpp"
 #include "fjm/store.hpp"
-#include "history.hpp"
+#include "fjm/history.hpp"
 
 namespace {
 

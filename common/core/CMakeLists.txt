@@ -1,0 +1,20 @@
+# fjm_core: the numerical core. Pure C++17 + Eigen: no DDS, no SQLite, no logging, no file I/O.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+add_library(fjm_core STATIC
+  src/scenario.cpp
+  src/plant.cpp
+  src/reference.cpp
+  src/error_trajectory.cpp
+  src/fuzzy.cpp
+  src/learning_trajectory.cpp
+  src/laws.cpp
+  src/controller.cpp
+  src/drift.cpp
+  src/simulator.cpp
+  src/report.cpp
+)
+target_include_directories(fjm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fjm_core PUBLIC Eigen3::Eigen)
+# -fno-math-errno: libm calls need not set errno (same results, fewer wrappers and barriers).
+target_compile_options(fjm_core PRIVATE -fno-math-errno)
+

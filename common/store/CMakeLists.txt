@@ -1,0 +1,7 @@
+# fjm_store: the learning history's SQLite file (SQLiteCpp; no DDS), used by fjm-memory,
+# fjm-sim --db and fjm-history.
+find_package(SQLiteCpp REQUIRED)
+add_library(fjm_store STATIC src/store.cpp)
+target_include_directories(fjm_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fjm_store PUBLIC fjm_core PRIVATE SQLiteCpp)
+target_compile_features(fjm_store PUBLIC cxx_std_17)

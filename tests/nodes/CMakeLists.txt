@@ -1,0 +1,11 @@
+# test_nodes: the service nodes (plant, controller, memory) driven through the port's test double
+# (fjm/nodes/testing.hpp): no DDS, no process. Every tests/nodes/test_*.cpp is part of it.
+find_package(Threads REQUIRED)
+file(GLOB FJM_NODE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(test_nodes ${FJM_NODE_TESTS})
+target_link_libraries(test_nodes PRIVATE fjm_nodes fjm_scenario_io Threads::Threads GTest::gtest_main GTest::gmock)
+target_include_directories(test_nodes PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
+target_compile_definitions(test_nodes PRIVATE
+  FJM_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/deploy/scenarios"
+  FJM_FIXTURE_DIR="${CMAKE_SOURCE_DIR}/tests/fixtures")
+gtest_discover_tests(test_nodes PROPERTIES LABELS "nodes" TIMEOUT 120)
