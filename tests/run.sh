@@ -4,6 +4,9 @@
 #   bash tests/run.sh -LE "container|netns"   # extra arguments go to ctest: here without the
 #                                             # podman image test and the network-namespace test
 #   bash tests/run.sh -L core                 # only the numerical core
+# A full run (no arguments, as in CI) then builds again without DDS (-DFJM_BUILD_SERVICES=OFF,
+# into ${FJM_CORE_BUILD_DIR:-build-core}) and runs that build's tests: fjm-sim, fjm-history and
+# the libraries under them must build and pass with no Fast DDS at all.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,
@@ -14,3 +17,22 @@ build=${FJM_BUILD_DIR:-$top/build}
 cd "$build"
 # Tests are parallel-safe: each picks its own DDS domain id and temporary directory.
 ctest --output-on-failure -j2 --timeout 900 "$@"
+if [ $# -eq 0 ]; then
+  core_build=${FJM_CORE_BUILD_DIR:-$top/build-core}
+  echo "tests/run.sh: building without DDS (FJM_BUILD_SERVICES=OFF) in $core_build"
+  cmake -S "$top" -B "$core_build" -DCMAKE_BUILD_TYPE=Release -DFJM_BUILD_SERVICES=OFF \
+    -DFJM_BUILD_BENCH=OFF >/dev/null
+  cmake --build "$core_build" -j"${FJM_JOBS:-2}"
+  # fjm-sim and fjm-history link no DDS library (in either build), nor do the node unit tests.
+  for exe in "$core_build/services/sim/fjm-sim" "$core_build/services/history/fjm-history" \
+             "$build/services/sim/fjm-sim" "$build/services/history/fjm-history" \
+             "$build/tests/nodes/test_nodes"; do
+    [ -x "$exe" ] || continue
+    if ldd "$exe" | grep -Eq "libfastrtps|libddsc"; then
+      echo "tests/run.sh: $exe links a DDS library" >&2
+      exit 1
+    fi
+  done
+  cd "$core_build"
+  ctest --output-on-failure -j2 --timeout 900 -LE container
+fi
