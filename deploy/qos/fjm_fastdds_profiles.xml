@@ -23,7 +23,7 @@
   of a participant that has no shared-memory transport (this udp_only profile, or --udp-only).
 
   The code sets the semantics of each topic (reliability, history, durability, liveliness:
-  docs/architecture.md); the default data_writer / data_reader profiles below carry the
+  deploy/ARCHITECTURE.md); the default data_writer / data_reader profiles below carry the
   reliability timing: a lost sample of the lockstep is repaired within one heartbeat period
   (Fast DDS default: 3 s) instead of stalling the loop.
 -->

@@ -1,4 +1,4 @@
-// QoS of the fjm topics (docs/architecture.md, topics table), as a small value type applied on
+// QoS of the fjm topics (deploy/ARCHITECTURE.md, topics table), as a small value type applied on
 // top of the publisher's / subscriber's default QoS (which carry the XML default profiles, e.g.
 // heartbeat and NACK timing), so XML tunes timing and this code fixes the semantics.
 #pragma once
