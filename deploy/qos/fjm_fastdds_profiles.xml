@@ -20,7 +20,7 @@
   Data-sharing is not a transport: with its default (AUTO) Fast DDS moves bounded samples between
   endpoints of one host through /dev/shm even when the participant has UDPv4 only. It is an
   endpoint QoS, so a participant profile cannot turn it off; fjm_transport does, on every endpoint
-  of a participant that has no shared-memory transport (this udp_only profile, or --udp-only).
+  of a participant that has no shared-memory transport (this udp_only profile, or the flag udp-only).
 
   The code sets the semantics of each topic (reliability, history, durability, liveliness:
   deploy/ARCHITECTURE.md); the default data_writer / data_reader profiles below carry the
