@@ -12,6 +12,7 @@ const char* to_string(Reject r) {
     case Reject::UnknownRun: return "of unknown runs";
     case Reject::Committed: return "of committed iterations";
     case Reject::Duplicate: return "duplicate";
+    case Reject::OutOfRange: return "out of range";
     case Reject::kCount: break;
   }
   return "?";

@@ -22,6 +22,7 @@ enum class Reject : int {
   UnknownRun,   // a run the memory does not know
   Committed,    // for an iteration that is already committed
   Duplicate,    // already received
+  OutOfRange,   // a tick, time or iteration outside the run's range: rejected
   kCount
 };
 

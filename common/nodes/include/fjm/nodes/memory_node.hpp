@@ -1,0 +1,152 @@
+// fjm::nodes::MemoryNode: the learning memory's logic (fjm-memory) as a plain class fed by
+// events. No DDS, no threads, no sleeping, no waiting: the owner (services/memory/main.cpp, or a
+// unit test) hands it the samples and the current time, one call at a time, and it answers
+// through the port (fjm/nodes/port.hpp). It owns no store: it is given one.
+//
+// What it does:
+//  - ResumeRequest: a new run (scenario text parsed and its hash checked before anything is
+//    archived or created; new_run archives the old history), a resume (same scenario hash; the
+//    reply is followed by the last committed iteration's learning trajectory as restore chunks;
+//    a RESUME whose trajectory cannot be loaded becomes REFUSED), or a refusal (empty id,
+//    archived run, hash mismatch, bad text, text and hash disagree). A request id seen before
+//    for the run is answered again without acting twice.
+//  - IterationSummary, LearningChunk, TrackingError: buffered per (run, iteration); iteration k
+//    is committed when its summary and all n + 1 learning samples are here and k = last + 1, and
+//    its trace is complete (ends with its final tick: n, or the abort tick) or the trace grace
+//    passed since the iteration became complete (or its last trace sample). A resend of a
+//    committed iteration is confirmed against the stored checksum, never rewritten; k > last + 1
+//    fails. Every outcome is published on LearningCommitted (ok or not); the WAL is
+//    checkpointed after the confirmation.
+//  - Replies are deferred, never waited for: a reply (and its restore chunks) is held until the
+//    reply (restore) outbox reports a matched reader, or `match_wait` passed; on_timer sends it.
+//  - Every ignored or rejected sample goes through the one SampleFilter (counted per reason).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fjm.h"
+#include "fjm/nodes/port.hpp"
+#include "fjm/nodes/sample_filter.hpp"
+#include "fjm/protocol.hpp"
+#include "fjm/store.hpp"
+
+namespace fjm::nodes {
+
+class MemoryNode {
+ public:
+  struct Options {
+    // How long a complete iteration waits for the tail of its tracking-error trace when the
+    // trace's final tick has not arrived (topics are not ordered with respect to each other),
+    // counted from the completion or the last trace sample. 0: never waits.
+    std::chrono::milliseconds trace_grace{200};
+    // How long a reply (or its restore chunks) is held for a matched reader before it is sent
+    // anyway (the requester's readers may be discovered a little after its request arrived).
+    std::chrono::milliseconds match_wait{std::chrono::seconds(10)};
+  };
+
+  struct Totals {
+    long commits = 0;   // iterations committed
+    long resends = 0;   // resends of committed iterations answered (ok or not)
+    long requests = 0;  // resume requests handled
+    long failed = 0;    // iterations answered with ok = false (resends excluded)
+  };
+
+  MemoryNode(LearningStore& store, Outbox<ResumeReply>& reply, Outbox<LearningChunk>& restore,
+             Outbox<LearningCommitted>& committed, Options options);
+  MemoryNode(LearningStore& store, Outbox<ResumeReply>& reply, Outbox<LearningChunk>& restore,
+             Outbox<LearningCommitted>& committed)
+      : MemoryNode(store, reply, restore, committed, Options{}) {}
+
+  // Store failures inside a handler are logged, never thrown (a bad sample must not end the
+  // service); the node stays consistent with the store.
+  void handle(const ResumeRequest& request, TimePoint now);
+  void handle(const IterationSummary& summary, TimePoint now);
+  void handle(const LearningChunk& chunk, TimePoint now);
+  void handle(const TrackingError& error, TimePoint now);
+
+  // Commits the iterations whose trace grace passed, sends the held replies whose reader is
+  // matched (or whose match_wait passed). Cheap: call it after every event and at
+  // next_deadline().
+  void on_timer(TimePoint now);
+  // The earliest time on_timer has something to do without a new event (a trace-grace deadline,
+  // the end of a held reply's match_wait); nullopt: nothing is waiting. A held reply is also
+  // sent as soon as its reader matches: the owner calls on_timer when a match changes.
+  std::optional<TimePoint> next_deadline() const;
+  // Something is held for a matched reader (the owner may wake on_timer on match changes).
+  bool holding_replies() const { return !held_.empty(); }
+
+  // Shutdown: commits every complete iteration still waiting for its trace tail, and sends the
+  // held replies without waiting for their reader any longer.
+  void finish(TimePoint now);
+
+  const Totals& totals() const { return totals_; }
+  const SampleFilter& filter() const { return filter_; }
+  // The lines of the exit log: "totals: ..." (commits, resends, requests; ignored samples).
+  std::vector<std::string> totals_lines() const;
+  // Iterations buffered, and those of them complete and waiting for their trace tail.
+  std::size_t pending() const { return pending_.size(); }
+  std::size_t waiting() const { return waiting_.size(); }
+
+ private:
+  struct RunState {
+    RunInfo info;
+    int last = -1;  // last committed iteration (0..last all present)
+  };
+  struct Pending {
+    std::optional<IterationSummary> summary;
+    protocol::ChunkAssembler chunks;
+    std::vector<TraceRow> traces;
+    std::optional<TimePoint> ready_since;  // complete, waiting for the trace tail
+    TimePoint last_trace{};
+  };
+  // A reply waiting for its reader, then its restore chunks waiting for theirs.
+  struct Held {
+    ResumeReply reply;
+    std::vector<LearningChunk> chunks;  // the restore (RESUME with a committed iteration)
+    TimePoint request_time;             // when the request was handled
+    TimePoint since;                    // held since (reply, then restore)
+    bool reply_sent = false;
+    double load_ms = 0;                 // the store read of the restored trajectory
+  };
+  using Key = std::pair<std::string, int>;
+
+  RunState* lookup(const std::string& run_id);
+  Pending& pending(const std::string& run_id, int k, const RunState& run);
+  void erase_pending(const Key& key);
+  void drop_pending(const std::string& run_id);
+  void publish_committed(const std::string& run_id, int k, std::size_t samples,
+                         std::uint64_t checksum, bool ok, const std::string& message);
+  void fail_iteration(const std::string& run_id, int k, const std::string& message);
+  void try_complete(const std::string& id, int k, TimePoint now, bool force);
+  TimePoint deadline_of(const Pending& p) const;
+
+  void resume(const ResumeRequest& req, TimePoint now);
+  void remember_and_send(const std::string& id, const ResumeReply& reply, TimePoint now);
+  void send_reply(ResumeReply reply, TimePoint now);
+  void flush_held(TimePoint now, bool force);
+
+  LearningStore& store_;
+  Outbox<ResumeReply>& reply_;
+  Outbox<LearningChunk>& restore_;
+  Outbox<LearningCommitted>& committed_;
+  const Options options_;
+
+  std::map<std::string, RunState> runs_;
+  std::set<std::string> unknown_;
+  std::map<Key, Pending> pending_;
+  std::set<Key> waiting_;  // complete iterations waiting for their trace tail
+  std::map<std::string, ResumeReply> answered_;
+  std::deque<Held> held_;  // replies in request order
+  SampleFilter filter_;
+  Totals totals_;
+};
+
+}  // namespace fjm::nodes
