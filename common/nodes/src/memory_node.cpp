@@ -116,6 +116,7 @@ void MemoryNode::fail_iteration(const std::string& run_id, int k, const std::str
 // ---- resume requests --------------------------------------------------------------------------
 
 void MemoryNode::handle(const ResumeRequest& req, TimePoint now) {
+  request_wall_ = Clock::now();
   guarded([&] { resume(req, now); });
 }
 
@@ -233,7 +234,7 @@ void MemoryNode::remember_and_send(const std::string& id, const ResumeReply& rep
 void MemoryNode::send_reply(ResumeReply reply, TimePoint now) {
   const std::string id = fp::str(reply.run_id());
   Held h;
-  h.request_time = now;
+  h.request_wall = request_wall_;
   h.since = now;
   const int last = reply.last_iteration();
   if (reply.status() == RESUME_RESUME && last >= 0) {
@@ -301,7 +302,7 @@ void MemoryNode::flush_held(TimePoint now, bool force) {
           "run '{}': restored iteration {} ({} samples, {} chunks): db read {:.1f} ms, publish "
           "{:.1f} ms, request to last chunk {:.1f} ms",
           id, h.reply.last_iteration(), h.chunks.front().total_ticks(), h.chunks.size(),
-          h.load_ms, publish_ms, ms_between(h.request_time, now) + publish_ms);
+          h.load_ms, publish_ms, ms_between(h.request_wall, Clock::now()));
     }
     held_.pop_front();
   }

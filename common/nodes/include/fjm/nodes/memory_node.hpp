@@ -111,7 +111,7 @@ class MemoryNode {
   struct Held {
     ResumeReply reply;
     std::vector<LearningChunk> chunks;  // the restore (RESUME with a committed iteration)
-    TimePoint request_time;             // when the request was handled
+    Clock::time_point request_wall;     // when the request came in (wall clock, for the log)
     TimePoint since;                    // held since (reply, then restore)
     bool reply_sent = false;
     double load_ms = 0;                 // the store read of the restored trajectory
@@ -145,6 +145,7 @@ class MemoryNode {
   std::set<Key> waiting_;  // complete iterations waiting for their trace tail
   std::map<std::string, ResumeReply> answered_;
   std::deque<Held> held_;  // replies in request order
+  Clock::time_point request_wall_{};  // wall clock at the current request (logs only)
   SampleFilter filter_;
   Totals totals_;
 };
