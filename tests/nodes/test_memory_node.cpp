@@ -1,15 +1,24 @@
 // fjm::nodes::MemoryNode driven through the port's test doubles: a real SQLite file in a
 // temporary directory per test, fake outboxes, a manual clock. No DDS, no process, no sleeping.
+// And fjm::app::SerialWorker, the one thread of fjm-memory's wiring that feeds the node.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "temp_dir.hpp"
@@ -21,6 +30,8 @@
 #include "fjm/protocol.hpp"
 #include "fjm/scenario_io.hpp"
 #include "fjm/store.hpp"
+// The wiring's worker: header-only in common/app; test_nodes does not link fjm_app.
+#include "../../common/app/include/fjm/app/serial_worker.hpp"
 
 namespace fjm::nodes {
 namespace {
@@ -753,3 +764,96 @@ TEST_F(MemoryNodeTest, FailedPublishIsLoggedNotFatal) {
 
 }  // namespace
 }  // namespace fjm::nodes
+
+// ---- the wiring's worker (fjm-memory: DDS listeners push, one thread feeds the node) ----------
+// (serial_worker.hpp is header-only, in common/app: included by path above, since test_nodes
+// does not link fjm_app.)
+namespace fjm::app {
+namespace {
+
+// What the worker's handlers saw, in order ("e1", "t", "f", ...), with a wait for a count.
+struct Journal {
+  void add(std::string s) {
+    std::lock_guard<std::mutex> lock(m);
+    seen.push_back(std::move(s));
+    cv.notify_all();
+  }
+  bool wait_for(std::function<bool(const std::vector<std::string>&)> pred,
+                std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+    std::unique_lock<std::mutex> lock(m);
+    return cv.wait_for(lock, timeout, [&] { return pred(seen); });
+  }
+  std::vector<std::string> get() {
+    std::lock_guard<std::mutex> lock(m);
+    return seen;
+  }
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::string> seen;
+};
+
+std::size_t count_of(const std::vector<std::string>& v, const std::string& s) {
+  return std::size_t(std::count(v.begin(), v.end(), s));
+}
+
+TEST(SerialWorker, HandlesEventsInOrderThenFinishesOnce) {
+  Journal j;
+  std::thread::id worker_thread;
+  SerialWorker<int> w({[&](int& e, auto) {
+                         worker_thread = std::this_thread::get_id();
+                         if (e == 3) throw std::runtime_error("bad event");  // logged, goes on
+                         j.add("e" + std::to_string(e));
+                       },
+                       [&](auto) { j.add("t"); }, {}, [&](auto) { j.add("f"); }});
+  for (int i = 1; i <= 5; ++i) w.push(i);  // queued before the thread starts
+  w.start();
+  w.stop();
+  w.push(6);  // after stop: ignored
+  w.stop();   // idempotent
+  const auto seen = j.get();
+  std::vector<std::string> events;
+  for (const auto& s : seen)
+    if (s[0] == 'e') events.push_back(s);
+  EXPECT_EQ(events, (std::vector<std::string>{"e1", "e2", "e4", "e5"}));
+  EXPECT_EQ(count_of(seen, "f"), 1u);
+  EXPECT_EQ(seen.back(), "f");
+  EXPECT_GE(count_of(seen, "t"), 5u);  // after every event (the throwing one included)
+  EXPECT_NE(worker_thread, std::this_thread::get_id());
+  EXPECT_EQ(w.queued(), 0u);
+}
+
+TEST(SerialWorker, TimerRunsAtTheDeadlineAndOnWake) {
+  Journal j;
+  std::atomic<bool> armed{true};
+  const auto t0 = std::chrono::steady_clock::now();
+  std::atomic<long long> timer_after_ms{-1};
+  SerialWorker<int> w({[&](int&, auto) {},
+                       [&](auto now) {
+                         if (armed && now >= t0 + std::chrono::milliseconds(50)) {
+                           armed = false;
+                           timer_after_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                now - t0)
+                                                .count();
+                           j.add("deadline");
+                         } else {
+                           j.add("t");
+                         }
+                       },
+                       [&]() -> std::optional<std::chrono::steady_clock::time_point> {
+                         if (armed) return t0 + std::chrono::milliseconds(50);
+                         return std::nullopt;
+                       },
+                       {}});
+  w.start();
+  // No event at all: the timer runs at the deadline.
+  ASSERT_TRUE(j.wait_for([](const auto& v) { return count_of(v, "deadline") == 1; }));
+  EXPECT_GE(timer_after_ms.load(), 50);
+  // No deadline any more: only a wake() runs the timer.
+  const auto before = count_of(j.get(), "t");
+  w.wake();
+  EXPECT_TRUE(j.wait_for([&](const auto& v) { return count_of(v, "t") > before; }));
+  w.stop();
+}
+
+}  // namespace
+}  // namespace fjm::app
