@@ -614,6 +614,30 @@ TEST_F(MemoryNodeTest, ReplyIsHeldUntilItsReaderMatches) {
   EXPECT_FALSE(node->next_deadline());
 }
 
+TEST_F(MemoryNodeTest, RepeatedRequestWhileItsReplyIsHeldIsNotQueuedTwice) {
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  iteration("r", make_lt(0));
+  ASSERT_TRUE(one_commit().ok());
+  reply.matched_ = 0;
+  node->handle(request("r", yaml, hash, 77), clock.now);
+  node->on_timer(clock.advance(1s));
+  node->handle(request("r", yaml, hash, 77), clock.now);  // repeated every second
+  node->on_timer(clock.advance(1s));
+  node->handle(request("r", yaml, hash, 77), clock.now);
+  EXPECT_TRUE(reply.sent_.empty());
+  reply.matched_ = 1;
+  node->on_timer(clock.advance(1ms));
+  const auto sent = reply.take();
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0].status(), RESUME_RESUME);
+  EXPECT_EQ(restore.take().size(), 1u);
+  EXPECT_EQ(node->totals().requests, 4);
+  // Once sent, a repeat is answered again (its reply may have been lost).
+  node->handle(request("r", yaml, hash, 77), clock.now);
+  EXPECT_EQ(reply.take().size(), 1u);
+  EXPECT_EQ(restore.take().size(), 1u);
+}
+
 TEST_F(MemoryNodeTest, ReplyIsSentAnywayAfterTenSeconds) {
   reply.matched_ = 0;
   node->handle(request("r", yaml, hash, 5), clock.now);

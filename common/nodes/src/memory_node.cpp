@@ -130,6 +130,14 @@ void MemoryNode::resume(const ResumeRequest& req, TimePoint now) {
   if (req.request_id() != 0) {
     auto it = answered_.find(id);
     if (it != answered_.end() && it->second.request_id() == req.request_id()) {
+      for (const auto& h : held_) {
+        if (!h.reply_sent && fp::str(h.reply.run_id()) == id &&
+            h.reply.request_id() == req.request_id()) {
+          spdlog::info("run '{}': request {} seen before, its answer waits for a reader", id,
+                       req.request_id());
+          return;
+        }
+      }
       spdlog::info("run '{}': request {} seen before, answering it again", id, req.request_id());
       send_reply(it->second, now);
       return;

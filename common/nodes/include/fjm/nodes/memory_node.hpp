@@ -9,7 +9,8 @@
 //    reply is followed by the last committed iteration's learning trajectory as restore chunks;
 //    a RESUME whose trajectory cannot be loaded becomes REFUSED), or a refusal (empty id,
 //    archived run, hash mismatch, bad text, text and hash disagree). A request id seen before
-//    for the run is answered again without acting twice.
+//    for the run is answered again without acting twice (and not queued twice while its first
+//    answer still waits for a reader).
 //  - IterationSummary, LearningChunk, TrackingError: buffered per (run, iteration); iteration k
 //    is committed when its summary and all n + 1 learning samples are here and k = last + 1, and
 //    its trace is complete (ends with its final tick: n, or the abort tick) or the trace grace
