@@ -7,5 +7,6 @@ target_link_libraries(test_scenario PRIVATE fjm_scenario_io fjm_core GTest::gmoc
 # Relative to this directory (tests/scenario), so that the test also builds from a scratch tree.
 target_compile_definitions(test_scenario PRIVATE
   FJM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../golden"
-  FJM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/scenarios")
+  FJM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/scenarios"
+  FJM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../..")
 gtest_discover_tests(test_scenario PROPERTIES LABELS "scenario")

@@ -501,6 +501,78 @@ TEST(ScenarioDump, HashIgnoresNameButNotValues) {
   EXPECT_NE(fjm::scenario_hash(fjm::load_scenario_file(kGoldenDir + "/paper_m1_kc0.2.yaml")), h);
 }
 
+// The canonical dump and the hash are part of the stored history (runs.scenario_hash): pinned for
+// every scenario file of the repository (values recorded before the declaration-driven dump; the
+// fixture hashes are the ones stored in tests/fixtures/history_v1/history_v1.db), and for the
+// synthetic scenarios that exercise every optional key. `dump` is FNV-1a 64 of the whole
+// scenario_to_yaml text (name line included), `hash` is scenario_hash_hex.
+std::string fnv_hex(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (char ch : text) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 0x100000001b3ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+struct Pinned {
+  std::string file, hash, dump;
+};
+
+TEST(ScenarioDump, PinnedHashesOfEveryRepositoryScenario) {
+  const std::vector<Pinned> pinned = {
+      {"deploy/scenarios/paper_m1_kc0.07.yaml", "669957bb6cbafc28", "5b91acff0cac09ef"},
+      {"deploy/scenarios/paper_m1_kc0.2.yaml", "c96e0a7d215e58cf", "e99fafe2a3e5937b"},
+      {"deploy/scenarios/paper_m1_kc0.4.yaml", "aa44e516aca85494", "a35800c174a55c42"},
+      {"deploy/scenarios/paper_m1_kc0.6.yaml", "c1c4b15b68080a56", "239807faa222d706"},
+      {"deploy/scenarios/paper_m2_eta10.yaml", "f52e15d55c2ce850", "84c8eb70d5c633d2"},
+      {"deploy/scenarios/paper_m2_eta15.yaml", "9f564d1a266b8eb7", "09e33cca200755d8"},
+      {"deploy/scenarios/paper_m2_eta20.yaml", "a93d684ae061e47f", "999b0c964678f9fc"},
+      {"deploy/scenarios/paper_m3_robust.yaml", "5b7ae31b07a1e005", "16412b9f1a603c09"},
+      {"deploy/scenarios/short_m1_T1.yaml", "37d2a098a1b65ec3", "3ded085093999b91"},
+      {"tests/golden/paper_m1.yaml", "669957bb6cbafc28", "5b50f5eae24b9847"},
+      {"tests/golden/paper_m1_kc0.2.yaml", "c96e0a7d215e58cf", "5d1beb2b1f1dcf2c"},
+      {"tests/golden/paper_m1_kc0.4.yaml", "aa44e516aca85494", "c828145b0fa935a1"},
+      {"tests/golden/paper_m1_kc0.6.yaml", "c1c4b15b68080a56", "c114045d454a5be5"},
+      {"tests/golden/paper_m2_eta10.yaml", "f52e15d55c2ce850", "fde031dbf1c96e3f"},
+      {"tests/golden/paper_m2_eta15.yaml", "9f564d1a266b8eb7", "1c48c0270ac5f919"},
+      {"tests/golden/paper_m2_eta20.yaml", "a93d684ae061e47f", "39291da5f46646d9"},
+      {"tests/golden/paper_m3.yaml", "5b7ae31b07a1e005", "59e2cfcab899bd45"},
+      {"tests/fixtures/history_v1/fixture-abort.yaml", "5ec7cf9bb2a73c35", "474df98ae05fc9d9"},
+      {"tests/fixtures/history_v1/fixture.yaml", "3e054bb710a0ba17", "a051a236f3e4ebdb"},
+  };
+  std::vector<std::string> files;
+  for (const auto& dir : {"deploy/scenarios", "tests/golden", "tests/fixtures/history_v1"})
+    for (const auto& f : yaml_files(std::string(FJM_SOURCE_DIR) + "/" + dir))
+      files.push_back(fs::relative(f, FJM_SOURCE_DIR).generic_string());
+  std::vector<std::string> want;
+  for (const auto& p : pinned) want.push_back(p.file);
+  std::sort(files.begin(), files.end());
+  std::sort(want.begin(), want.end());
+  EXPECT_EQ(files, want) << "a scenario file was added or removed: pin its hash here";
+  for (const auto& p : pinned) {
+    SCOPED_TRACE(p.file);
+    const fjm::Scenario s = fjm::load_scenario_file(std::string(FJM_SOURCE_DIR) + "/" + p.file);
+    EXPECT_EQ(fjm::scenario_hash_hex(s), p.hash);
+    EXPECT_EQ(fnv_hex(fjm::scenario_to_yaml(s)), p.dump);
+  }
+}
+
+TEST(ScenarioDump, PinnedDumpsOfTheOptionalKeys) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {everything_yaml(), "bee23d7ecbf43623"},
+      {remove_line(base_m3(), "  kc: 0.07"), "7119810819a4debb"},
+      {add_after(base_m2(), "  kc: 0.07", "  switching: sign\n  on_violation: monitor"), "f511b87e7fe493cd"},
+      {add_after(kBaseM1, "  kc: 0.07", "  delta_law: smooth\n  on_violation: abort"), "ce2b563519fdc922"},
+  };
+  for (const auto& [yaml, dump] : cases) {
+    const std::string text = fjm::scenario_to_yaml(fjm::parse_scenario(yaml));
+    EXPECT_EQ(fnv_hex(text), dump) << text;
+  }
+}
+
 TEST(ScenarioDump, FlowAndBlockStylesGiveTheSameScenario) {
   // paper_m1.yaml is flow style, paper_m1_kc0.2.yaml block style; same values except kc.
   fjm::Scenario flow = fjm::load_scenario_file(kGoldenDir + "/paper_m1.yaml");
