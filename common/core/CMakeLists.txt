@@ -13,6 +13,9 @@ add_library(fjm_core STATIC
   src/simulator.cpp
   src/report.cpp
 )
+# One file per control law (src/laws/<name>.cpp, listed once in src/laws.cpp): no edit here.
+file(GLOB FJM_LAW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/laws/*.cpp)
+target_sources(fjm_core PRIVATE ${FJM_LAW_SOURCES})
 target_include_directories(fjm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fjm_core PUBLIC Eigen3::Eigen)
 # -fno-math-errno: libm calls need not set errno (same results, fewer wrappers and barriers).

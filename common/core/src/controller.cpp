@@ -12,8 +12,8 @@ Controller::Controller(const Scenario& s)
       n_(s.timing.ticks()),
       dt_(s.timing.dt),
       Ts_(s.timing.Ts),
-      K_over_I_(s.model.K / s.model.I),
-      MgL_over_I_(s.model.M * s.model.g * s.model.L / s.model.I),
+      K_over_I_(s.model.K_over_I()),
+      MgL_over_I_(s.model.MgL_over_I()),
       sat_model_(s.plant),
       basis_(s.controller.fuzzy_width),
       law_(make_law(s.controller)) {}
@@ -86,11 +86,11 @@ TickOutput Controller::step(int i, const State& x) {
     ts.lower = ts.upper = std::numeric_limits<double>::quiet_NaN();
   }
 
-  // 2. constraint: M1 aborts at tick i, the estimates are held for ticks i..n.
+  // 2. constraint: a law that enforces it (M1) aborts at tick i (unless on_violation: monitor),
+  // the estimates are held for ticks i..n.
   if (kc && a1 >= *kc) {
     fig_.violated = true;
-    if (sc_.controller.method == Method::M1 &&
-        sc_.controller.on_violation == ViolationPolicy::Abort) {
+    if (law_->aborts_on_violation()) {
       for (int j = i; j <= n_; ++j) record(j);
       fig_.abort_tick = i;
       fig_.delta_T = law_->delta();

@@ -1,9 +1,21 @@
+// The ControlLaw base, the law registry and make_law. The laws themselves: src/laws/<name>.cpp.
 #include "fjm/laws.hpp"
 
-#include <cmath>
+#include <algorithm>
+#include <cstring>
 #include <stdexcept>
 
+// The built-in laws, one line each: law_<name>() returns the LawSpec defined in src/laws/<name>.cpp.
+#define FJM_BUILTIN_LAWS(X) \
+  X(m1)                     \
+  X(m2)                     \
+  X(m3)
+
 namespace fjm {
+
+#define FJM_DECLARE_LAW(name) const LawSpec& law_##name();
+FJM_BUILTIN_LAWS(FJM_DECLARE_LAW)
+#undef FJM_DECLARE_LAW
 
 void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n) {
   if (prev) {
@@ -14,8 +26,8 @@ void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n) {
                                   std::to_string(n + 1));
     prev_ = prev;
     const double* th = prev->theta_at(n);
-    // M3 has no theta: its theta stays zero whatever the stored trajectory holds.
-    for (int l = 0; l < kRules; ++l) theta_[l] = method() == Method::M3 ? 0.0 : th[l];
+    const bool theta = learns_theta();
+    for (int l = 0; l < kRules; ++l) theta_[l] = theta ? th[l] : 0.0;
     delta_ = prev->delta[std::size_t(n)];
   } else {
     prev_ = nullptr;
@@ -24,101 +36,93 @@ void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n) {
   }
 }
 
-double ControlLaw::sw(double v) const {
-  if (p_.switching == Switching::Sign) return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0);
-  return std::tanh(v / p_.iota);
-}
-
 namespace {
 
-double dot(const Basis& a, const Basis& b) {
-  double r = 0.0;
-  for (int l = 0; l < kRules; ++l) r += a[l] * b[l];
-  return r;
+void check_spec(const LawSpec& spec, const std::vector<const LawSpec*>& others) {
+  const std::string name = spec.name ? spec.name : "";
+  if (name.empty() || name.size() > 15)
+    throw std::logic_error("register_law: the name '" + name + "' must have 1 to 15 characters");
+  if (!spec.make) throw std::logic_error("register_law: law " + name + " has no factory");
+  for (const LawSpec* o : others)
+    if (name == o->name) throw std::logic_error("register_law: law " + name + " is already registered");
+  for (const ControllerKey& k : spec.keys) {
+    for (const ControllerKey& c : controller_level_keys())
+      if (std::strcmp(k.key, c.key) == 0)
+        throw std::logic_error("register_law: law " + name + " redeclares the controller key " +
+                               k.key);
+    // One key name, one meaning: the same storage and kind in every law that declares it.
+    for (const LawSpec* o : others)
+      for (const ControllerKey& ok : o->keys)
+        if (std::strcmp(k.key, ok.key) == 0 &&
+            (k.kind != ok.kind || k.field != ok.field || k.rank != ok.rank))
+          throw std::logic_error("register_law: law " + name + " declares key " + k.key +
+                                 " differently from law " + o->name);
+  }
 }
 
-class LawM1 final : public ControlLaw {
- public:
-  explicit LawM1(const ControllerParams& p) : ControlLaw(p), kc2_(*p.kc * *p.kc) {}
-  Method method() const override { return Method::M1; }
-
-  double control(const TickSignals& sig) const override {
-    const double rho = 1.0 / (kc2_ - sig.eps1 * sig.eps1);
-    const double sr = sig.s * rho;
-    return -p_.c1 * sig.s / rho - delta_ * sw(sr) - dot(theta_, sig.phi);
-  }
-
-  void advance(int i, const TickSignals& sig, double dt) override {
-    const double rho = 1.0 / (kc2_ - sig.eps1 * sig.eps1);
-    const double sr = sig.s * rho;
-    const double* tp = prev_theta(i);
-    const double z = p_.zeta, a = p_.alpha;
-    for (int l = 0; l < kRules; ++l) {
-      const double d = (-z * theta_[l] + z * tp[l] + p_.eta * sr * sig.phi[l]) / (1.0 - z);
-      theta_[l] += dt * d;
-    }
-    const double drive =
-        p_.delta_law == DeltaLaw::Smooth ? sr * std::tanh(sr / p_.iota) : std::fabs(sr);
-    const double dd = (-a * delta_ + a * prev_delta(i) + p_.beta * drive) / (1.0 - a);
-    delta_ += dt * dd;
-  }
-
- private:
-  double kc2_;
-};
-
-class LawM2 final : public ControlLaw {
- public:
-  explicit LawM2(const ControllerParams& p) : ControlLaw(p) {}
-  Method method() const override { return Method::M2; }
-
-  double control(const TickSignals& sig) const override {
-    return -p_.c1 * sig.s - dot(theta_, sig.phi) - delta_ * std::tanh(sig.s / p_.iota);
-  }
-
-  void advance(int i, const TickSignals& sig, double dt) override {
-    const double* tp = prev_theta(i);
-    const double z = p_.zeta, a = p_.alpha;
-    for (int l = 0; l < kRules; ++l) {
-      const double d = (-z * theta_[l] + z * tp[l] + p_.eta * sig.s * sig.phi[l]) / (1.0 - z);
-      theta_[l] += dt * d;
-    }
-    const double dd = (-a * delta_ + a * prev_delta(i) +
-                       p_.beta * sig.s * std::tanh(sig.s / p_.iota)) /
-                      (1.0 - a);
-    delta_ += dt * dd;
-  }
-};
-
-class LawM3 final : public ControlLaw {
- public:
-  explicit LawM3(const ControllerParams& p) : ControlLaw(p) {}
-  Method method() const override { return Method::M3; }
-
-  double control(const TickSignals& sig) const override {
-    return -p_.c1 * sig.s - delta_ * sw(sig.s);
-  }
-
-  void advance(int i, const TickSignals& sig, double dt) override {
-    const double z = p_.zeta;
-    const double d = (-z * delta_ + z * prev_delta(i) + p_.eta * std::fabs(sig.s)) / (1.0 - z);
-    delta_ += dt * d;
-  }
-};
+std::vector<const LawSpec*>& registry() {
+  static std::vector<const LawSpec*> laws = [] {
+    std::vector<const LawSpec*> v;
+#define FJM_LIST_LAW(name) \
+  check_spec(law_##name(), v); \
+  v.push_back(&law_##name());
+    FJM_BUILTIN_LAWS(FJM_LIST_LAW)
+#undef FJM_LIST_LAW
+    return v;
+  }();
+  return laws;
+}
 
 }  // namespace
 
+const std::vector<const LawSpec*>& registered_laws() { return registry(); }
+
+const LawSpec* find_law(const std::string& name) {
+  for (const LawSpec* l : registry())
+    if (name == l->name) return l;
+  return nullptr;
+}
+
+const LawSpec& law_spec(const Method& m) {
+  const LawSpec* l = find_law(m.name());
+  if (!l) throw std::invalid_argument(std::string("unknown method '") + m.name() + "'");
+  return *l;
+}
+
+bool register_law(const LawSpec& spec) {
+  auto& laws = registry();
+  check_spec(spec, laws);
+  laws.push_back(&spec);
+  return true;
+}
+
+std::vector<const ControllerKey*> controller_keys(const LawSpec& law) {
+  std::vector<const ControllerKey*> out;
+  for (const ControllerKey& k : controller_level_keys()) out.push_back(&k);
+  for (const ControllerKey& k : law.keys) out.push_back(&k);
+  std::stable_sort(out.begin(), out.end(),
+                   [](const ControllerKey* a, const ControllerKey* b) { return a->rank < b->rank; });
+  return out;
+}
+
+std::string law_names(bool only_enforcing) {
+  std::vector<std::string> names;
+  for (const LawSpec* l : registry())
+    if (!only_enforcing || l->constraint == LawSpec::Constraint::Enforced) names.push_back(l->name);
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    out += (i == 0 ? "" : (i + 1 == names.size() ? " or " : ", ")) + names[i];
+  return out;
+}
+
 std::unique_ptr<ControlLaw> make_law(const ControllerParams& p) {
-  switch (p.method) {
-    case Method::M1:
-      if (!p.kc) throw std::invalid_argument("M1 needs kc");
-      return std::make_unique<LawM1>(p);
-    case Method::M2:
-      return std::make_unique<LawM2>(p);
-    case Method::M3:
-      return std::make_unique<LawM3>(p);
-  }
-  throw std::invalid_argument("unknown method");
+  const LawSpec& spec = law_spec(p.method);
+  const bool enforced = spec.constraint == LawSpec::Constraint::Enforced;
+  if (enforced && !p.kc) throw std::invalid_argument(std::string(spec.name) + " needs kc");
+  std::unique_ptr<ControlLaw> law = spec.make(p);
+  law->method_ = Method(spec.name);
+  law->aborts_ = enforced && p.on_violation == ViolationPolicy::Abort;
+  return law;
 }
 
 }  // namespace fjm

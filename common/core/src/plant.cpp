@@ -5,8 +5,8 @@
 namespace fjm {
 
 PlantModel::PlantModel(const PlantParams& p)
-    : K_over_I_(p.K / p.I),
-      MgL_over_I_(p.M * p.g * p.L / p.I),
+    : K_over_I_(p.K_over_I()),
+      MgL_over_I_(p.MgL_over_I()),
       K_over_J_(p.K / p.J),
       inv_J_(1.0 / p.J),
       u_min_(p.u_min),

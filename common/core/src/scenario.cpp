@@ -1,24 +1,24 @@
-// Scenario checks (validate), Timing::ticks() and to_string(Method).
-// Part of the pure core (fjm_core): standard library only, no I/O.
+// The scenario key declarations (fjm/scenario_keys.hpp), validate(), Timing::ticks() and
+// to_string(Method). Part of the pure core (fjm_core): standard library only, no I/O.
 #include "fjm/scenario.hpp"
 
 #include <charconv>
 #include <climits>
 #include <cmath>
+#include <limits>
+#include <ostream>
 #include <string>
+
+#include "fjm/laws.hpp"
+#include "fjm/scenario_keys.hpp"
 
 namespace fjm {
 
 int Timing::ticks() const { return static_cast<int>(std::llround(T / dt)); }
 
-const char* to_string(Method m) {
-  switch (m) {
-    case Method::M1: return "M1";
-    case Method::M2: return "M2";
-    case Method::M3: return "M3";
-  }
-  return "?";
-}
+const char* to_string(const Method& m) { return m.name(); }
+
+std::ostream& operator<<(std::ostream& os, const Method& m) { return os << m.name(); }
 
 namespace {
 
@@ -36,76 +36,233 @@ std::string term(double coef, const char* power) {
   return (std::signbit(coef) ? " - " + num(-coef) : " + " + num(coef)) + power;
 }
 
-std::string idx(const std::string& key, std::size_t i) {
-  return key + "[" + std::to_string(i) + "]";
-}
-
 void finite(const std::string& key, double v) {
   if (!std::isfinite(v)) throw ScenarioError(key, "must be a finite number (got " + num(v) + ")");
 }
 
-void positive(const std::string& key, double v) {
-  finite(key, v);
-  if (!(v > 0)) throw ScenarioError(key, "must be > 0 (got " + num(v) + ")");
+}  // namespace
+
+std::string indexed_key(const std::string& key, std::size_t i) {
+  return key + "[" + std::to_string(i) + "]";
 }
 
-void non_negative(const std::string& key, double v) {
-  finite(key, v);
-  if (!(v >= 0)) throw ScenarioError(key, "must be >= 0 (got " + num(v) + ")");
+void check_value(Check c, const std::string& key, double v) {
+  switch (c) {
+    case Check::None:
+      return;
+    case Check::Finite:
+      finite(key, v);
+      return;
+    case Check::Positive:
+      finite(key, v);
+      if (!(v > 0)) throw ScenarioError(key, "must be > 0 (got " + num(v) + ")");
+      return;
+    case Check::NonNegative:
+      finite(key, v);
+      if (!(v >= 0)) throw ScenarioError(key, "must be >= 0 (got " + num(v) + ")");
+      return;
+    case Check::OpenUnit:
+      finite(key, v);
+      if (!(v > 0 && v < 1))
+        throw ScenarioError(key, "must be in the open interval (0, 1) (got " + num(v) + ")");
+      return;
+    case Check::AtLeastOne:
+      if (!(v >= 1))
+        throw ScenarioError(key, "must be >= 1 (got " + std::to_string(static_cast<long long>(v)) + ")");
+      return;
+  }
 }
 
-void open_unit(const std::string& key, double v) {
-  finite(key, v);
-  if (!(v > 0 && v < 1))
-    throw ScenarioError(key, "must be in the open interval (0, 1) (got " + num(v) + ")");
+// ---------------------------------------------------------------------------------------------
+// The plain sections: one line per key.
+
+const std::vector<Field<FlexibleJointParams>>& flexible_joint_fields() {
+  using F = FlexibleJointParams;
+  static const std::vector<Field<F>> f = {
+      {"M", &F::M, true, 0, Check::Positive}, {"L", &F::L, true, 0, Check::Positive},
+      {"K", &F::K, true, 0, Check::Positive}, {"I", &F::I, true, 0, Check::Positive},
+      {"J", &F::J, true, 0, Check::Positive}, {"g", &F::g, true, 0, Check::Positive},
+  };
+  return f;
 }
+
+const std::vector<Field<PlantParams>>& plant_fields() {
+  using P = PlantParams;
+  static const std::vector<Field<P>> f = {
+      {"u_min", &P::u_min, true, 0, Check::Finite},
+      {"u_max", &P::u_max, true, 0, Check::Finite},
+      {"initial_state", &P::initial_state, true, 0, Check::Finite},
+  };
+  return f;
+}
+
+const std::vector<Field<InitialDrift>>& drift_fields() {
+  using D = InitialDrift;
+  static const std::vector<Field<D>> f = {
+      {"std", &D::std, true, 0, Check::NonNegative},
+      {"seed", &D::seed, true, 0, Check::None},
+  };
+  return f;
+}
+
+const std::vector<Field<ReferenceSpec>>& reference_fields() {
+  static const std::vector<Field<ReferenceSpec>> f = {
+      {"offset", &ReferenceSpec::offset, false, 0.0, Check::Finite},
+  };
+  return f;
+}
+
+const std::vector<Field<ReferenceTerm>>& term_fields() {
+  using R = ReferenceTerm;
+  static const std::vector<Field<R>> f = {
+      {"amplitude", &R::amplitude, true, 0, Check::Finite},
+      {"amplitude_per_iteration", &R::amplitude_per_iteration, false, 0.0, Check::Finite},
+      {"frequency", &R::frequency, true, 0, Check::Finite},
+      {"frequency_per_iteration", &R::frequency_per_iteration, false, 0.0, Check::Finite},
+      {"phase", &R::phase, false, 0.0, Check::Finite},
+  };
+  return f;
+}
+
+const std::vector<Field<Timing>>& timing_fields() {
+  using T = Timing;
+  static const std::vector<Field<T>> f = {
+      {"T", &T::T, true, 0, Check::Positive},
+      {"dt", &T::dt, true, 0, Check::Positive},
+      {"Ts", &T::Ts, true, 0, Check::Positive},
+      {"iterations", &T::iterations, true, 0, Check::AtLeastOne},
+  };
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The controller section.
+
+namespace {
+
+ControllerKey number_key(const char* key, int rank, double ControllerParams::*field, Check check) {
+  ControllerKey k{key, KeyKind::Number, rank};
+  k.field = field;
+  k.check = check;
+  return k;
+}
+
+}  // namespace
+
+const std::vector<ControllerKey>& controller_level_keys() {
+  static const std::vector<ControllerKey> k = [] {
+    std::vector<ControllerKey> v;
+    v.push_back({"method", KeyKind::Method, 0});
+    v.push_back({"lambda", KeyKind::Lambda, 20});
+    v.push_back({"kc", KeyKind::Kc, 80, nullptr, false, 0, Check::Positive});
+    v.push_back({"on_violation", KeyKind::Violation, 110, nullptr, false, 0, Check::None,
+                 {"abort", "monitor"}});
+    ControllerKey fw = number_key("fuzzy_width", 120, &ControllerParams::fuzzy_width, Check::Positive);
+    fw.required = false;
+    fw.def = 0.01;
+    v.push_back(fw);
+    return v;
+  }();
+  return k;
+}
+
+namespace keys {
+
+const ControllerKey& c1() {
+  static const ControllerKey k = number_key("c1", 10, &ControllerParams::c1, Check::Positive);
+  return k;
+}
+const ControllerKey& iota() {
+  static const ControllerKey k = number_key("iota", 30, &ControllerParams::iota, Check::Positive);
+  return k;
+}
+const ControllerKey& zeta() {
+  static const ControllerKey k = number_key("zeta", 40, &ControllerParams::zeta, Check::OpenUnit);
+  return k;
+}
+const ControllerKey& eta() {
+  static const ControllerKey k = number_key("eta", 50, &ControllerParams::eta, Check::Positive);
+  return k;
+}
+const ControllerKey& alpha() {
+  static const ControllerKey k = number_key("alpha", 60, &ControllerParams::alpha, Check::OpenUnit);
+  return k;
+}
+const ControllerKey& beta() {
+  static const ControllerKey k = number_key("beta", 70, &ControllerParams::beta, Check::Positive);
+  return k;
+}
+const ControllerKey& switching() {
+  static const ControllerKey k = [] {
+    ControllerKey c{"switching", KeyKind::Choice, 90};
+    c.choices = {"tanh", "sign"};  // Switching's order
+    c.get = [](const ControllerParams& p) { return static_cast<int>(p.switching); };
+    c.set = [](ControllerParams& p, int v) { p.switching = static_cast<Switching>(v); };
+    return c;
+  }();
+  return k;
+}
+const ControllerKey& delta_law() {
+  static const ControllerKey k = [] {
+    ControllerKey c{"delta_law", KeyKind::Choice, 100};
+    c.choices = {"abs", "smooth"};  // DeltaLaw's order
+    c.get = [](const ControllerParams& p) { return static_cast<int>(p.delta_law); };
+    c.set = [](ControllerParams& p, int v) { p.delta_law = static_cast<DeltaLaw>(v); };
+    return c;
+  }();
+  return k;
+}
+
+}  // namespace keys
+
+ControllerKey own_number(const char* key, Check check) {
+  return number_key(key, 200, nullptr, check);
+}
+
+ControllerKey own_number(const char* key, Check check, double def) {
+  ControllerKey k = number_key(key, 200, nullptr, check);
+  k.required = false;
+  k.def = def;
+  return k;
+}
+
+double number_value(const ControllerKey& k, const ControllerParams& c) {
+  if (k.field) return c.*(k.field);
+  const auto it = c.law_values.find(k.key);
+  if (it != c.law_values.end()) return it->second;
+  return k.required ? std::numeric_limits<double>::quiet_NaN() : k.def;
+}
+
+void set_number(const ControllerKey& k, ControllerParams& c, double v) {
+  if (k.field)
+    c.*(k.field) = v;
+  else
+    c.law_values[k.key] = v;
+}
+
+// ---------------------------------------------------------------------------------------------
+// validate(): the declared rules, then the rules across keys.
+
+namespace {
 
 void check_plant(const PlantParams& p) {
-  positive("plant.M", p.M);
-  positive("plant.L", p.L);
-  positive("plant.K", p.K);
-  positive("plant.I", p.I);
-  positive("plant.J", p.J);
-  positive("plant.g", p.g);
-  finite("plant.u_min", p.u_min);
-  finite("plant.u_max", p.u_max);
+  check_fields(flexible_joint_fields(), "plant", static_cast<const FlexibleJointParams&>(p));
+  check_fields(plant_fields(), "plant", p);
+  if (p.initial_drift) check_fields(drift_fields(), "plant.initial_drift", *p.initial_drift);
   if (!(p.u_min < p.u_max))
     throw ScenarioError("plant.u_min", "must be < u_max (got u_min = " + num(p.u_min) +
                                            ", u_max = " + num(p.u_max) + ")");
-  for (std::size_t i = 0; i < p.initial_state.size(); ++i)
-    finite(idx("plant.initial_state", i), p.initial_state[i]);
-  if (p.initial_drift) {
-    for (std::size_t i = 0; i < p.initial_drift->std.size(); ++i)
-      non_negative(idx("plant.initial_drift.std", i), p.initial_drift->std[i]);
-  }
-}
-
-void check_model(const ModelParams& m) {
-  positive("model.M", m.M);
-  positive("model.L", m.L);
-  positive("model.K", m.K);
-  positive("model.I", m.I);
-  positive("model.J", m.J);
-  positive("model.g", m.g);
 }
 
 void check_reference(const ReferenceSpec& r) {
-  finite("reference.offset", r.offset);
+  check_fields(reference_fields(), "reference", r);
   if (r.terms.empty()) throw ScenarioError("reference.terms", "must have at least one term (got 0)");
-  for (std::size_t j = 0; j < r.terms.size(); ++j) {
-    const std::string k = idx("reference.terms", j) + ".";
-    const ReferenceTerm& t = r.terms[j];
-    finite(k + "amplitude", t.amplitude);
-    finite(k + "amplitude_per_iteration", t.amplitude_per_iteration);
-    finite(k + "frequency", t.frequency);
-    finite(k + "frequency_per_iteration", t.frequency_per_iteration);
-    finite(k + "phase", t.phase);
-  }
+  for (std::size_t j = 0; j < r.terms.size(); ++j)
+    check_fields(term_fields(), indexed_key("reference.terms", j), r.terms[j]);
 }
 
 void check_timing(const Timing& t) {
-  positive("timing.T", t.T);
-  positive("timing.dt", t.dt);
+  check_fields(timing_fields(), "timing", t);
   const double n = t.T / t.dt;
   // Keeps ticks() (an int, and n + 1 samples) representable.
   if (!(n <= static_cast<double>(INT_MAX - 1)))
@@ -116,50 +273,56 @@ void check_timing(const Timing& t) {
     throw ScenarioError("timing.T", "T/dt = " + num(n) + " is not a whole number of ticks");
   if (whole < 1)
     throw ScenarioError("timing.T", "T/dt = " + num(n) + " is less than one tick");
-  positive("timing.Ts", t.Ts);
   if (!(t.Ts < t.T))
     throw ScenarioError("timing.Ts", "must be < T = " + num(t.T) + " (got " + num(t.Ts) + ")");
-  if (t.iterations < 1)
-    throw ScenarioError("timing.iterations",
-                        "must be >= 1 (got " + std::to_string(t.iterations) + ")");
+}
+
+void check_lambda(const std::string& key, const std::array<double, 3>& lam) {
+  for (std::size_t i = 0; i < lam.size(); ++i) finite(indexed_key(key, i), lam[i]);
+  const double l1 = lam[0], l2 = lam[1], l3 = lam[2];
+  // Routh-Hurwitz for s^3 + l3 s^2 + l2 s + l1: all > 0 and l3 l2 > l1.
+  if (!(l1 > 0 && l2 > 0 && l3 > 0 && l3 * l2 > l1))
+    throw ScenarioError(
+        key, "s^3" + term(l3, " s^2") + term(l2, " s") + term(l1, "") +
+                 " is not Hurwitz (need lambda1, lambda2, lambda3 > 0 and lambda3*lambda2 > lambda1;"
+                 " got [" + num(l1) + ", " + num(l2) + ", " + num(l3) + "])");
 }
 
 void check_controller(const ControllerParams& c) {
-  const bool m3 = c.method == Method::M3;
-  positive("controller.c1", c.c1);
-  for (std::size_t i = 0; i < c.lambda.size(); ++i) finite(idx("controller.lambda", i), c.lambda[i]);
-  {
-    const double l1 = c.lambda[0], l2 = c.lambda[1], l3 = c.lambda[2];
-    // Routh-Hurwitz for s^3 + l3 s^2 + l2 s + l1: all > 0 and l3 l2 > l1.
-    if (!(l1 > 0 && l2 > 0 && l3 > 0 && l3 * l2 > l1))
-      throw ScenarioError(
-          "controller.lambda",
-          "s^3" + term(l3, " s^2") + term(l2, " s") + term(l1, "") +
-              " is not Hurwitz (need lambda1, lambda2, lambda3 > 0 and lambda3*lambda2 > lambda1;"
-              " got [" + num(l1) + ", " + num(l2) + ", " + num(l3) + "])");
+  const LawSpec* law = find_law(c.method.name());
+  if (!law)
+    throw ScenarioError("controller.method", std::string("unknown method '") + c.method.name() +
+                                                 "' (expected " + law_names() + ")");
+  for (const ControllerKey* k : controller_keys(*law)) {
+    const std::string key = std::string("controller.") + k->key;
+    switch (k->kind) {
+      case KeyKind::Method:
+      case KeyKind::Choice:
+      case KeyKind::Violation:
+        break;
+      case KeyKind::Number:
+        if (!k->field && k->required && !c.law_values.count(k->key))
+          throw ScenarioError(key, "missing required key");
+        check_value(k->check, key, number_value(*k, c));
+        break;
+      case KeyKind::Lambda:
+        check_lambda(key, c.lambda);
+        break;
+      case KeyKind::Kc:
+        if (c.kc)
+          check_value(k->check, key, *c.kc);
+        else if (law->constraint == LawSpec::Constraint::Enforced)
+          throw ScenarioError(key, std::string("required for method ") + law->name + " (got none)");
+        break;
+    }
   }
-  positive("controller.iota", c.iota);
-  open_unit("controller.zeta", c.zeta);
-  positive("controller.eta", c.eta);
-  if (m3) {
-    finite("controller.alpha", c.alpha);
-    finite("controller.beta", c.beta);
-  } else {
-    open_unit("controller.alpha", c.alpha);
-    positive("controller.beta", c.beta);
-  }
-  if (c.kc)
-    positive("controller.kc", *c.kc);
-  else if (c.method == Method::M1)
-    throw ScenarioError("controller.kc", "required for method M1 (got none)");
-  positive("controller.fuzzy_width", c.fuzzy_width);
 }
 
 }  // namespace
 
 void validate(const Scenario& s) {
   check_plant(s.plant);
-  check_model(s.model);
+  check_fields(flexible_joint_fields(), "model", s.model);
   check_reference(s.reference);
   check_timing(s.timing);
   check_controller(s.controller);

@@ -3,6 +3,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -14,7 +15,11 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <variant>
 #include <vector>
+
+#include "fjm/laws.hpp"
+#include "fjm/scenario_keys.hpp"
 
 namespace fjm {
 namespace {
@@ -138,7 +143,7 @@ std::array<double, N> to_array(const YAML::Node& n, const std::string& key) {
 // A mapping node at `path`, checked on construction: only `allowed` keys, no duplicates.
 class Map {
  public:
-  Map(const YAML::Node& node, std::string path, std::initializer_list<const char*> allowed,
+  Map(const YAML::Node& node, std::string path, const std::vector<std::string>& allowed,
       const std::string& what_if_root = "")
       : node_(node), path_(std::move(path)) {
     if (!node.IsMap()) {
@@ -152,7 +157,7 @@ class Map {
                             "keys must be plain strings, got " + describe(kv.first));
       const std::string& k = kv.first.Scalar();
       bool ok = false;
-      for (const char* a : allowed) ok = ok || k == a;
+      for (const std::string& a : allowed) ok = ok || k == a;
       if (!ok) throw ScenarioError(join(path_, k), "unknown key");
       if (!seen.insert(k).second) throw ScenarioError(join(path_, k), "duplicate key");
     }
@@ -175,53 +180,55 @@ class Map {
   std::string path_;
 };
 
-Method parse_method(const YAML::Node& n, const std::string& key) {
-  const std::string v = to_string_value(n, key);
-  if (v == "M1") return Method::M1;
-  if (v == "M2") return Method::M2;
-  if (v == "M3") return Method::M3;
-  throw ScenarioError(key, "unknown method " + describe(n) + " (expected M1, M2 or M3)");
+// The keys of `fields`, then `more`: the allowed keys of a section.
+template <class... Fs>
+std::vector<std::string> keys_of(std::initializer_list<const char*> more, const Fs&... fields) {
+  std::vector<std::string> out;
+  (
+      [&] {
+        for (const auto& f : fields) out.push_back(f.key);
+      }(),
+      ...);
+  for (const char* k : more) out.push_back(k);
+  return out;
 }
 
-Switching parse_switching(const YAML::Node& n, const std::string& key) {
-  const std::string v = to_string_value(n, key);
-  if (v == "tanh") return Switching::Tanh;
-  if (v == "sign") return Switching::Sign;
-  throw ScenarioError(key, "unknown switching " + describe(n) + " (expected tanh or sign)");
-}
-
-DeltaLaw parse_delta_law(const YAML::Node& n, const std::string& key) {
-  const std::string v = to_string_value(n, key);
-  if (v == "abs") return DeltaLaw::Abs;
-  if (v == "smooth") return DeltaLaw::Smooth;
-  throw ScenarioError(key, "unknown delta_law " + describe(n) + " (expected abs or smooth)");
-}
-
-ViolationPolicy parse_policy(const YAML::Node& n, const std::string& key) {
-  const std::string v = to_string_value(n, key);
-  if (v == "abort") return ViolationPolicy::Abort;
-  if (v == "monitor") return ViolationPolicy::Monitor;
-  throw ScenarioError(key, "unknown on_violation " + describe(n) + " (expected abort or monitor)");
+// Reads the declared fields of one section into `out`. With `defaults`, every field is optional
+// and defaults to the value in *defaults (model: the plant's).
+template <class T>
+void read_fields(const Map& m, const std::vector<Field<T>>& fields, T& out,
+                 const T* defaults = nullptr) {
+  for (const Field<T>& f : fields) {
+    if (defaults && !m.has(f.key)) {
+      std::visit([&](auto ref) { out.*ref = defaults->*ref; }, f.ref);
+      continue;
+    }
+    if (!f.required && !m.has(f.key)) {
+      if (const auto* d = std::get_if<double T::*>(&f.ref)) out.*(*d) = f.def;
+      continue;
+    }
+    const YAML::Node n = m.required(f.key);
+    const std::string key = m.key(f.key);
+    if (const auto* d = std::get_if<double T::*>(&f.ref))
+      out.*(*d) = to_double(n, key);
+    else if (const auto* i = std::get_if<int T::*>(&f.ref))
+      out.*(*i) = to_int(n, key);
+    else if (const auto* u = std::get_if<std::uint64_t T::*>(&f.ref))
+      out.*(*u) = to_uint64(n, key);
+    else if (const auto* a = std::get_if<std::array<double, 4> T::*>(&f.ref))
+      out.*(*a) = to_array<4>(n, key);
+  }
 }
 
 PlantParams parse_plant(const YAML::Node& node) {
-  const Map m(node, "plant",
-              {"M", "L", "K", "I", "J", "g", "u_min", "u_max", "initial_state", "initial_drift"});
+  const Map m(node, "plant", keys_of({"initial_drift"}, flexible_joint_fields(), plant_fields()));
   PlantParams p;
-  p.M = m.num("M");
-  p.L = m.num("L");
-  p.K = m.num("K");
-  p.I = m.num("I");
-  p.J = m.num("J");
-  p.g = m.num("g");
-  p.u_min = m.num("u_min");
-  p.u_max = m.num("u_max");
-  p.initial_state = to_array<4>(m.required("initial_state"), m.key("initial_state"));
+  read_fields(m, flexible_joint_fields(), static_cast<FlexibleJointParams&>(p));
+  read_fields(m, plant_fields(), p);
   if (m.has("initial_drift")) {
-    const Map d(m.required("initial_drift"), m.key("initial_drift"), {"std", "seed"});
+    const Map d(m.required("initial_drift"), m.key("initial_drift"), keys_of({}, drift_fields()));
     InitialDrift drift;
-    drift.std = to_array<4>(d.required("std"), d.key("std"));
-    drift.seed = to_uint64(d.required("seed"), d.key("seed"));
+    read_fields(d, drift_fields(), drift);
     p.initial_drift = drift;
   }
   return p;
@@ -229,85 +236,114 @@ PlantParams parse_plant(const YAML::Node& node) {
 
 // `node` is null when the scenario has no model section: every value is the plant's.
 ModelParams parse_model(const YAML::Node* node, const PlantParams& p) {
-  ModelParams md{p.M, p.L, p.K, p.I, p.J, p.g};
-  if (node == nullptr) return md;
-  const Map m(*node, "model", {"M", "L", "K", "I", "J", "g"});
-  md.M = m.num_or("M", p.M);
-  md.L = m.num_or("L", p.L);
-  md.K = m.num_or("K", p.K);
-  md.I = m.num_or("I", p.I);
-  md.J = m.num_or("J", p.J);
-  md.g = m.num_or("g", p.g);
+  const FlexibleJointParams& plant = p;
+  if (node == nullptr) return plant;
+  const Map m(*node, "model", keys_of({}, flexible_joint_fields()));
+  ModelParams md;
+  read_fields(m, flexible_joint_fields(), md, &plant);
   return md;
 }
 
 ReferenceSpec parse_reference(const YAML::Node& node) {
-  const Map m(node, "reference", {"offset", "terms"});
+  const Map m(node, "reference", keys_of({"terms"}, reference_fields()));
   ReferenceSpec r;
-  r.offset = m.num_or("offset", 0.0);
+  read_fields(m, reference_fields(), r);
   const YAML::Node terms = m.required("terms");
   if (!terms.IsSequence()) type_error(m.key("terms"), "a sequence of terms", terms);
   for (std::size_t j = 0; j < terms.size(); ++j) {
-    const Map t(terms[j], idx(m.key("terms"), j),
-                {"amplitude", "amplitude_per_iteration", "frequency", "frequency_per_iteration",
-                 "phase"});
+    const Map t(terms[j], idx(m.key("terms"), j), keys_of({}, term_fields()));
     ReferenceTerm term;
-    term.amplitude = t.num("amplitude");
-    term.amplitude_per_iteration = t.num_or("amplitude_per_iteration", 0.0);
-    term.frequency = t.num("frequency");
-    term.frequency_per_iteration = t.num_or("frequency_per_iteration", 0.0);
-    term.phase = t.num_or("phase", 0.0);
+    read_fields(t, term_fields(), term);
     r.terms.push_back(term);
   }
   return r;
 }
 
 Timing parse_timing(const YAML::Node& node) {
-  const Map m(node, "timing", {"T", "dt", "Ts", "iterations"});
+  const Map m(node, "timing", keys_of({}, timing_fields()));
   Timing t;
-  t.T = m.num("T");
-  t.dt = m.num("dt");
-  t.Ts = m.num("Ts");
-  t.iterations = to_int(m.required("iterations"), m.key("iterations"));
+  read_fields(m, timing_fields(), t);
   return t;
 }
 
-ControllerParams parse_controller(const YAML::Node& node) {
-  const Map m(node, "controller",
-              {"method", "c1", "lambda", "iota", "zeta", "eta", "alpha", "beta", "kc", "switching",
-               "delta_law", "on_violation", "fuzzy_width"});
-  ControllerParams c;
-  c.method = parse_method(m.required("method"), m.key("method"));
-  const bool m3 = c.method == Method::M3;
-  const std::string mname = to_string(c.method);
+// "'sat' (expected tanh or sign)"-style choice of `names`; returns the index.
+int parse_choice(const YAML::Node& n, const std::string& key, const char* what,
+                 const std::vector<const char*>& names) {
+  const std::string v = to_string_value(n, key);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (v == names[i]) return static_cast<int>(i);
+  std::string expected;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    expected += (i == 0 ? "" : (i + 1 == names.size() ? " or " : ", ")) + std::string(names[i]);
+  throw ScenarioError(key, std::string("unknown ") + what + " " + describe(n) + " (expected " +
+                               expected + ")");
+}
 
-  c.c1 = m.num("c1");
-  c.lambda = to_array<3>(m.required("lambda"), m.key("lambda"));
-  c.iota = m.num("iota");
-  c.zeta = m.num("zeta");
-  c.eta = m.num("eta");
-  if (m3) {
-    for (const char* k : {"alpha", "beta"})
-      if (m.has(k)) throw ScenarioError(m.key(k), "not used by method M3");
-  } else {
-    c.alpha = m.num("alpha");
-    c.beta = m.num("beta");
+// Every key any registered law (or the controller itself) declares: anything else is unknown.
+std::vector<std::string> every_controller_key() {
+  std::vector<std::string> out;
+  for (const ControllerKey& k : controller_level_keys()) out.push_back(k.key);
+  for (const LawSpec* law : registered_laws())
+    for (const ControllerKey& k : law->keys)
+      if (std::find(out.begin(), out.end(), k.key) == out.end()) out.push_back(k.key);
+  return out;
+}
+
+ControllerParams parse_controller(const YAML::Node& node) {
+  const std::vector<std::string> every = every_controller_key();
+  const Map m(node, "controller", every);
+  ControllerParams c;
+  const YAML::Node method = m.required("method");
+  const LawSpec* law = find_law(to_string_value(method, m.key("method")));
+  if (!law)
+    throw ScenarioError(m.key("method"),
+                        "unknown method " + describe(method) + " (expected " + law_names() + ")");
+  c.method = Method(law->name);
+  const bool enforced = law->constraint == LawSpec::Constraint::Enforced;
+  const std::vector<const ControllerKey*> keys = controller_keys(*law);
+  for (const std::string& k : every) {
+    const bool used = std::any_of(keys.begin(), keys.end(),
+                                  [&](const ControllerKey* d) { return k == d->key; });
+    if (!used && m.has(k.c_str()))
+      throw ScenarioError(m.key(k.c_str()), std::string("not used by method ") + law->name);
   }
-  if (c.method == Method::M1 || m.has("kc")) c.kc = m.num("kc");
-  if (m.has("switching")) c.switching = parse_switching(m.required("switching"), m.key("switching"));
-  if (m.has("delta_law")) c.delta_law = parse_delta_law(m.required("delta_law"), m.key("delta_law"));
-  if (c.method == Method::M1) {
-    if (m.has("on_violation"))
-      c.on_violation = parse_policy(m.required("on_violation"), m.key("on_violation"));
-  } else {
-    c.on_violation = ViolationPolicy::Monitor;
-    if (m.has("on_violation") &&
-        parse_policy(m.required("on_violation"), m.key("on_violation")) ==
-            ViolationPolicy::Abort)
-      throw ScenarioError(m.key("on_violation"),
-                          "only M1 aborts on violation (got 'abort' for method " + mname + ")");
+  for (const ControllerKey* k : keys) {
+    const char* name = k->key;
+    switch (k->kind) {
+      case KeyKind::Method:
+        break;
+      case KeyKind::Number:
+        set_number(*k, c, k->required ? m.num(name) : m.num_or(name, k->def));
+        break;
+      case KeyKind::Lambda:
+        c.lambda = to_array<3>(m.required(name), m.key(name));
+        break;
+      case KeyKind::Kc:
+        if (enforced || m.has(name)) c.kc = m.num(name);
+        break;
+      case KeyKind::Choice:
+        if (m.has(name)) k->set(c, parse_choice(m.required(name), m.key(name), name, k->choices));
+        break;
+      case KeyKind::Violation: {
+        const bool has = m.has(name);
+        const auto policy = [&] {
+          return parse_choice(m.required(name), m.key(name), name, k->choices) == 0
+                     ? ViolationPolicy::Abort
+                     : ViolationPolicy::Monitor;
+        };
+        if (enforced) {
+          if (has) c.on_violation = policy();
+        } else {
+          c.on_violation = ViolationPolicy::Monitor;
+          if (has && policy() == ViolationPolicy::Abort)
+            throw ScenarioError(m.key(name), "only " + law_names(true) +
+                                                 " aborts on violation (got 'abort' for method " +
+                                                 law->name + ")");
+        }
+        break;
+      }
+    }
   }
-  c.fuzzy_width = m.num_or("fuzzy_width", 0.01);
   return c;
 }
 
@@ -356,69 +392,86 @@ std::string quote(const std::string& text) {
   return out + "\"";
 }
 
+// Writes the declared fields: "<indent>key: value\n" (the first line with `first` instead).
+template <class T>
+void write_fields(std::ostream& o, const std::vector<Field<T>>& fields, const T& v,
+                  const std::string& indent, const std::string& first) {
+  bool at_first = true;
+  for (const Field<T>& f : fields) {
+    o << (at_first ? first : indent) << f.key << ": ";
+    at_first = false;
+    if (const auto* d = std::get_if<double T::*>(&f.ref))
+      o << fmt(v.*(*d));
+    else if (const auto* i = std::get_if<int T::*>(&f.ref))
+      o << std::to_string(v.*(*i));
+    else if (const auto* u = std::get_if<std::uint64_t T::*>(&f.ref))
+      o << std::to_string(v.*(*u));
+    else if (const auto* a = std::get_if<std::array<double, 4> T::*>(&f.ref))
+      o << fmt(v.*(*a));
+    o << "\n";
+  }
+}
+
+template <class T>
+void write_fields(std::ostream& o, const std::vector<Field<T>>& fields, const T& v,
+                  const std::string& indent) {
+  write_fields(o, fields, v, indent, indent);
+}
+
 // Everything but the name line; the hash is computed over this.
 std::string dump_body(const Scenario& s) {
   std::ostringstream o;
   const PlantParams& p = s.plant;
-  o << "plant:\n"
-    << "  M: " << fmt(p.M) << "\n"
-    << "  L: " << fmt(p.L) << "\n"
-    << "  K: " << fmt(p.K) << "\n"
-    << "  I: " << fmt(p.I) << "\n"
-    << "  J: " << fmt(p.J) << "\n"
-    << "  g: " << fmt(p.g) << "\n"
-    << "  u_min: " << fmt(p.u_min) << "\n"
-    << "  u_max: " << fmt(p.u_max) << "\n"
-    << "  initial_state: " << fmt(p.initial_state) << "\n";
-  if (p.initial_drift)
-    o << "  initial_drift:\n"
-      << "    std: " << fmt(p.initial_drift->std) << "\n"
-      << "    seed: " << std::to_string(p.initial_drift->seed) << "\n";
-  const ModelParams& m = s.model;
-  o << "model:\n"
-    << "  M: " << fmt(m.M) << "\n"
-    << "  L: " << fmt(m.L) << "\n"
-    << "  K: " << fmt(m.K) << "\n"
-    << "  I: " << fmt(m.I) << "\n"
-    << "  J: " << fmt(m.J) << "\n"
-    << "  g: " << fmt(m.g) << "\n";
-  o << "reference:\n"
-    << "  offset: " << fmt(s.reference.offset) << "\n";
+  o << "plant:\n";
+  write_fields(o, flexible_joint_fields(), static_cast<const FlexibleJointParams&>(p), "  ");
+  write_fields(o, plant_fields(), p, "  ");
+  if (p.initial_drift) {
+    o << "  initial_drift:\n";
+    write_fields(o, drift_fields(), *p.initial_drift, "    ");
+  }
+  o << "model:\n";
+  write_fields(o, flexible_joint_fields(), s.model, "  ");
+  o << "reference:\n";
+  write_fields(o, reference_fields(), s.reference, "  ");
   if (s.reference.terms.empty()) {
     o << "  terms: []\n";
   } else {
     o << "  terms:\n";
     for (const ReferenceTerm& t : s.reference.terms)
-      o << "    - amplitude: " << fmt(t.amplitude) << "\n"
-        << "      amplitude_per_iteration: " << fmt(t.amplitude_per_iteration) << "\n"
-        << "      frequency: " << fmt(t.frequency) << "\n"
-        << "      frequency_per_iteration: " << fmt(t.frequency_per_iteration) << "\n"
-        << "      phase: " << fmt(t.phase) << "\n";
+      write_fields(o, term_fields(), t, "      ", "    - ");
   }
-  const Timing& t = s.timing;
-  o << "timing:\n"
-    << "  T: " << fmt(t.T) << "\n"
-    << "  dt: " << fmt(t.dt) << "\n"
-    << "  Ts: " << fmt(t.Ts) << "\n"
-    << "  iterations: " << std::to_string(t.iterations) << "\n";
+  o << "timing:\n";
+  write_fields(o, timing_fields(), s.timing, "  ");
   const ControllerParams& c = s.controller;
-  const bool m1 = c.method == Method::M1;
-  o << "controller:\n"
-    << "  method: " << to_string(c.method) << "\n"
-    << "  c1: " << fmt(c.c1) << "\n"
-    << "  lambda: " << fmt(c.lambda) << "\n"
-    << "  iota: " << fmt(c.iota) << "\n"
-    << "  zeta: " << fmt(c.zeta) << "\n"
-    << "  eta: " << fmt(c.eta) << "\n";
-  if (c.method != Method::M3)
-    o << "  alpha: " << fmt(c.alpha) << "\n"
-      << "  beta: " << fmt(c.beta) << "\n";
-  if (c.kc) o << "  kc: " << fmt(*c.kc) << "\n";
-  o << "  switching: " << (c.switching == Switching::Sign ? "sign" : "tanh") << "\n"
-    << "  delta_law: " << (c.delta_law == DeltaLaw::Smooth ? "smooth" : "abs") << "\n"
-    << "  on_violation: "
-    << (m1 && c.on_violation == ViolationPolicy::Abort ? "abort" : "monitor") << "\n"
-    << "  fuzzy_width: " << fmt(c.fuzzy_width) << "\n";
+  const LawSpec* law = find_law(c.method.name());
+  if (!law)
+    throw ScenarioError("controller.method", std::string("unknown method '") + c.method.name() +
+                                                 "' (expected " + law_names() + ")");
+  const bool enforced = law->constraint == LawSpec::Constraint::Enforced;
+  o << "controller:\n";
+  for (const ControllerKey* k : controller_keys(*law)) {
+    switch (k->kind) {
+      case KeyKind::Method:
+        o << "  " << k->key << ": " << law->name << "\n";
+        break;
+      case KeyKind::Number:
+        o << "  " << k->key << ": " << fmt(number_value(*k, c)) << "\n";
+        break;
+      case KeyKind::Lambda:
+        o << "  " << k->key << ": " << fmt(c.lambda) << "\n";
+        break;
+      case KeyKind::Kc:
+        if (c.kc) o << "  " << k->key << ": " << fmt(*c.kc) << "\n";
+        break;
+      case KeyKind::Choice:
+        o << "  " << k->key << ": " << k->choices.at(static_cast<std::size_t>(k->get(c))) << "\n";
+        break;
+      case KeyKind::Violation:
+        o << "  " << k->key << ": "
+          << (enforced && c.on_violation == ViolationPolicy::Abort ? "abort" : "monitor") << "\n";
+        break;
+    }
+  }
   return o.str();
 }
 

@@ -1,27 +1,36 @@
-// The three learning control laws behind one interface (Crocoddyl-style: one abstract base,
-// concrete variants). Each law holds its estimates (theta_hat, delta_hat) and the previous
-// iteration's trajectories theta_prev(t_i), delta_prev(t_i).
+// The learning control laws behind one interface (Crocoddyl-style: one abstract base, concrete
+// variants), and the registry of laws. A law is one file, src/laws/<name>.cpp, holding its class
+// and its LawSpec (name, constraint handling, the controller keys it reads, a factory), listed
+// once in src/laws.cpp (FJM_BUILTIN_LAWS) or, for a law outside the core (tests), registered with
+// one `static const bool registered = fjm::register_law(spec);`. The scenario parser, validate()
+// and the canonical dump read the spec; no other place names a law.
 //
-// M1 (proposed, (27) (34) (36) (37)), with rho = 1/(kc^2 - eps1^2):
-//   u = -c1 s / rho - delta_hat sw(s rho) - theta_hat . phi
-//   (1 - zeta) theta_hat' = -zeta theta_hat + zeta theta_prev(t) + eta s rho phi
-//   (1 - alpha) delta_hat' = -alpha delta_hat + alpha delta_prev(t) + beta |s rho|
-// M2 (fuzzy AILC without constraint (55)-(57)):
-//   u = -c1 s - theta_hat . phi - delta_hat tanh(s/iota)
-//   (1 - zeta) theta_hat' = -zeta theta_hat + zeta theta_prev(t) + eta s phi
-//   (1 - alpha) delta_hat' = -alpha delta_hat + alpha delta_prev(t) + beta s tanh(s/iota)
-// M3 (robust AILC (58)-(59)); f_hat is stored as delta_hat, theta stays zero:
-//   u = -c1 s - f_hat sw(s)
-//   (1 - zeta) f_hat' = -zeta f_hat + zeta f_prev(t) + eta |s|
+// Each law holds its estimates (theta_hat, delta_hat) and the previous iteration's trajectories
+// theta_prev(t_i), delta_prev(t_i). The built-in laws:
+//
+//   M1 (proposed, (27) (34) (36) (37)), with rho = 1/(kc^2 - eps1^2):
+//     u = -c1 s / rho - delta_hat sw(s rho) - theta_hat . phi
+//     (1 - zeta) theta_hat' = -zeta theta_hat + zeta theta_prev(t) + eta s rho phi
+//     (1 - alpha) delta_hat' = -alpha delta_hat + alpha delta_prev(t) + beta |s rho|
+//   M2 (fuzzy AILC without constraint (55)-(57)):
+//     u = -c1 s - theta_hat . phi - delta_hat tanh(s/iota)
+//     (1 - zeta) theta_hat' = -zeta theta_hat + zeta theta_prev(t) + eta s phi
+//     (1 - alpha) delta_hat' = -alpha delta_hat + alpha delta_prev(t) + beta s tanh(s/iota)
+//   M3 (robust AILC (58)-(59)); f_hat is stored as delta_hat, theta stays zero:
+//     u = -c1 s - f_hat sw(s)
+//     (1 - zeta) f_hat' = -zeta f_hat + zeta f_prev(t) + eta |s|
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "fjm/fuzzy.hpp"
 #include "fjm/learning_trajectory.hpp"
 #include "fjm/scenario.hpp"
+#include "fjm/scenario_keys.hpp"
 
 namespace fjm {
 
@@ -32,10 +41,15 @@ struct TickSignals {
   Basis phi;
 };
 
+struct LawSpec;
+
 class ControlLaw {
  public:
   virtual ~ControlLaw() = default;
-  virtual Method method() const = 0;
+  Method method() const { return method_; }
+  // True for a law that enforces the constraint (LawSpec::Constraint::Enforced) when the
+  // scenario's on_violation is abort: the controller stops the iteration at |eps1| >= kc.
+  bool aborts_on_violation() const { return aborts_; }
 
   // Starts an iteration: prev is the previous iteration's learning trajectory (nullptr: all zero,
   // the first iteration); it is read, not copied, and must stay alive until the iteration ends.
@@ -52,7 +66,19 @@ class ControlLaw {
 
  protected:
   explicit ControlLaw(const ControllerParams& p) : p_(p) {}
-  double sw(double v) const;  // tanh(v/iota) or sign(v)
+  // tanh(v/iota) or sign(v). (Inline, like dot(): the laws live in their own files and call
+  // these on every tick.)
+  double sw(double v) const {
+    if (p_.switching == Switching::Sign) return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0);
+    return std::tanh(v / p_.iota);
+  }
+  static double dot(const Basis& a, const Basis& b) {
+    double r = 0.0;
+    for (int l = 0; l < kRules; ++l) r += a[l] * b[l];
+    return r;
+  }
+  // False for a law without theta (M3): its theta stays zero whatever the stored trajectory holds.
+  virtual bool learns_theta() const { return true; }
   double prev_delta(int i) const { return prev_ ? prev_->delta[std::size_t(i)] : 0.0; }
   const double* prev_theta(int i) const { return prev_ ? prev_->theta_at(i) : zeros_.data(); }
 
@@ -61,8 +87,54 @@ class ControlLaw {
   double delta_ = 0;
   const LearningTrajectory* prev_ = nullptr;
   Basis zeros_{};
+
+ private:
+  friend std::unique_ptr<ControlLaw> make_law(const ControllerParams& p);
+  Method method_;
+  bool aborts_ = false;
 };
 
+// A registered control law: everything the scenario parser, validate(), the dump and the
+// controller need to know about it.
+struct LawSpec {
+  // How the law treats the constraint |eps1| < kc.
+  enum class Constraint {
+    Enforced,   // kc required; a violation aborts the iteration unless on_violation: monitor (M1)
+    Monitored,  // kc optional; a violation is only reported; on_violation may only be monitor
+  };
+
+  const char* name;  // controller.method and the stored runs.method: "M1" (at most 15 characters)
+  Constraint constraint;
+  // The controller keys the law reads besides the controller-level ones (method, lambda, kc,
+  // on_violation, fuzzy_width): shared ones (fjm::keys::c1() ...) or its own (own_number(...)).
+  // A key another law declares but this one does not is an error in its scenarios
+  // ("controller.alpha: not used by method M3"), and is not written by the dump.
+  std::vector<ControllerKey> keys;
+  // Makes the law from validated parameters (p.method names this law).
+  std::unique_ptr<ControlLaw> (*make)(const ControllerParams& p);
+};
+
+// Every registered law: the built-in ones (src/laws.cpp) first, then those registered with
+// register_law, in registration order.
+const std::vector<const LawSpec*>& registered_laws();
+// The law named `name`, or nullptr.
+const LawSpec* find_law(const std::string& name);
+// The law of `m`; throws std::invalid_argument("unknown method 'M9'") when none is registered.
+const LawSpec& law_spec(const Method& m);
+// Adds a law (spec must outlive every use: a static). Call before main (a static registrar) or
+// before any other thread uses the registry. Throws std::logic_error for a duplicate or too long
+// name, or a key that clashes with a controller-level key or differs from another law's key of
+// the same name. Returns true, for `static const bool registered = register_law(spec);`.
+bool register_law(const LawSpec& spec);
+
+// The controller section of a scenario whose method is `law`: method, the controller-level keys
+// and law.keys, in canonical (rank) order.
+std::vector<const ControllerKey*> controller_keys(const LawSpec& law);
+// "M1, M2 or M3": the registered names, for messages.
+std::string law_names(bool only_enforcing = false);
+
+// The law of p.method, with its flags set from the spec and p.on_violation. Throws
+// std::invalid_argument for an unregistered method or a missing kc of an enforcing law.
 std::unique_ptr<ControlLaw> make_law(const ControllerParams& p);
 
 }  // namespace fjm

@@ -3,7 +3,10 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <iosfwd>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -20,17 +23,27 @@ struct InitialDrift {
   std::uint64_t seed = 0;
 };
 
-struct PlantParams {
+// The flexible-joint parameters of (1)-(3): link mass M, link length L, joint stiffness K, link
+// inertia I, motor inertia J, gravity g. The plant integrates with the true values (PlantParams),
+// the controller's transform (10) uses the nominal ones (ModelParams); both read the link
+// coefficients from here, and validate() checks both with the same rule (every value > 0).
+struct FlexibleJointParams {
   double M = 0, L = 0, K = 0, I = 0, J = 0, g = 0;
+
+  // K / I and M g L / I: q1'' = -(K/I)(q1 - q2) - (MgL/I) sin q1 (the same expression order
+  // wherever they are used, so that plant and controller stay bit-identical).
+  double K_over_I() const { return K / I; }
+  double MgL_over_I() const { return M * g * L / I; }
+};
+
+struct PlantParams : FlexibleJointParams {
   double u_min = 0, u_max = 0;
   State initial_state{};
   std::optional<InitialDrift> initial_drift;
 };
 
 // The controller's nominal model (transform (10)); each value defaults to the plant's.
-struct ModelParams {
-  double M = 0, L = 0, K = 0, I = 0, J = 0, g = 0;
-};
+using ModelParams = FlexibleJointParams;
 
 struct ReferenceTerm {
   double amplitude = 0;
@@ -54,7 +67,38 @@ struct Timing {
   int ticks() const;
 };
 
-enum class Method { M1, M2, M3 };
+// The control law of a scenario, by its registered name (controller.method: "M1"). A plain value
+// (the name is copied, at most 15 characters); which names exist is the law registry's business
+// (fjm/laws.hpp: registered_laws(), find_law()). M1, M2 and M3 name the built-in laws.
+class Method {
+ public:
+  constexpr Method() : Method("M1") {}
+  constexpr explicit Method(const char* name) {
+    std::size_t i = 0;
+    for (; name[i] != '\0' && i + 1 < sizeof name_; ++i) name_[i] = name[i];
+    name_[i] = '\0';
+  }
+  const char* name() const { return name_; }
+  friend bool operator==(const Method& a, const Method& b) {
+    for (std::size_t i = 0; i < sizeof a.name_; ++i) {
+      if (a.name_[i] != b.name_[i]) return false;
+      if (a.name_[i] == '\0') return true;
+    }
+    return true;
+  }
+  friend bool operator!=(const Method& a, const Method& b) { return !(a == b); }
+
+  static const Method M1, M2, M3;
+
+ private:
+  char name_[16]{};
+};
+inline constexpr Method Method::M1{"M1"};
+inline constexpr Method Method::M2{"M2"};
+inline constexpr Method Method::M3{"M3"};
+
+std::ostream& operator<<(std::ostream& os, const Method& m);
+
 enum class Switching { Tanh, Sign };      // sw(v) = tanh(v/iota) (default) or sign(v)
 enum class DeltaLaw { Abs, Smooth };      // M1's (37): beta|s rho| (default) or beta s rho tanh(s rho/iota)
 enum class ViolationPolicy { Abort, Monitor };  // M1 default: abort; M2/M3: monitor only
@@ -71,6 +115,9 @@ struct ControllerParams {
   DeltaLaw delta_law = DeltaLaw::Abs;
   ViolationPolicy on_violation = ViolationPolicy::Abort;  // only M1 aborts
   double fuzzy_width = 0.01;       // exponent factor of the Gaussian memberships (60)-(62)
+  // The values of the keys a law declares beyond the shared ones above (by key, e.g. "gamma");
+  // read when the law is made, never per tick.
+  std::map<std::string, double> law_values;
 };
 
 struct Scenario {
@@ -82,7 +129,8 @@ struct Scenario {
   ControllerParams controller;
 };
 
-const char* to_string(Method m);
+// The law's name, "M1": points into m (valid while m is).
+const char* to_string(const Method& m);
 
 // Thrown for an invalid scenario; what() is one line naming the key and the reason,
 // e.g. "timing.dt: must be > 0 (got -0.001)".
@@ -97,9 +145,11 @@ class ScenarioError : public std::runtime_error {
 };
 
 // Checks the semantic rules (values, not the YAML shape) and throws ScenarioError on the first
-// violation: non-finite numbers, dt <= 0, T/dt not whole, Ts outside (0, T), iterations < 1,
-// u_min >= u_max, kc <= 0 (or missing for M1), zeta/alpha outside (0,1), eta/beta <= 0,
-// c1 <= 0, lambda not Hurwitz, iota <= 0, model parameters <= 0.
+// violation. The rules are declared with the keys (fjm/scenario_keys.hpp, and each law's own keys
+// in its file): non-finite numbers, dt <= 0, T/dt not whole, Ts outside (0, T), iterations < 1,
+// u_min >= u_max, kc <= 0 (or missing for a law that enforces the constraint, M1), an
+// unregistered method, zeta/alpha outside (0,1), eta/beta <= 0, c1 <= 0, lambda not Hurwitz,
+// iota <= 0, plant/model parameters <= 0. Keys the law does not use are not checked.
 void validate(const Scenario& s);
 
 }  // namespace fjm

@@ -1,0 +1,44 @@
+// M3, the robust AILC (58)-(59); f_hat is stored as delta_hat, theta stays zero:
+//   u = -c1 s - f_hat sw(s)
+//   (1 - zeta) f_hat' = -zeta f_hat + zeta f_prev(t) + eta |s|
+// No alpha/beta (an error in its scenarios); kc, when given, is only monitored; delta_law is
+// accepted and ignored.
+#include <cmath>
+
+#include "fjm/laws.hpp"
+
+namespace fjm {
+namespace {
+
+class LawM3 final : public ControlLaw {
+ public:
+  explicit LawM3(const ControllerParams& p) : ControlLaw(p) {}
+
+  double control(const TickSignals& sig) const override {
+    return -p_.c1 * sig.s - delta_ * sw(sig.s);
+  }
+
+  void advance(int i, const TickSignals& sig, double dt) override {
+    const double z = p_.zeta;
+    const double d = (-z * delta_ + z * prev_delta(i) + p_.eta * std::fabs(sig.s)) / (1.0 - z);
+    delta_ += dt * d;
+  }
+
+ protected:
+  bool learns_theta() const override { return false; }
+};
+
+}  // namespace
+
+const LawSpec& law_m3() {
+  static const LawSpec spec{
+      "M3",
+      LawSpec::Constraint::Monitored,
+      {keys::c1(), keys::iota(), keys::zeta(), keys::eta(), keys::switching(), keys::delta_law()},
+      [](const ControllerParams& p) -> std::unique_ptr<ControlLaw> {
+        return std::make_unique<LawM3>(p);
+      }};
+  return spec;
+}
+
+}  // namespace fjm
