@@ -61,6 +61,9 @@ class ControlLaw {
   // Explicit Euler step of the estimates from tick i to i + 1.
   virtual void advance(int tick, const TickSignals& sig, double dt) = 0;
 
+  // False for a law without theta (M3): its theta stays zero whatever the stored trajectory holds.
+  virtual bool learns_theta() const { return true; }
+
   const Basis& theta() const { return theta_; }
   double delta() const { return delta_; }
 
@@ -77,8 +80,6 @@ class ControlLaw {
     for (int l = 0; l < kRules; ++l) r += a[l] * b[l];
     return r;
   }
-  // False for a law without theta (M3): its theta stays zero whatever the stored trajectory holds.
-  virtual bool learns_theta() const { return true; }
   double prev_delta(int i) const { return prev_ ? prev_->delta[std::size_t(i)] : 0.0; }
   const double* prev_theta(int i) const { return prev_ ? prev_->theta_at(i) : zeros_.data(); }
 

@@ -24,7 +24,6 @@ class LawM3 final : public ControlLaw {
     delta_ += dt * d;
   }
 
- protected:
   bool learns_theta() const override { return false; }
 };
 
