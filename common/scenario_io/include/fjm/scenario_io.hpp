@@ -21,17 +21,25 @@
 //         phase: number               optional, default 0
 //   timing:                           required
 //     T, dt, Ts: number; iterations: integer     all required
-//   controller:                       required
-//     method: M1 | M2 | M3            required
-//     c1, iota, zeta, eta: number; lambda: [3 numbers]   required for every method
-//     alpha, beta: number             required for M1 and M2; an error for M3
-//     kc: number                      required for M1; optional for M2/M3 (monitor only)
-//     switching: tanh | sign          optional, default tanh (accepted for M2, which ignores it)
-//     delta_law: abs | smooth         optional, default abs
-//     on_violation: abort | monitor   optional; M1 default abort; M2/M3 only 'monitor' (their
-//                                     default, stored as ViolationPolicy::Monitor)
+//   controller:                       required; the keys come from the law registry
+//                                     (fjm/laws.hpp): method, the controller-level keys and the
+//                                     keys the method's law declares (LawSpec::keys)
+//     method: M1 | M2 | M3 | ...      required: a registered law's name
+//     lambda: [3 numbers]             required for every method
+//     kc: number                      required by a law that enforces the constraint (M1);
+//                                     optional for the others (monitor only)
+//     on_violation: abort | monitor   optional; enforcing law (M1) default abort; the others
+//                                     only 'monitor' (their default, ViolationPolicy::Monitor)
 //     fuzzy_width: number             optional, default 0.01
+//     the built-in laws' keys (fjm/scenario_keys.hpp, keys::):
+//     c1, iota, zeta, eta: number     required by M1, M2 and M3
+//     alpha, beta: number             required by M1 and M2; an error for M3 ("not used by
+//                                     method M3": so is any key only other laws declare)
+//     switching: tanh | sign          optional, default tanh (accepted for M2, which ignores it)
+//     delta_law: abs | smooth         optional, default abs (only M1 uses it)
 //
+// Every key is declared once (fjm/scenario_keys.hpp for the sections, each law's file for its
+// keys); the parser, validate() and the canonical dump below all walk those declarations.
 // Numbers accept YAML's .nan / .inf / -.inf so that validate() reports them as non-finite.
 // Flow and block styles are both accepted.
 #pragma once
@@ -54,11 +62,13 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
 // ScenarioError(path, "cannot open file").
 Scenario load_scenario_file(const std::string& path);
 
-// Canonical dump: block style, fixed key order, every key explicit (defaults included), doubles
+// Canonical dump: block style, fixed key order (the declarations' order; in the controller
+// section the keys' rank), every key explicit (defaults included), doubles
 // with 17 significant digits, so that parse_scenario(scenario_to_yaml(s)) == s field by field for
 // any scenario that parse_scenario produced. Omitted only when they carry no value: kc when
-// absent, plant.initial_drift when absent, alpha/beta for M3 (not used). For M2/M3
-// on_violation is always written as 'monitor' (they never abort).
+// absent, plant.initial_drift when absent, the keys the law does not declare (alpha/beta for
+// M3). For a law that does not enforce the constraint (M2/M3) on_violation is always written as
+// 'monitor' (they never abort).
 std::string scenario_to_yaml(const Scenario& s);
 
 // FNV-1a 64 of scenario_to_yaml(s) WITHOUT its first line (the `name:` line): renaming a
