@@ -3,22 +3,17 @@
 // and its LawSpec (name, constraint handling, the controller keys it reads, a factory), listed
 // once in src/laws.cpp (FJM_BUILTIN_LAWS) or, for a law outside the core (tests), registered with
 // one `static const bool registered = fjm::register_law(spec);`. The scenario parser, validate()
-// and the canonical dump read the spec; no other place names a law.
+// and the canonical dump read the spec; no other code has to name a law (Method::M1..M3 are
+// conveniences for the built-in ones).
 //
 // Each law holds its estimates (theta_hat, delta_hat) and the previous iteration's trajectories
-// theta_prev(t_i), delta_prev(t_i). The built-in laws:
+// theta_prev(t_i), delta_prev(t_i). The built-in laws, each formula in its file (and in
+// docs/algorithm.md): src/laws/m1.cpp (M1, the proposed AILC with the constraint),
+// src/laws/m2.cpp (M2, fuzzy AILC without constraint), src/laws/m3.cpp (M3, robust AILC).
 //
-//   M1 (proposed, (27) (34) (36) (37)), with rho = 1/(kc^2 - eps1^2):
-//     u = -c1 s / rho - delta_hat sw(s rho) - theta_hat . phi
-//     (1 - zeta) theta_hat' = -zeta theta_hat + zeta theta_prev(t) + eta s rho phi
-//     (1 - alpha) delta_hat' = -alpha delta_hat + alpha delta_prev(t) + beta |s rho|
-//   M2 (fuzzy AILC without constraint (55)-(57)):
-//     u = -c1 s - theta_hat . phi - delta_hat tanh(s/iota)
-//     (1 - zeta) theta_hat' = -zeta theta_hat + zeta theta_prev(t) + eta s phi
-//     (1 - alpha) delta_hat' = -alpha delta_hat + alpha delta_prev(t) + beta s tanh(s/iota)
-//   M3 (robust AILC (58)-(59)); f_hat is stored as delta_hat, theta stays zero:
-//     u = -c1 s - f_hat sw(s)
-//     (1 - zeta) f_hat' = -zeta f_hat + zeta f_prev(t) + eta |s|
+// Registering from outside the core: the registrar must be in an object the executable links
+// (a test file, a service's main): a registrar alone in a static library's object file is
+// dropped by the linker, which is why the built-in laws are listed rather than self-registered.
 #pragma once
 
 #include <cmath>
