@@ -1,0 +1,110 @@
+// The DDS implementation of the node port (fjm/nodes/port.hpp): an Outbox over a Fast DDS writer,
+// an Inbox (a Link) over a Fast DDS reader whose listener hands every sample to a callback, and
+// NodeDriver, which serialises every call into a node under one mutex and runs its timer loop.
+// The service programs (services/plant, services/controller) are these plus flags.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <utility>
+
+#include "fjm/nodes/port.hpp"
+#include "fjm/transport/qos.hpp"
+#include "fjm/transport/reader.hpp"
+#include "fjm/transport/writer.hpp"
+
+namespace fjm::app {
+
+// An outgoing topic: publish() is Writer::write, matched() the writer's matched readers.
+template <class T, class PubSub>
+class DdsOutbox : public nodes::Outbox<T> {
+ public:
+  DdsOutbox(transport::Participant& p, const std::string& topic, const transport::Qos& qos,
+            transport::WriterEvents events = {})
+      : writer_(p, topic, qos, std::move(events)) {}
+  // With the topic's QoS (transport::qos_for_topic).
+  DdsOutbox(transport::Participant& p, const std::string& topic)
+      : DdsOutbox(p, topic, transport::qos_for_topic(topic)) {}
+  bool publish(const T& sample) override { return writer_.write(sample); }
+  int matched() const override { return writer_.matched_count(); }
+  transport::Writer<T, PubSub>& writer() { return writer_; }
+
+ private:
+  transport::Writer<T, PubSub> writer_;
+};
+
+// An incoming topic: every valid sample goes to on_data from the reader's listener (a Fast DDS
+// thread); matched() is the reader's matched writers.
+template <class T, class PubSub>
+class DdsInbox : public nodes::Link {
+ public:
+  DdsInbox(transport::Participant& p, const std::string& topic, const transport::Qos& qos,
+           std::function<void(const T&)> on_data, transport::ReaderEvents events = {})
+      : reader_(p, topic, qos, std::move(on_data), std::move(events)) {}
+  // With the topic's QoS (transport::qos_for_topic).
+  DdsInbox(transport::Participant& p, const std::string& topic, std::function<void(const T&)> on_data)
+      : DdsInbox(p, topic, transport::qos_for_topic(topic), std::move(on_data)) {}
+  int matched() const override { return reader_.matched_count(); }
+  transport::Reader<T, PubSub>& reader() { return reader_; }
+
+ private:
+  transport::Reader<T, PubSub> reader_;
+};
+
+// Owns the one mutex of a node: listeners call the node through call(); run() is the timer loop.
+// Node: on_timer(TimePoint), has_pending_work(). The readers are created before the node (the
+// node holds their links): a sample that comes before attach() is dropped (nothing is sent to a
+// node before it has said anything itself, so only a stray sample of another run can).
+template <class Node>
+class NodeDriver {
+ public:
+  void attach(Node& node) {
+    std::lock_guard<std::mutex> lk(m_);
+    node_ = &node;
+  }
+
+  // From a listener (or any thread): f(node, now) under the mutex; the timer loop is woken at
+  // once when the node then has pending work (not on every sample: the per-tick path stays lean).
+  template <class F>
+  void call(F&& f) {
+    bool wake;
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      if (!node_) return;
+      f(*node_, nodes::Clock::now());
+      wake = node_->has_pending_work();
+    }
+    if (wake) cv_.notify_one();
+  }
+  // A reader callback: the sample to node.*event(sample, now).
+  template <class T, class E>
+  std::function<void(const T&)> to(E event) {
+    return [this, event](const T& s) {
+      call([&](Node& n, nodes::TimePoint now) { (n.*event)(s, now); });
+    };
+  }
+
+  // Calls on_timer every `period`, and at once when the node has pending work, until done(node)
+  // is true. after(node) runs after every on_timer, under the mutex (e.g. to print the results
+  // the node queued). The node must be attached.
+  void run(std::chrono::milliseconds period, const std::function<bool(Node&)>& done,
+           const std::function<void(Node&)>& after = {}) {
+    std::unique_lock<std::mutex> lk(m_);
+    for (;;) {
+      cv_.wait_for(lk, period, [&] { return node_->has_pending_work(); });
+      node_->on_timer(nodes::Clock::now());
+      if (after) after(*node_);
+      if (done(*node_)) return;
+    }
+  }
+
+ private:
+  Node* node_ = nullptr;
+  std::mutex m_;
+  std::condition_variable cv_;
+};
+
+}  // namespace fjm::app

@@ -1,0 +1,183 @@
+// ControllerNode: the service logic of fjm-controller (the learning controller of the lockstep
+// protocol) as a plain class fed by events: no DDS, no thread, no sleeping, no waiting.
+//
+// Phases (docs/architecture.md, the lockstep protocol):
+//   start(now)      looks for the learning memory (every memory link matched), up to
+//                   memory_timeout (then exit 4)
+//   resume          ResumeRequest with a random nonzero request id, repeated with the same id
+//                   every request_repeat until the ResumeReply with that id comes (within
+//                   memory_timeout, else exit 4); REFUSED: exit 3; NEW_RUN: iteration 0; RESUME:
+//                   the restore chunks of the last committed iteration (a bad one: exit 5; not
+//                   all of them within another memory_timeout: exit 5), then iteration last+1
+//   trial k         waits for the plant (logged every plant_wait_log), TrialCommand START with a
+//                   new random attempt id, then one ControlCommand per PlantState of the current
+//                   tick, answered inside on_state (the low-latency path); tracking every
+//                   trace_every ticks and the last; no state for plant_timeout: ABORT, and the
+//                   iteration starts again (new attempt id, counted in restarts()); M1 abort:
+//                   ABORT and the trial ends
+//   commit k        the summary and the learning chunks, published from on_timer (never from
+//                   on_state: has_pending_work() tells the owner to call on_timer at once);
+//                   LearningCommitted with the same checksum and n+1 samples: the figures go to
+//                   the results queue and iteration k+1 starts; !ok or another checksum or
+//                   sample count: exit 5; nothing within commit_timeout: everything is sent again
+//                   as soon as a memory is matched (again)
+//   end             TrialCommand STOP, the final counters line, finished() with exit code 0
+//   interrupt(now)  ABORT of an active trial, exit 130
+//
+// Every ignored sample goes through one SampleFilter per kind of sender (the plant states, the
+// memory's samples); the final log line is built from their summaries.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "fjm.h"
+#include "fjm/controller.hpp"
+#include "fjm/learning_trajectory.hpp"
+#include "fjm/nodes/port.hpp"
+#include "fjm/nodes/sample_filter.hpp"
+#include "fjm/protocol.hpp"
+#include "fjm/scenario.hpp"
+
+namespace fjm::nodes {
+
+struct ControllerConfig {
+  std::string run_id = "default";
+  int iterations = 0;  // 0: the scenario's timing.iterations
+  bool new_run = false;
+  int trace_every = 10;
+  std::chrono::milliseconds memory_timeout{10000};
+  std::chrono::milliseconds plant_timeout{2000};
+  std::chrono::milliseconds commit_timeout{5000};
+  std::chrono::milliseconds request_repeat{1000};
+  std::chrono::milliseconds plant_wait_log{10000};
+  std::uint64_t seed = 0;  // request and attempt ids (the program seeds it from random_device)
+  int domain_id = 0;       // for messages only
+};
+
+// What the node publishes on and which readers it asks for matched writers.
+struct ControllerPorts {
+  Outbox<TrialCommand>& trial;
+  Outbox<ControlCommand>& command;
+  Outbox<TrackingError>& tracking;
+  Outbox<IterationSummary>& summary;
+  Outbox<LearningChunk>& chunks;
+  Outbox<ResumeRequest>& request;
+  const Link& state;      // fjm/plant_state reader
+  const Link& committed;  // fjm/learning_committed reader
+  const Link& reply;      // fjm/resume_reply reader
+  const Link& restore;    // fjm/learning_restore reader
+};
+
+class ControllerNode {
+ public:
+  enum class Phase {
+    Idle,          // before start()
+    Discovering,   // waiting for the memory's endpoints
+    Requesting,    // resume request sent, no reply yet
+    Restoring,     // RESUME: collecting the restore chunks
+    WaitingPlant,  // iteration k ready, waiting for the plant's endpoints
+    Trial,         // iteration k running
+    CommitPending, // trial over: summary + chunks to send on the next on_timer
+    Committing,    // sent, waiting for LearningCommitted
+    Resending,     // no commit within the timeout: waiting for a memory to send again
+    Finished,
+  };
+
+  ControllerNode(const Scenario& sc, ControllerConfig cfg, ControllerPorts ports);
+
+  // Events; `now` is the current time of the owner's clock.
+  void start(TimePoint now);
+  void on_state(const PlantState& s, TimePoint now);
+  void on_reply(const ResumeReply& r, TimePoint now);
+  void on_restore(const LearningChunk& c, TimePoint now);
+  void on_committed(const LearningCommitted& c, TimePoint now);
+  void on_timer(TimePoint now);
+  void interrupt(TimePoint now);
+
+  // True when on_timer has work to do now, or the node has finished (the owner wakes its timer
+  // loop at once).
+  bool has_pending_work() const { return pending_ || phase_ == Phase::Finished; }
+  bool finished() const { return phase_ == Phase::Finished; }
+  int exit_code() const { return exit_code_; }
+  const std::string& message() const { return message_; }
+
+  // Set once the resume handshake is over: the iterations this process runs are first()..last()-1.
+  bool resumed() const { return first_.has_value(); }
+  int first() const { return first_.value_or(0); }
+  int last() const { return last_; }
+  // The figures of every committed iteration, in order (the program prints them).
+  std::vector<IterationFigures> take_results();
+
+  Phase phase() const { return phase_; }
+  int iteration() const { return k_; }
+  std::uint32_t attempt() const { return attempt_; }
+  std::uint64_t request_id() const { return request_id_; }
+  long restarts() const { return restarts_; }
+  const SampleFilter& state_filter() const { return state_filter_; }
+  const SampleFilter& memory_filter() const { return memory_filter_; }
+  bool has_previous() const { return has_prev_; }
+  const LearningTrajectory& previous() const { return prev_; }
+  // Wall time of the last trial [s] (START to the last state).
+  double last_wall() const { return wall_; }
+
+ private:
+  void send_request(TimePoint now);
+  void begin_waiting_plant(int k, TimePoint now);
+  void begin_trial(TimePoint now);
+  void send_trial(int command, int k, std::uint32_t attempt);
+  void send_commit();
+  void accept_reply(const ResumeReply& r, TimePoint now);
+  void add_restore(const LearningChunk& c, TimePoint now);
+  void iteration_committed(TimePoint now);
+  void finish();
+  void fail(int code, std::string message);
+
+  Scenario sc_;
+  ControllerConfig cfg_;
+  ControllerPorts io_;
+  int n_;
+  Controller ctrl_;
+  std::mt19937_64 rng_;
+  SampleFilter state_filter_, memory_filter_;
+
+  Phase phase_ = Phase::Idle;
+  bool pending_ = false;
+  int exit_code_ = 0;
+  std::string message_;
+
+  // resume
+  TimePoint t_start_{}, deadline_{}, last_request_{}, t_request_{}, restore_deadline_{};
+  std::uint64_t request_id_ = 0;
+  ResumeRequest request_;
+  std::optional<ResumeReply> reply_;
+  std::deque<LearningChunk> early_restore_;  // restore chunks that came before the reply
+  protocol::ChunkAssembler assembler_;
+  std::optional<int> first_;
+  int last_ = 0;
+
+  // trials
+  int k_ = -1;
+  std::uint32_t attempt_ = 0;
+  TimePoint t_trial_{}, last_progress_{}, wait_since_{}, next_wait_log_{};
+  bool waited_ = false;
+  long restarts_ = 0;
+  double wall_ = 0;
+  LearningTrajectory prev_;
+  bool has_prev_ = false;
+
+  // commit
+  IterationSummary summary_;
+  std::vector<LearningChunk> chunks_;
+  std::uint64_t checksum_ = 0;
+  TimePoint t_commit_{}, commit_sent_{};
+
+  std::vector<IterationFigures> results_;
+};
+
+}  // namespace fjm::nodes

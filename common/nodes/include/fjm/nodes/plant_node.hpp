@@ -1,0 +1,86 @@
+// PlantNode: the service logic of fjm-plant (the simulated flexible-joint manipulator of the
+// lockstep protocol) as a plain class fed by events: no DDS, no thread, no sleeping, no waiting.
+//
+// Lockstep (default): START of iteration k (n_ticks and dt as in this plant's scenario, else
+// ignored with an error) resets to initial_state_for_iteration(k) (with the seeded drift) and
+// publishes state(0); every ControlCommand of the current tick (same run, finite, the active
+// iteration and attempt, the expected tick) advances one RK4 tick and publishes state(i+1), up to
+// state(n). ABORT / STOP end the trial. on_timer aborts the trial when no command came within
+// command_timeout after the last published state; on_controller_lost (the controller's command
+// writer lost liveliness) aborts it too. The plant then waits for a new START.
+// Realtime: on_period (one per dt of the owner's wall-clock timer) advances the plant with the
+// latest command held (zero-order hold), counts the periods whose command was late, and aborts
+// when no command came within command_timeout.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include "fjm.h"
+#include "fjm/nodes/port.hpp"
+#include "fjm/nodes/sample_filter.hpp"
+#include "fjm/plant.hpp"
+#include "fjm/scenario.hpp"
+
+namespace fjm::nodes {
+
+struct PlantConfig {
+  std::string run_id = "default";
+  std::chrono::milliseconds command_timeout{500};
+  bool realtime = false;
+};
+
+class PlantNode {
+ public:
+  PlantNode(const Scenario& sc, PlantConfig cfg, Outbox<PlantState>& state);
+
+  // Events; `now` is the current time of the owner's clock.
+  void start(TimePoint now);  // logs "plant ready"
+  void on_trial(const TrialCommand& c, TimePoint now);
+  void on_command(const ControlCommand& c, TimePoint now);
+  void on_controller_lost(TimePoint now);
+  void on_timer(TimePoint now);
+  // Realtime: one period of the wall-clock timer. Returns false when no trial is active (the
+  // owner then restarts its period grid from now, as the plant waits for a START).
+  bool on_period(TimePoint now);
+  void stop();  // logs the counters
+  // The plant never defers work to on_timer (for the owner's timer loop).
+  bool has_pending_work() const { return false; }
+
+  bool active() const { return active_; }
+  int iteration() const { return k_; }
+  std::uint32_t attempt() const { return attempt_; }
+  int tick() const { return tick_; }
+  const State& state() const { return plant_.state(); }
+  const SampleFilter& filter() const { return filter_; }
+  long timeouts() const { return timeouts_; }
+  long liveliness_aborts() const { return liveliness_aborts_; }
+  long late() const { return late_; }
+  long trials_done() const { return done_; }
+  // "ignored samples: ...; N trials aborted by timeout, M by lost liveliness"
+  std::string counters() const;
+
+ private:
+  void publish(double applied, TimePoint now);
+  void finish(TimePoint now);
+
+  Scenario sc_;
+  PlantConfig cfg_;
+  Outbox<PlantState>& out_;
+  int n_;
+  double dt_;
+  PlantSimulator plant_;
+  SampleFilter filter_;
+  bool active_ = false;
+  int k_ = -1;
+  std::uint32_t attempt_ = 0;
+  int tick_ = 0;
+  long late_ = 0;
+  double held_u_ = 0;
+  int cmd_tick_ = -1;
+  TimePoint t_start_{}, last_publish_{}, last_cmd_time_{};
+  long timeouts_ = 0, liveliness_aborts_ = 0, done_ = 0;
+};
+
+}  // namespace fjm::nodes

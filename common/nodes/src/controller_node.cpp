@@ -1,0 +1,354 @@
+#include "fjm/nodes/controller_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+// The one exit-code table (header only). fjm_nodes does not link fjm_cli yet (common/nodes/
+// CMakeLists.txt is not this change's file): once it does, this becomes "fjm/exit_codes.hpp".
+#include "../../cli/include/fjm/exit_codes.hpp"
+#include "fjm/plant.hpp"
+#include "fjm/scenario_io.hpp"
+
+namespace fjm::nodes {
+
+namespace proto = fjm::protocol;
+using std::chrono::duration;
+using std::chrono::milliseconds;
+
+namespace {
+double ms_between(TimePoint a, TimePoint b) { return duration<double, std::milli>(b - a).count(); }
+}  // namespace
+
+ControllerNode::ControllerNode(const Scenario& sc, ControllerConfig cfg, ControllerPorts ports)
+    : sc_(sc),
+      cfg_(std::move(cfg)),
+      io_(ports),
+      n_(sc.timing.ticks()),
+      ctrl_(sc),
+      rng_(cfg_.seed),
+      last_(cfg_.iterations > 0 ? cfg_.iterations : sc.timing.iterations) {}
+
+std::vector<IterationFigures> ControllerNode::take_results() {
+  std::vector<IterationFigures> out;
+  out.swap(results_);
+  return out;
+}
+
+void ControllerNode::fail(int code, std::string message) {
+  phase_ = Phase::Finished;
+  pending_ = false;
+  exit_code_ = code;
+  message_ = std::move(message);
+}
+
+// --- resume handshake -------------------------------------------------------------------------
+
+void ControllerNode::start(TimePoint now) {
+  if (phase_ != Phase::Idle) return;
+  t_start_ = now;
+  deadline_ = now + cfg_.memory_timeout;
+  spdlog::info("run '{}': looking for the learning memory (up to {} ms)", cfg_.run_id,
+               cfg_.memory_timeout.count());
+  request_.run_id(cfg_.run_id);
+  request_.scenario_hash(scenario_hash_hex(sc_));
+  request_.new_run(cfg_.new_run);
+  request_id_ = rng_() | 1;  // nonzero: the memory answers a repeated request id again
+  request_.request_id(request_id_);
+  request_.scenario_yaml(scenario_to_yaml(sc_));
+  phase_ = Phase::Discovering;
+  on_timer(now);
+}
+
+void ControllerNode::send_request(TimePoint now) {
+  io_.request.publish(request_);
+  last_request_ = now;
+}
+
+void ControllerNode::on_reply(const ResumeReply& r, TimePoint now) {
+  if (!memory_filter_.same_run(proto::str(r.run_id()), cfg_.run_id)) return;
+  if (phase_ != Phase::Requesting || r.request_id() != request_id_) {
+    // A reply to another controller of this run id, or a repeat of one already taken.
+    memory_filter_.reject(Reject::Stale, cfg_.run_id, "resume reply to another request");
+    return;
+  }
+  accept_reply(r, now);
+}
+
+void ControllerNode::accept_reply(const ResumeReply& r, TimePoint now) {
+  const std::string hash = proto::str(request_.scenario_hash());
+  if (r.status() == RESUME_REFUSED)
+    return fail(kExitRefused, "the learning memory refused run '" + cfg_.run_id +
+                                  "': " + proto::str(r.message()));
+  if (r.status() == RESUME_NEW_RUN || r.last_iteration() < 0) {
+    spdlog::info("run '{}' is new (scenario {}){}", cfg_.run_id, hash,
+                 r.message().size() == 0 ? "" : ": " + proto::str(r.message()));
+    early_restore_.clear();
+    first_ = 0;
+    return begin_waiting_plant(0, now);
+  }
+  // RESUME: the stored trajectory of the last committed iteration comes as restore chunks.
+  reply_ = r;
+  assembler_ = proto::ChunkAssembler(cfg_.run_id, r.last_iteration(), n_);
+  phase_ = Phase::Restoring;
+  restore_deadline_ = deadline_ + cfg_.memory_timeout;
+  std::deque<LearningChunk> early;
+  early.swap(early_restore_);
+  for (const auto& c : early) {
+    add_restore(c, now);
+    if (phase_ != Phase::Restoring) return;
+  }
+}
+
+void ControllerNode::on_restore(const LearningChunk& c, TimePoint now) {
+  if (!memory_filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
+  if (phase_ == Phase::Discovering || phase_ == Phase::Requesting) {
+    early_restore_.push_back(c);  // the reply may come after its chunks
+    return;
+  }
+  if (phase_ != Phase::Restoring) {
+    memory_filter_.reject(Reject::Stale, cfg_.run_id, "restore chunk after the resume");
+    return;
+  }
+  add_restore(c, now);
+}
+
+void ControllerNode::add_restore(const LearningChunk& c, TimePoint now) {
+  std::string why;
+  switch (assembler_.add(c, &why)) {
+    case proto::ChunkAssembler::Added::Invalid:
+      return fail(kExitMemoryError, "bad restore chunk from the memory: " + why);
+    case proto::ChunkAssembler::Added::Duplicate:
+      memory_filter_.reject(Reject::Duplicate, cfg_.run_id,
+                            "restore chunk at tick " + std::to_string(c.first_tick()));
+      return;
+    case proto::ChunkAssembler::Added::Foreign:
+      memory_filter_.reject(Reject::Stale, cfg_.run_id,
+                            "restore chunk of iteration " + std::to_string(c.iteration()));
+      return;
+    case proto::ChunkAssembler::Added::Ok:
+      break;
+  }
+  if (!assembler_.complete()) return;
+  const int last = assembler_.iteration();
+  prev_ = assembler_.take();
+  has_prev_ = true;
+  const int next = reply_->next_iteration();
+  spdlog::info("run '{}' resumes at iteration {} (iteration {} restored, {} samples, in {:.1f} ms "
+               "from the request; {:.1f} ms with discovery)",
+               cfg_.run_id, next, last, n_ + 1, ms_between(t_request_, now),
+               ms_between(t_start_, now));
+  first_ = next;
+  begin_waiting_plant(next, now);
+}
+
+// --- trials -----------------------------------------------------------------------------------
+
+void ControllerNode::begin_waiting_plant(int k, TimePoint now) {
+  k_ = k;
+  if (k >= last_) return finish();
+  phase_ = Phase::WaitingPlant;
+  wait_since_ = next_wait_log_ = now;
+  waited_ = false;
+  pending_ = true;  // start at once if the plant is there
+}
+
+void ControllerNode::begin_trial(TimePoint now) {
+  ctrl_.begin_iteration(k_, has_prev_ ? &prev_ : nullptr);
+  attempt_ = std::uint32_t(rng_());
+  phase_ = Phase::Trial;
+  t_trial_ = last_progress_ = now;
+  send_trial(TRIAL_START, k_, attempt_);
+}
+
+void ControllerNode::send_trial(int command, int k, std::uint32_t attempt) {
+  TrialCommand c;
+  c.run_id(cfg_.run_id);
+  c.iteration(k);
+  c.attempt(attempt);
+  c.command(command);
+  const auto x0 = initial_state_for_iteration(sc_.plant, k);
+  c.initial_state({x0[0], x0[1], x0[2], x0[3]});
+  c.n_ticks(n_);
+  c.dt(sc_.timing.dt);
+  io_.trial.publish(c);
+}
+
+// The low-latency path: the controller step and the answer, in the caller's (listener's) thread.
+void ControllerNode::on_state(const PlantState& s, TimePoint now) {
+  if (!state_filter_.same_run(proto::str(s.run_id()), cfg_.run_id)) return;
+  if (!state_filter_.finite(proto::all_finite(s), cfg_.run_id,
+                            "plant state of tick " + std::to_string(s.tick()) + " (iteration " +
+                                std::to_string(s.iteration()) + ")"))
+    return;
+  if (!state_filter_.active_trial(phase_ == Phase::Trial, s.iteration(), s.attempt(),
+                                  ctrl_.iteration(), attempt_, cfg_.run_id))
+    return;
+  if (!state_filter_.in_order(s.tick(), ctrl_.next_tick(), cfg_.run_id)) return;
+  const int i = s.tick();
+  const State x{s.x()[0], s.x()[1], s.x()[2], s.x()[3]};
+  const TickOutput out = ctrl_.step(i, x);
+  last_progress_ = now;
+  if (out.abort) {
+    send_trial(TRIAL_ABORT, ctrl_.iteration(), attempt_);
+    spdlog::info("iteration {}: |eps1| >= kc at tick {}: trial aborted (M1)", ctrl_.iteration(), i);
+  } else if (!ctrl_.done()) {
+    ControlCommand c;
+    c.run_id(cfg_.run_id);
+    c.iteration(ctrl_.iteration());
+    c.attempt(attempt_);
+    c.tick(i);
+    c.u(out.u);
+    io_.command.publish(c);
+  }
+  if (i % cfg_.trace_every == 0 || ctrl_.done())
+    io_.tracking.publish(proto::to_tracking_error(cfg_.run_id, ctrl_.iteration(), out.sample));
+  if (ctrl_.done()) {
+    wall_ = duration<double>(now - t_trial_).count();
+    phase_ = Phase::CommitPending;  // published from on_timer, not from this (listener) thread
+    pending_ = true;
+  }
+}
+
+// --- commit -----------------------------------------------------------------------------------
+
+void ControllerNode::send_commit() {
+  io_.summary.publish(summary_);
+  for (const auto& c : chunks_)
+    if (!io_.chunks.publish(c)) spdlog::warn("learning chunk at tick {} not written", c.first_tick());
+}
+
+void ControllerNode::on_committed(const LearningCommitted& c, TimePoint now) {
+  if (!memory_filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
+  if ((phase_ != Phase::Committing && phase_ != Phase::Resending) || c.iteration() != k_) {
+    // A repeated commit of an earlier iteration (after a resend), or one for another controller.
+    memory_filter_.reject(Reject::Stale, cfg_.run_id,
+                          "commit of iteration " + std::to_string(c.iteration()));
+    return;
+  }
+  if (!c.ok())
+    return fail(kExitMemoryError, "the memory did not commit iteration " + std::to_string(k_) +
+                                      ": " + proto::str(c.message()));
+  if (c.checksum() != checksum_ || c.samples() != n_ + 1)
+    return fail(kExitMemoryError,
+                "the memory committed iteration " + std::to_string(k_) +
+                    " with another checksum or sample count: the stored history differs");
+  spdlog::info("iteration {} committed ({} samples) in {:.1f} ms after the trial ({:.3f} s wall)",
+               k_, n_ + 1, ms_between(t_commit_, now), wall_);
+  results_.push_back(ctrl_.figures());
+  begin_waiting_plant(k_ + 1, now);
+}
+
+void ControllerNode::finish() {
+  send_trial(TRIAL_STOP, last_, 0);
+  std::string line = "run '" + cfg_.run_id + "' complete: iterations 0.." + std::to_string(last_ - 1) +
+                     " (" + std::to_string(last_ - first()) + " in this process); ignored plant states: " +
+                     state_filter_.summary() + "; " + std::to_string(restarts_) + " restarted trials";
+  if (memory_filter_.total() > 0) line += "; ignored memory samples: " + memory_filter_.summary();
+  spdlog::info("{}", line);
+  phase_ = Phase::Finished;
+  pending_ = false;
+  exit_code_ = kExitOk;
+}
+
+// --- timer ------------------------------------------------------------------------------------
+
+void ControllerNode::on_timer(TimePoint now) {
+  pending_ = false;
+  switch (phase_) {
+    case Phase::Idle:
+    case Phase::Finished:
+      return;
+    case Phase::Discovering:
+      if (io_.request.matched() > 0 && io_.reply.matched() > 0 && io_.restore.matched() > 0 &&
+          io_.chunks.matched() > 0 && io_.committed.matched() > 0) {
+        // A volatile sample written right after discovery can miss a reader that has not matched
+        // this writer yet on its side: the request is repeated (same id; the memory answers a
+        // repeat again, without acting twice) until the reply comes.
+        phase_ = Phase::Requesting;
+        t_request_ = now;
+        send_request(now);
+      } else if (now > deadline_) {
+        fail(kExitNoMemory, "no learning memory (fjm-memory) answered on domain " +
+                                std::to_string(cfg_.domain_id) + " within " +
+                                std::to_string(cfg_.memory_timeout.count()) + " ms");
+      }
+      return;
+    case Phase::Requesting:
+      if (now > deadline_)
+        return fail(kExitNoMemory, "the learning memory did not answer the resume request within " +
+                                       std::to_string(cfg_.memory_timeout.count()) + " ms");
+      if (now - last_request_ >= cfg_.request_repeat) {
+        spdlog::info("no answer to the resume request yet: sending it again");
+        send_request(now);
+      }
+      return;
+    case Phase::Restoring:
+      if (now > restore_deadline_)
+        fail(kExitMemoryError, "the learning memory sent " + std::to_string(assembler_.received()) +
+                                   " of " + std::to_string(n_ + 1) + " stored samples of iteration " +
+                                   std::to_string(assembler_.iteration()));
+      return;
+    case Phase::WaitingPlant:
+      if (io_.trial.matched() > 0 && io_.command.matched() > 0 && io_.state.matched() > 0) {
+        if (waited_) spdlog::info("plant found");
+        return begin_trial(now);
+      }
+      // No timeout: a controller may be started before its plant. Say so every plant_wait_log.
+      if (now >= next_wait_log_) {
+        spdlog::info("waiting for the plant (fjm-plant --run-id {}) on domain {}{}", cfg_.run_id,
+                     cfg_.domain_id,
+                     waited_ ? fmt::format(" ({:.0f} s so far)", duration<double>(now - wait_since_).count())
+                             : "");
+        next_wait_log_ += cfg_.plant_wait_log;
+      }
+      waited_ = true;
+      return;
+    case Phase::Trial:
+      if (now - last_progress_ > cfg_.plant_timeout) {
+        ++restarts_;
+        spdlog::warn("no plant state for {} ms at tick {} of iteration {}: aborting the trial and "
+                     "starting iteration {} again",
+                     cfg_.plant_timeout.count(), ctrl_.next_tick(), k_, k_);
+        send_trial(TRIAL_ABORT, k_, attempt_);
+        begin_waiting_plant(k_, now);
+      }
+      return;
+    case Phase::CommitPending: {
+      t_commit_ = now;
+      const IterationFigures& f = ctrl_.figures();
+      ctrl_.swap_learning(prev_);  // prev_ = this iteration's samples (the next one's theta_prev)
+      has_prev_ = true;
+      summary_ = proto::to_summary(cfg_.run_id, f, n_, wall_);
+      chunks_ = proto::to_chunks(cfg_.run_id, prev_);
+      checksum_ = fjm::checksum(prev_);
+      send_commit();
+      commit_sent_ = now;
+      phase_ = Phase::Committing;
+      return;
+    }
+    case Phase::Committing:
+      if (now - commit_sent_ >= cfg_.commit_timeout) {
+        spdlog::warn("the memory has not committed iteration {} within {} ms (memory readers "
+                     "matched: {}); sending it again when a memory is there",
+                     k_, cfg_.commit_timeout.count(), io_.chunks.matched());
+        phase_ = Phase::Resending;
+        on_timer(now);
+      }
+      return;
+    case Phase::Resending:
+      // A memory restarted since: wait until one is there again, then send everything again.
+      if (io_.chunks.matched() > 0 && io_.committed.matched() > 0) {
+        send_commit();
+        commit_sent_ = now;
+        phase_ = Phase::Committing;
+      }
+      return;
+  }
+}
+
+void ControllerNode::interrupt(TimePoint) {
+  if (phase_ == Phase::Finished) return;
+  if (phase_ == Phase::Trial) send_trial(TRIAL_ABORT, k_, attempt_);
+  fail(kExitInterrupted, "interrupted");
+}
+
+}  // namespace fjm::nodes

@@ -1,0 +1,151 @@
+#include "fjm/nodes/plant_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+#include "fjm/protocol.hpp"
+
+namespace fjm::nodes {
+
+using std::chrono::duration;
+namespace proto = fjm::protocol;
+
+PlantNode::PlantNode(const Scenario& sc, PlantConfig cfg, Outbox<PlantState>& state)
+    : sc_(sc),
+      cfg_(std::move(cfg)),
+      out_(state),
+      n_(sc.timing.ticks()),
+      dt_(sc.timing.dt),
+      plant_(sc.plant, sc.timing.dt) {}
+
+void PlantNode::start(TimePoint) {
+  spdlog::info("plant ready: run '{}', {} ticks of {} s per trial, {} mode, command timeout {} ms",
+               cfg_.run_id, n_, dt_, cfg_.realtime ? "realtime" : "lockstep",
+               cfg_.command_timeout.count());
+}
+
+void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
+  if (!filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
+  if (c.command() == TRIAL_START) {
+    if (active_)
+      spdlog::warn("start of iteration {} while iteration {} was at tick {}: previous trial dropped",
+                   c.iteration(), k_, tick_);
+    if (c.n_ticks() != n_ || std::fabs(c.dt() - dt_) > 1e-15) {
+      spdlog::error("start of iteration {} asks for {} ticks of {} s; this plant's scenario has {} of {} s: ignored",
+                    c.iteration(), c.n_ticks(), c.dt(), n_, dt_);
+      return;
+    }
+    k_ = c.iteration();
+    attempt_ = c.attempt();
+    tick_ = 0;
+    late_ = 0;
+    held_u_ = 0.0;
+    cmd_tick_ = -1;
+    plant_.reset(initial_state_for_iteration(sc_.plant, k_));
+    active_ = true;
+    t_start_ = last_cmd_time_ = now;
+    spdlog::info("iteration {} started (attempt {:08x})", k_, attempt_);
+    publish(0.0, now);
+  } else {
+    if (active_)
+      spdlog::info("iteration {} {} by the controller at tick {}", k_,
+                   c.command() == TRIAL_ABORT ? "aborted" : "stopped", tick_);
+    else if (c.command() == TRIAL_STOP)
+      spdlog::info("run '{}' finished (stop from the controller)", cfg_.run_id);
+    active_ = false;
+  }
+}
+
+void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
+  if (!filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
+  if (!filter_.finite(proto::all_finite(c), cfg_.run_id,
+                      "command for tick " + std::to_string(c.tick()) + " of iteration " +
+                          std::to_string(c.iteration())))
+    return;
+  if (!filter_.active_trial(active_, c.iteration(), c.attempt(), k_, attempt_, cfg_.run_id)) return;
+  if (cfg_.realtime) {
+    if (c.tick() > cmd_tick_) {
+      cmd_tick_ = c.tick();
+      held_u_ = c.u();
+      last_cmd_time_ = now;
+    } else {
+      filter_.reject(Reject::OutOfOrder, cfg_.run_id);
+    }
+    return;
+  }
+  if (!filter_.in_order(c.tick(), tick_, cfg_.run_id)) return;
+  const double applied = plant_.step(c.u());
+  ++tick_;
+  publish(applied, now);
+  if (tick_ == n_) finish(now);
+}
+
+void PlantNode::on_controller_lost(TimePoint) {
+  if (!active_) return;
+  ++liveliness_aborts_;
+  spdlog::warn("controller's command writer lost liveliness: iteration {} aborted at tick {}", k_,
+               tick_);
+  active_ = false;
+}
+
+void PlantNode::on_timer(TimePoint now) {
+  if (cfg_.realtime) return;  // on_period watches the commands
+  if (active_ && now - last_publish_ > cfg_.command_timeout) {
+    ++timeouts_;
+    spdlog::warn("no command for tick {} of iteration {} within {} ms: trial aborted, waiting for a new start",
+                 tick_, k_, cfg_.command_timeout.count());
+    active_ = false;
+  }
+}
+
+bool PlantNode::on_period(TimePoint now) {
+  if (!active_) return false;
+  if (cmd_tick_ != tick_) ++late_;  // the command of this tick has not arrived: hold the last
+  if (now - last_cmd_time_ > cfg_.command_timeout) {
+    ++timeouts_;
+    spdlog::warn("no command within {} ms (realtime, tick {} of iteration {}): trial aborted",
+                 cfg_.command_timeout.count(), tick_, k_);
+    active_ = false;
+    return true;
+  }
+  const double applied = plant_.step(held_u_);
+  ++tick_;
+  publish(applied, now);
+  if (tick_ == n_) finish(now);
+  return true;
+}
+
+void PlantNode::publish(double applied, TimePoint now) {
+  PlantState s;
+  s.run_id(cfg_.run_id);
+  s.iteration(k_);
+  s.attempt(attempt_);
+  s.tick(tick_);
+  s.t(tick_ * dt_);
+  const auto& x = plant_.state();
+  s.x({x[0], x[1], x[2], x[3]});
+  s.applied_torque(applied);
+  last_publish_ = now;
+  if (!out_.publish(s)) spdlog::error("state of tick {} could not be written", tick_);
+}
+
+void PlantNode::finish(TimePoint now) {
+  active_ = false;
+  ++done_;
+  const double wall = duration<double>(now - t_start_).count();
+  if (cfg_.realtime)
+    spdlog::info("iteration {} done: {} ticks in {:.3f} s, {} late commands ({:.2f}%)", k_, n_ + 1,
+                 wall, late_, 100.0 * double(late_) / double(n_));
+  else
+    spdlog::info("iteration {} done: {} ticks in {:.3f} s", k_, n_ + 1, wall);
+}
+
+std::string PlantNode::counters() const {
+  return "ignored samples: " + filter_.summary() + "; " + std::to_string(timeouts_) +
+         " trials aborted by timeout, " + std::to_string(liveliness_aborts_) + " by lost liveliness";
+}
+
+void PlantNode::stop() { spdlog::info("plant stops; {}", counters()); }
+
+}  // namespace fjm::nodes
