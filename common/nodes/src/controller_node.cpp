@@ -2,9 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-// The one exit-code table (header only). fjm_nodes does not link fjm_cli yet (common/nodes/
-// CMakeLists.txt is not this change's file): once it does, this becomes "fjm/exit_codes.hpp".
-#include "../../cli/include/fjm/exit_codes.hpp"
 #include "fjm/plant.hpp"
 #include "fjm/scenario_io.hpp"
 

@@ -39,6 +39,9 @@
 #include "fjm.h"
 #include "fjm/controller.hpp"
 #include "fjm/learning_trajectory.hpp"
+// exit_code() is one of the one table's codes (fjm_cli; the header alone is needed). fjm_nodes does
+// not link fjm_cli yet (common/nodes/CMakeLists.txt): once it does, this is "fjm/exit_codes.hpp".
+#include "../../../../cli/include/fjm/exit_codes.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
 #include "fjm/protocol.hpp"

@@ -1,0 +1,696 @@
+// ControllerNode driven through the port's test double (FakeOutbox / FakeLink / ManualClock): the
+// resume handshake, the lockstep trial, attempt ids, the plant timeout, the commit gate, the
+// filters and counters, STOP and interrupt. No DDS, no process.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "fjm/nodes/controller_node.hpp"
+#include "fjm/nodes/testing.hpp"
+#include "fjm/plant.hpp"
+#include "fjm/protocol.hpp"
+#include "fjm/scenario_io.hpp"
+
+namespace fjm::nodes {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::FakeLink;
+using testing::FakeOutbox;
+using testing::ManualClock;
+using Phase = ControllerNode::Phase;
+
+// The short M1 scenario cut to 50 ticks per trial (fast), started on the reference (no initial
+// error: the constraint band is not left in so short a Ts).
+Scenario small_scenario(int iterations = 3) {
+  Scenario sc = load_scenario_file(std::string(FJM_SCENARIO_DIR) + "/short_m1_T1.yaml");
+  sc.timing.T = 0.01;
+  sc.timing.Ts = 0.009;
+  sc.plant.initial_state = {0.2, 0.5, 0.2, 0.5};
+  sc.timing.iterations = iterations;
+  return sc;
+}
+
+struct Rig {
+  explicit Rig(Scenario s = small_scenario(), ControllerConfig c = config())
+      : sc(std::move(s)),
+        n(sc.timing.ticks()),
+        plant(sc.plant, sc.timing.dt),
+        node(sc, c, {trial, cmd, track, summary, chunks, req, state_link, committed_link, reply_link,
+                     restore_link}) {}
+
+  static ControllerConfig config() {
+    ControllerConfig c;
+    c.run_id = "r";
+    c.seed = 42;
+    c.trace_every = 10;
+    return c;
+  }
+
+  // start() and a NEW_RUN reply: the node is then waiting for the plant at iteration 0.
+  void start_new_run() {
+    node.start(clock.now);
+    ASSERT_EQ(req.sent_.size(), 1u);
+    node.on_reply(reply(RESUME_NEW_RUN, -1, 0), clock.now);
+    ASSERT_TRUE(node.resumed());
+  }
+  ResumeReply reply(int status, int last, int next, std::uint64_t id = 0) {
+    ResumeReply r;
+    r.run_id("r");
+    r.request_id(id ? id : node.request_id());
+    r.status(status);
+    r.last_iteration(last);
+    r.next_iteration(next);
+    r.n_ticks(n);
+    return r;
+  }
+  // on_timer until the START of the next trial; returns it (the plant is reset to its state).
+  TrialCommand begin() {
+    node.on_timer(clock.now);
+    auto t = trial.take();
+    EXPECT_EQ(t.size(), 1u);
+    EXPECT_EQ(t.back().command(), TRIAL_START);
+    plant.reset(initial_state_for_iteration(sc.plant, t.back().iteration()));
+    return t.back();
+  }
+  PlantState state(int tick, std::string run = "r") const {
+    PlantState s;
+    s.run_id(run);
+    s.iteration(node.iteration());
+    s.attempt(node.attempt());
+    s.tick(tick);
+    s.t(tick * sc.timing.dt);
+    const auto& x = plant.state();
+    s.x({x[0], x[1], x[2], x[3]});
+    return s;
+  }
+  // Feeds state(tick) and steps the plant with the answer; false if no command came back.
+  bool tick(int i) {
+    node.on_state(state(i), clock.now);
+    auto c = cmd.take();
+    if (c.empty()) return false;
+    EXPECT_EQ(c.size(), 1u);
+    EXPECT_EQ(c[0].tick(), i);
+    EXPECT_EQ(c[0].attempt(), node.attempt());
+    plant.step(c[0].u());
+    return true;
+  }
+  // A whole lockstep trial: ticks 0..n.
+  void run_trial() {
+    for (int i = 0; i < n; ++i) ASSERT_TRUE(tick(i)) << "tick " << i;
+    node.on_state(state(n), clock.now);
+    EXPECT_TRUE(cmd.take().empty());  // no command after the last state
+  }
+  // The learning samples the node sent, reassembled; the commit a memory would answer.
+  LearningCommitted commit_of_sent(int k) {
+    protocol::ChunkAssembler as("r", k, n);
+    for (const auto& c : chunks.sent_) as.add(c);
+    EXPECT_TRUE(as.complete());
+    LearningCommitted c;
+    c.run_id("r");
+    c.iteration(k);
+    c.samples(int(as.trajectory().samples()));
+    c.checksum(fjm::checksum(as.trajectory()));
+    c.ok(true);
+    return c;
+  }
+
+  Scenario sc;
+  int n;
+  PlantSimulator plant;
+  ManualClock clock;
+  FakeOutbox<TrialCommand> trial;
+  FakeOutbox<ControlCommand> cmd;
+  FakeOutbox<TrackingError> track;
+  FakeOutbox<IterationSummary> summary;
+  FakeOutbox<LearningChunk> chunks;
+  FakeOutbox<ResumeRequest> req;
+  FakeLink state_link, committed_link, reply_link, restore_link;
+  ControllerNode node;
+};
+
+// --- resume handshake -------------------------------------------------------------------------
+
+TEST(ControllerNode, NewRunStartsAtIterationZero) {
+  Rig r;
+  r.node.start(r.clock.now);
+  ASSERT_EQ(r.req.sent_.size(), 1u);
+  const ResumeRequest& q = r.req.sent_[0];
+  EXPECT_EQ(protocol::str(q.run_id()), "r");
+  EXPECT_NE(q.request_id(), 0u);
+  EXPECT_EQ(q.request_id(), r.node.request_id());
+  EXPECT_EQ(protocol::str(q.scenario_hash()), scenario_hash_hex(r.sc));
+  EXPECT_FALSE(q.new_run());
+  EXPECT_EQ(r.node.phase(), Phase::Requesting);
+  EXPECT_FALSE(r.node.resumed());
+  r.node.on_reply(r.reply(RESUME_NEW_RUN, -1, 0), r.clock.now);
+  EXPECT_TRUE(r.node.resumed());
+  EXPECT_EQ(r.node.first(), 0);
+  EXPECT_EQ(r.node.last(), 3);
+  EXPECT_FALSE(r.node.has_previous());
+  EXPECT_TRUE(r.node.has_pending_work());  // start the trial at once
+  const TrialCommand t = r.begin();
+  EXPECT_EQ(t.iteration(), 0);
+  EXPECT_EQ(t.attempt(), r.node.attempt());
+  EXPECT_EQ(t.n_ticks(), r.n);
+  EXPECT_EQ(t.dt(), r.sc.timing.dt);
+  const State x0 = initial_state_for_iteration(r.sc.plant, 0);
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(t.initial_state()[j], x0[j]);
+  EXPECT_EQ(r.node.phase(), Phase::Trial);
+}
+
+TEST(ControllerNode, NewRunFlagIsSent) {
+  ControllerConfig c = Rig::config();
+  c.new_run = true;
+  Rig r(small_scenario(), c);
+  r.node.start(r.clock.now);
+  ASSERT_EQ(r.req.sent_.size(), 1u);
+  EXPECT_TRUE(r.req.sent_[0].new_run());
+}
+
+TEST(ControllerNode, WaitsForEveryMemoryEndpointThenRequests) {
+  Rig r;
+  r.restore_link.matched_ = 0;
+  r.node.start(r.clock.now);
+  EXPECT_TRUE(r.req.sent_.empty());
+  EXPECT_EQ(r.node.phase(), Phase::Discovering);
+  r.node.on_timer(r.clock.advance(500ms));
+  EXPECT_TRUE(r.req.sent_.empty());
+  r.restore_link.matched_ = 1;
+  r.node.on_timer(r.clock.advance(20ms));
+  EXPECT_EQ(r.req.sent_.size(), 1u);
+  EXPECT_EQ(r.node.phase(), Phase::Requesting);
+}
+
+TEST(ControllerNode, NoMemoryExitsWith4AfterTheTimeout) {
+  Rig r;
+  r.chunks.matched_ = 0;
+  r.node.start(r.clock.now);
+  r.node.on_timer(r.clock.advance(10000ms));
+  EXPECT_FALSE(r.node.finished());  // at the deadline, not yet
+  r.node.on_timer(r.clock.advance(1ms));
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitNoMemory);
+  EXPECT_NE(r.node.message().find("no learning memory"), std::string::npos) << r.node.message();
+  EXPECT_TRUE(r.req.sent_.empty());
+  EXPECT_TRUE(r.trial.sent_.empty());
+}
+
+TEST(ControllerNode, RequestRepeatedEverySecondWithTheSameIdUntilTheTimeout) {
+  Rig r;
+  r.node.start(r.clock.now);
+  const auto id = r.node.request_id();
+  r.node.on_timer(r.clock.advance(999ms));
+  EXPECT_EQ(r.req.sent_.size(), 1u);
+  r.node.on_timer(r.clock.advance(1ms));
+  ASSERT_EQ(r.req.sent_.size(), 2u);
+  for (int s = 0; s < 8; ++s) r.node.on_timer(r.clock.advance(1000ms));
+  ASSERT_EQ(r.req.sent_.size(), 10u);  // at 0, 1, ..., 9 s
+  for (const auto& q : r.req.sent_) EXPECT_EQ(q.request_id(), id);
+  EXPECT_FALSE(r.node.finished());
+  r.node.on_timer(r.clock.advance(1000ms));  // 10 s: the deadline itself
+  EXPECT_FALSE(r.node.finished());
+  r.node.on_timer(r.clock.advance(1ms));
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitNoMemory);
+  EXPECT_NE(r.node.message().find("did not answer the resume request"), std::string::npos);
+}
+
+TEST(ControllerNode, ReplyToAnotherRequestOrRunIsIgnoredAndCounted) {
+  Rig r;
+  r.node.start(r.clock.now);
+  r.node.on_reply(r.reply(RESUME_REFUSED, -1, 0, r.node.request_id() + 2), r.clock.now);
+  ResumeReply foreign = r.reply(RESUME_REFUSED, -1, 0);
+  foreign.run_id("other");
+  r.node.on_reply(foreign, r.clock.now);
+  EXPECT_FALSE(r.node.finished());
+  EXPECT_EQ(r.node.phase(), Phase::Requesting);
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Stale), 1);
+  EXPECT_EQ(r.node.memory_filter().count(Reject::ForeignRun), 1);
+  EXPECT_EQ(r.node.state_filter().total(), 0);
+  r.node.on_reply(r.reply(RESUME_NEW_RUN, -1, 0), r.clock.now);
+  EXPECT_TRUE(r.node.resumed());
+  // A repeat of the same reply (the memory answers a repeated request again): counted, no effect.
+  r.node.on_reply(r.reply(RESUME_NEW_RUN, -1, 0), r.clock.now);
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Stale), 2);
+}
+
+TEST(ControllerNode, RefusedExitsWith3) {
+  Rig r;
+  r.node.start(r.clock.now);
+  ResumeReply rep = r.reply(RESUME_REFUSED, -1, 0);
+  rep.message("scenario hash differs; use --new-run");
+  r.node.on_reply(rep, r.clock.now);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitRefused);
+  EXPECT_NE(r.node.message().find("refused run 'r'"), std::string::npos);
+  EXPECT_NE(r.node.message().find("--new-run"), std::string::npos);
+  EXPECT_TRUE(r.node.has_pending_work());  // the owner's loop ends at once
+  EXPECT_TRUE(r.trial.sent_.empty());
+}
+
+LearningTrajectory stored(int k, int n) {
+  LearningTrajectory lt;
+  lt.iteration = k;
+  lt.resize(n);
+  for (std::size_t i = 0; i < lt.theta.size(); ++i) lt.theta[i] = 0.001 * double(i) - 0.3;
+  for (std::size_t i = 0; i < lt.delta.size(); ++i) lt.delta[i] = 1.0 / (1.0 + double(i));
+  return lt;
+}
+
+TEST(ControllerNode, ResumeRestoresTheLastIterationAndStartsTheNext) {
+  Rig r;
+  r.node.start(r.clock.now);
+  const LearningTrajectory lt = stored(1, r.n);
+  auto cs = protocol::to_chunks("r", lt, 20);  // 51 samples: 3 chunks
+  ASSERT_EQ(cs.size(), 3u);
+  r.node.on_restore(cs[2], r.clock.now);  // before the reply: kept
+  r.node.on_reply(r.reply(RESUME_RESUME, 1, 2), r.clock.now);
+  EXPECT_EQ(r.node.phase(), Phase::Restoring);
+  EXPECT_FALSE(r.node.resumed());
+  r.node.on_restore(cs[0], r.clock.now);
+  r.node.on_restore(cs[0], r.clock.now);  // duplicate: ignored, counted
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Duplicate), 1);
+  LearningChunk other = cs[1];
+  other.iteration(0);  // another iteration's chunk: ignored, counted
+  r.node.on_restore(other, r.clock.now);
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Stale), 1);
+  EXPECT_FALSE(r.node.resumed());
+  r.node.on_restore(cs[1], r.clock.now);
+  ASSERT_TRUE(r.node.resumed());
+  EXPECT_EQ(r.node.first(), 2);
+  ASSERT_TRUE(r.node.has_previous());
+  EXPECT_EQ(fjm::checksum(r.node.previous()), fjm::checksum(lt));
+  EXPECT_EQ(r.node.previous().theta, lt.theta);
+  EXPECT_EQ(r.begin().iteration(), 2);
+}
+
+TEST(ControllerNode, ResumeUsesTheRestoredLearningAsPrevious) {
+  // Same figures as an in-process controller started from the same stored iteration.
+  Rig r;
+  r.node.start(r.clock.now);
+  const LearningTrajectory lt = stored(0, r.n);
+  r.node.on_reply(r.reply(RESUME_RESUME, 0, 1), r.clock.now);
+  for (const auto& c : protocol::to_chunks("r", lt)) r.node.on_restore(c, r.clock.now);
+  ASSERT_EQ(r.node.first(), 1);
+  r.begin();
+  r.run_trial();
+  r.node.on_timer(r.clock.now);
+  r.node.on_committed(r.commit_of_sent(1), r.clock.now);
+  const auto res = r.node.take_results();
+  ASSERT_EQ(res.size(), 1u);
+
+  Controller ctrl(r.sc);
+  PlantSimulator p(r.sc.plant, r.sc.timing.dt);
+  p.reset(initial_state_for_iteration(r.sc.plant, 1));
+  ctrl.begin_iteration(1, &lt);
+  for (int i = 0; i <= r.n; ++i) {
+    const TickOutput o = ctrl.step(i, p.state());
+    if (i < r.n) p.step(o.u);
+  }
+  EXPECT_EQ(res[0].J, ctrl.figures().J);
+  EXPECT_EQ(res[0].delta_T, ctrl.figures().delta_T);
+  EXPECT_EQ(res[0].theta_T, ctrl.figures().theta_T);
+}
+
+TEST(ControllerNode, ResumePastTheLastIterationStopsAtOnce) {
+  Rig r;
+  r.node.start(r.clock.now);
+  r.node.on_reply(r.reply(RESUME_RESUME, 2, 3), r.clock.now);
+  for (const auto& c : protocol::to_chunks("r", stored(2, r.n))) r.node.on_restore(c, r.clock.now);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitOk);
+  ASSERT_EQ(r.trial.sent_.size(), 1u);
+  EXPECT_EQ(r.trial.sent_[0].command(), TRIAL_STOP);
+  EXPECT_EQ(r.trial.sent_[0].iteration(), 3);
+}
+
+TEST(ControllerNode, BadRestoreChunkExitsWith5) {
+  Rig r;
+  r.node.start(r.clock.now);
+  r.node.on_reply(r.reply(RESUME_RESUME, 1, 2), r.clock.now);
+  auto cs = protocol::to_chunks("r", stored(1, r.n));
+  cs[0].total_ticks(r.n + 7);  // another iteration length
+  r.node.on_restore(cs[0], r.clock.now);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+  EXPECT_NE(r.node.message().find("bad restore chunk"), std::string::npos) << r.node.message();
+}
+
+TEST(ControllerNode, NonFiniteRestoreChunkExitsWith5) {
+  Rig r;
+  r.node.start(r.clock.now);
+  r.node.on_reply(r.reply(RESUME_RESUME, 1, 2), r.clock.now);
+  auto cs = protocol::to_chunks("r", stored(1, r.n));
+  cs[0].delta()[3] = std::numeric_limits<double>::quiet_NaN();
+  r.node.on_restore(cs[0], r.clock.now);
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+}
+
+TEST(ControllerNode, IncompleteRestoreExitsWith5AfterTheTimeout) {
+  Rig r;
+  r.node.start(r.clock.now);
+  r.node.on_reply(r.reply(RESUME_RESUME, 1, 2), r.clock.now);
+  auto cs = protocol::to_chunks("r", stored(1, r.n), 20);
+  r.node.on_restore(cs[0], r.clock.now);
+  r.node.on_timer(r.clock.advance(19000ms));
+  EXPECT_FALSE(r.node.finished());
+  r.node.on_timer(r.clock.advance(1001ms));  // memory_timeout after the discovery deadline
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+  EXPECT_NE(r.node.message().find("sent 20 of 51 stored samples of iteration 1"), std::string::npos)
+      << r.node.message();
+}
+
+// --- lockstep trial ---------------------------------------------------------------------------
+
+TEST(ControllerNode, WaitsForThePlantThenStarts) {
+  Rig r;
+  r.state_link.matched_ = 0;
+  r.start_new_run();
+  r.node.on_timer(r.clock.now);
+  r.node.on_timer(r.clock.advance(15000ms));
+  EXPECT_TRUE(r.trial.sent_.empty());
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+  r.state_link.matched_ = 1;
+  EXPECT_EQ(r.begin().iteration(), 0);
+}
+
+TEST(ControllerNode, AnswersEveryStateOfTheCurrentTickAndTraces) {
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  for (int i = 0; i < r.n; ++i) ASSERT_TRUE(r.tick(i));
+  auto tr = r.track.take();
+  ASSERT_EQ(tr.size(), 5u);  // ticks 0, 10, 20, 30, 40
+  EXPECT_EQ(tr[4].tick(), 40);
+  EXPECT_EQ(r.node.phase(), Phase::Trial);
+  r.node.on_state(r.state(r.n), r.clock.now);
+  EXPECT_TRUE(r.cmd.sent_.empty());
+  tr = r.track.take();
+  ASSERT_EQ(tr.size(), 1u);  // the last tick (50 is also a multiple of 10: once)
+  EXPECT_EQ(tr[0].tick(), r.n);
+  // Never the summary or the chunks from on_state: they wait for on_timer.
+  EXPECT_EQ(r.node.phase(), Phase::CommitPending);
+  EXPECT_TRUE(r.node.has_pending_work());
+  EXPECT_TRUE(r.summary.sent_.empty());
+  EXPECT_TRUE(r.chunks.sent_.empty());
+  r.node.on_timer(r.clock.now);
+  EXPECT_EQ(r.summary.sent_.size(), 1u);
+  EXPECT_EQ(r.chunks.sent_.size(), 1u);  // 51 samples: one chunk of up to 500
+  EXPECT_EQ(r.node.phase(), Phase::Committing);
+}
+
+TEST(ControllerNode, TraceEveryNTracesEveryNthTickAndTheLast) {
+  ControllerConfig c = Rig::config();
+  c.trace_every = 7;
+  Rig r(small_scenario(), c);
+  r.start_new_run();
+  r.begin();
+  r.run_trial();
+  EXPECT_EQ(r.track.sent_.size(), 9u);  // 0, 7, ..., 49 and 50
+}
+
+TEST(ControllerNode, FiltersAndCountsPlantStates) {
+  Rig r;
+  r.start_new_run();
+  r.node.on_state(r.state(0), r.clock.now);  // no trial yet: stale
+  EXPECT_EQ(r.node.state_filter().count(Reject::Stale), 1);
+  r.begin();
+  ASSERT_TRUE(r.tick(0));
+  r.node.on_state(r.state(1, "other"), r.clock.now);
+  EXPECT_EQ(r.node.state_filter().count(Reject::ForeignRun), 1);
+  PlantState bad = r.state(1);
+  bad.x()[2] = std::numeric_limits<double>::infinity();
+  r.node.on_state(bad, r.clock.now);
+  bad = r.state(1);
+  bad.x()[0] = std::nan("");
+  r.node.on_state(bad, r.clock.now);
+  EXPECT_EQ(r.node.state_filter().count(Reject::NonFinite), 2);
+  PlantState old = r.state(1);
+  old.attempt(r.node.attempt() + 1);  // another attempt
+  r.node.on_state(old, r.clock.now);
+  old = r.state(1);
+  old.iteration(1);  // another iteration
+  r.node.on_state(old, r.clock.now);
+  EXPECT_EQ(r.node.state_filter().count(Reject::Stale), 3);
+  r.node.on_state(r.state(0), r.clock.now);  // repeat
+  r.node.on_state(r.state(2), r.clock.now);  // ahead
+  EXPECT_EQ(r.node.state_filter().count(Reject::OutOfOrder), 2);
+  EXPECT_TRUE(r.cmd.sent_.empty());  // none of them answered
+  EXPECT_EQ(r.node.state_filter().summary(), "1 of other runs, 3 stale, 2 out of order, 2 non-finite");
+  ASSERT_TRUE(r.tick(1));  // the trial goes on
+}
+
+TEST(ControllerNode, PlantTimeoutAbortsAndRestartsTheIterationWithANewAttempt) {
+  Rig r;
+  r.start_new_run();
+  const TrialCommand first = r.begin();
+  ASSERT_TRUE(r.tick(0));
+  ASSERT_TRUE(r.tick(1));
+  r.node.on_timer(r.clock.advance(2000ms));  // exactly the timeout: not yet
+  EXPECT_TRUE(r.trial.sent_.empty());
+  r.node.on_timer(r.clock.advance(1ms));
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
+  EXPECT_EQ(t[0].iteration(), 0);
+  EXPECT_EQ(t[0].attempt(), first.attempt());
+  EXPECT_EQ(r.node.restarts(), 1);
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+  EXPECT_TRUE(r.node.has_pending_work());
+  // A late state of the aborted attempt is stale.
+  PlantState late = r.state(2);
+  r.node.on_state(late, r.clock.now);
+  EXPECT_EQ(r.node.state_filter().count(Reject::Stale), 1);
+  const TrialCommand again = r.begin();
+  EXPECT_EQ(again.iteration(), 0);
+  EXPECT_NE(again.attempt(), first.attempt());
+  late.attempt(first.attempt());
+  late.tick(0);
+  r.node.on_state(late, r.clock.now);  // tick 0 of the old attempt: still stale
+  EXPECT_EQ(r.node.state_filter().count(Reject::Stale), 2);
+  EXPECT_TRUE(r.cmd.sent_.empty());
+  r.run_trial();  // the iteration runs again from tick 0
+  r.node.on_timer(r.clock.now);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  ASSERT_EQ(r.node.take_results().size(), 1u);
+}
+
+TEST(ControllerNode, ProgressResetsThePlantTimeout) {
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  for (int i = 0; i < 5; ++i) {
+    r.node.on_timer(r.clock.advance(1500ms));
+    ASSERT_TRUE(r.tick(i));
+  }
+  EXPECT_TRUE(r.trial.sent_.empty());
+  EXPECT_EQ(r.node.restarts(), 0);
+}
+
+// A state far outside the constraint band: |eps1| >= kc at that tick.
+TEST(ControllerNode, M1AbortSendsAbortAndCommitsTheAbortedTrial) {
+  Rig r;
+  r.start_new_run();
+  const TrialCommand t0 = r.begin();
+  ASSERT_TRUE(r.tick(0));
+  ASSERT_TRUE(r.tick(1));
+  PlantState s = r.state(2);
+  s.x()[0] += 1.0;  // 1 rad off: far past kc = 0.07
+  r.node.on_state(s, r.clock.now);
+  EXPECT_TRUE(r.cmd.sent_.empty());
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
+  EXPECT_EQ(t[0].attempt(), t0.attempt());
+  EXPECT_EQ(r.node.phase(), Phase::CommitPending);
+  r.node.on_timer(r.clock.now);
+  ASSERT_EQ(r.summary.sent_.size(), 1u);
+  EXPECT_EQ(r.summary.sent_[0].abort_tick(), 2);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  const auto res = r.node.take_results();
+  ASSERT_EQ(res.size(), 1u);
+  EXPECT_EQ(res[0].abort_tick, 2);
+  EXPECT_EQ(r.node.restarts(), 0);
+}
+
+// --- commit gate ------------------------------------------------------------------------------
+
+// Rig after one finished trial of iteration 0, its commit sent.
+struct Committing : Rig {
+  Committing() {
+    start_new_run();
+    begin();
+    run_trial();
+    node.on_timer(clock.now);
+  }
+};
+
+TEST(ControllerNode, CommitWithTheSameChecksumStartsTheNextIteration) {
+  Committing r;
+  ASSERT_EQ(r.summary.sent_.size(), 1u);
+  EXPECT_EQ(r.summary.sent_[0].iteration(), 0);
+  EXPECT_EQ(r.summary.sent_[0].ticks(), r.n);
+  const LearningCommitted c = r.commit_of_sent(0);
+  EXPECT_TRUE(r.node.take_results().empty());
+  r.node.on_committed(c, r.clock.now);
+  const auto res = r.node.take_results();
+  ASSERT_EQ(res.size(), 1u);
+  EXPECT_EQ(res[0].iteration, 0);
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+  const TrialCommand t = r.begin();
+  EXPECT_EQ(t.iteration(), 1);
+  // A repeat of the commit of iteration 0 (after a resend) is ignored.
+  r.node.on_committed(c, r.clock.now);
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Stale), 1);
+  EXPECT_FALSE(r.node.finished());
+}
+
+TEST(ControllerNode, CommitWithAnotherChecksumExitsWith5) {
+  Committing r;
+  LearningCommitted c = r.commit_of_sent(0);
+  c.checksum(c.checksum() ^ 1);
+  r.node.on_committed(c, r.clock.now);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+  EXPECT_NE(r.node.message().find("another checksum or sample count"), std::string::npos);
+  EXPECT_TRUE(r.node.take_results().empty());
+}
+
+TEST(ControllerNode, CommitWithAnotherSampleCountExitsWith5) {
+  Committing r;
+  LearningCommitted c = r.commit_of_sent(0);
+  c.samples(r.n);
+  r.node.on_committed(c, r.clock.now);
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+}
+
+TEST(ControllerNode, CommitNotOkExitsWith5) {
+  Committing r;
+  LearningCommitted c = r.commit_of_sent(0);
+  c.ok(false);
+  c.message("disk I/O error");
+  r.node.on_committed(c, r.clock.now);
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+  EXPECT_NE(r.node.message().find("did not commit iteration 0: disk I/O error"), std::string::npos);
+}
+
+TEST(ControllerNode, CommitOfAnotherIterationOrRunIsIgnored) {
+  Committing r;
+  LearningCommitted c = r.commit_of_sent(0);
+  c.iteration(1);
+  r.node.on_committed(c, r.clock.now);
+  c = r.commit_of_sent(0);
+  c.run_id("other");
+  r.node.on_committed(c, r.clock.now);
+  EXPECT_FALSE(r.node.finished());
+  EXPECT_EQ(r.node.phase(), Phase::Committing);
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Stale), 1);
+  EXPECT_EQ(r.node.memory_filter().count(Reject::ForeignRun), 1);
+}
+
+TEST(ControllerNode, NoCommitWithinTheTimeoutResendsEverything) {
+  Committing r;
+  r.node.on_timer(r.clock.advance(4999ms));
+  EXPECT_EQ(r.chunks.sent_.size(), 1u);
+  r.node.on_timer(r.clock.advance(1ms));  // the memory is matched: at once
+  EXPECT_EQ(r.summary.sent_.size(), 2u);
+  EXPECT_EQ(r.chunks.sent_.size(), 2u);
+  EXPECT_EQ(r.summary.sent_[1].J(), r.summary.sent_[0].J());
+  r.chunks.sent_.resize(1);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  EXPECT_EQ(r.node.take_results().size(), 1u);
+}
+
+TEST(ControllerNode, MemoryGoneWaitsAndResendsWhenBack) {
+  Committing r;
+  r.chunks.matched_ = 0;
+  r.committed_link.matched_ = 0;
+  r.node.on_timer(r.clock.advance(5000ms));
+  EXPECT_EQ(r.node.phase(), Phase::Resending);
+  for (int i = 0; i < 100; ++i) r.node.on_timer(r.clock.advance(100ms));
+  EXPECT_EQ(r.summary.sent_.size(), 1u);  // nothing while no memory is there
+  EXPECT_EQ(r.chunks.sent_.size(), 1u);
+  EXPECT_FALSE(r.node.finished());
+  r.chunks.matched_ = 1;
+  r.node.on_timer(r.clock.advance(20ms));
+  EXPECT_EQ(r.summary.sent_.size(), 1u);  // the commit reader is not matched yet
+  r.committed_link.matched_ = 1;
+  r.node.on_timer(r.clock.advance(20ms));
+  EXPECT_EQ(r.summary.sent_.size(), 2u);
+  EXPECT_EQ(r.chunks.sent_.size(), 2u);
+  EXPECT_EQ(r.node.phase(), Phase::Committing);
+  // The new memory does not answer either: sent again after another timeout.
+  r.node.on_timer(r.clock.advance(5000ms));
+  EXPECT_EQ(r.chunks.sent_.size(), 3u);
+  r.chunks.sent_.resize(1);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  EXPECT_EQ(r.node.take_results().size(), 1u);
+}
+
+TEST(ControllerNode, LateCommitWhileWaitingForAMemoryIsAccepted) {
+  Committing r;
+  r.chunks.matched_ = 0;
+  r.node.on_timer(r.clock.advance(5001ms));
+  ASSERT_EQ(r.node.phase(), Phase::Resending);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  EXPECT_EQ(r.node.take_results().size(), 1u);
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+}
+
+// --- end --------------------------------------------------------------------------------------
+
+TEST(ControllerNode, StopAfterTheLastIterationAndExit0) {
+  ControllerConfig c = Rig::config();
+  c.iterations = 2;  // --iterations overrides the scenario's 3
+  Rig r(small_scenario(), c);
+  r.start_new_run();
+  std::uint32_t attempts[2];
+  for (int k = 0; k < 2; ++k) {
+    attempts[k] = r.begin().attempt();
+    r.run_trial();
+    EXPECT_FALSE(r.node.finished());
+    r.node.on_timer(r.clock.now);
+    r.node.on_committed(r.commit_of_sent(k), r.clock.now);
+    r.chunks.sent_.clear();
+  }
+  EXPECT_NE(attempts[0], attempts[1]);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitOk);
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_STOP);
+  EXPECT_EQ(t[0].iteration(), 2);
+  const auto res = r.node.take_results();
+  ASSERT_EQ(res.size(), 2u);
+  EXPECT_EQ(res[1].iteration, 1);
+}
+
+TEST(ControllerNode, InterruptDuringATrialAbortsAndExits130) {
+  Rig r;
+  r.start_new_run();
+  const TrialCommand t0 = r.begin();
+  ASSERT_TRUE(r.tick(0));
+  r.node.interrupt(r.clock.now);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitInterrupted);
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
+  EXPECT_EQ(t[0].attempt(), t0.attempt());
+  r.node.on_state(r.state(1), r.clock.now);  // nothing answered after the end
+  EXPECT_TRUE(r.cmd.sent_.empty());
+}
+
+TEST(ControllerNode, InterruptWhileWaitingExits130WithoutAbort) {
+  Rig r;
+  r.node.start(r.clock.now);
+  r.node.interrupt(r.clock.now);
+  EXPECT_EQ(r.node.exit_code(), kExitInterrupted);
+  EXPECT_TRUE(r.trial.sent_.empty());
+}
+
+}  // namespace
+}  // namespace fjm::nodes
