@@ -71,10 +71,13 @@ int main(int argc, char** argv) {
     Out<fjm::ControlCommand, fjm::ControlCommandPubSubType> cmd(
         part, fjm::TOPIC_CONTROL_COMMAND, qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(milliseconds(1000)));
     Out<fjm::TrackingError, fjm::TrackingErrorPubSubType> track(part, fjm::TOPIC_TRACKING_ERROR);
-    Out<fjm::IterationSummary, fjm::IterationSummaryPubSubType> summary(part, fjm::TOPIC_ITERATION_SUMMARY);
-    Out<fjm::LearningChunk, fjm::LearningChunkPubSubType> chunks(part, fjm::TOPIC_LEARNING_CHUNK);
+    // The commit (summary + chunks) is written outside the node's mutex (fjm/dds_ports.hpp).
+    fjm::app::DeferredOutbox<fjm::IterationSummary, fjm::IterationSummaryPubSubType> summary(part, fjm::TOPIC_ITERATION_SUMMARY);
+    fjm::app::DeferredOutbox<fjm::LearningChunk, fjm::LearningChunkPubSubType> chunks(part, fjm::TOPIC_LEARNING_CHUNK);
     Out<fjm::ResumeRequest, fjm::ResumeRequestPubSubType> req(part, fjm::TOPIC_RESUME_REQUEST);
     fjm::app::NodeDriver<ControllerNode> drv;
+    drv.defer(summary);
+    drv.defer(chunks);
     In<fjm::PlantState, fjm::PlantStatePubSubType> state(
         part, fjm::TOPIC_PLANT_STATE, drv.to<fjm::PlantState>(&ControllerNode::on_state));
     In<fjm::LearningCommitted, fjm::LearningCommittedPubSubType> committed(
@@ -86,7 +89,7 @@ int main(int argc, char** argv) {
         part, fjm::TOPIC_LEARNING_RESTORE,
         drv.to<fjm::LearningChunk>(&ControllerNode::on_restore));
     ControllerNode node(sc, cfg, {trial, cmd, track, summary, chunks, req, state, committed, reply, restore});
-    drv.attach(node);
+    const auto attached = drv.attach(node);
     drv.call([](ControllerNode& n, fjm::nodes::TimePoint now) { n.start(now); });
     bool header = false;
     drv.run(milliseconds(20),

@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
              drv.call([](PlantNode& n, TimePoint now) { n.on_controller_lost(now); });
          }});
     PlantNode node(sc, cfg, state);
-    drv.attach(node);
+    const auto attached = drv.attach(node);
     drv.call([](PlantNode& n, TimePoint now) { n.start(now); });
     if (cfg.realtime)
       realtime_loop(drv, sc.timing.dt);

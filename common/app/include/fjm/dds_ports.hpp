@@ -7,9 +7,13 @@
 #include <chrono>
 #include <condition_variable>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <utility>
+#include <vector>
+
+#include <spdlog/spdlog.h>
 
 #include "fjm/nodes/port.hpp"
 #include "fjm/transport/qos.hpp"
@@ -54,17 +58,68 @@ class DdsInbox : public nodes::Link {
   transport::Reader<T, PubSub> reader_;
 };
 
+// An outgoing topic whose samples are written after the node's mutex is released: publish()
+// (under the mutex) queues a copy; NodeDriver::run writes the queue outside the mutex. For the
+// bulk topics (the summary and the learning chunks of a commit): a keep-all writer may block there
+// until the readers acknowledge, and those acknowledgements come through the receive thread that
+// may be waiting for the node's mutex in a listener meanwhile.
+class Deferred {
+ public:
+  virtual ~Deferred() = default;
+  virtual void stage() = 0;  // under the node's mutex: take the queued samples
+  virtual void send() = 0;   // outside it: write them
+};
+
+template <class T, class PubSub>
+class DeferredOutbox : public nodes::Outbox<T>, public Deferred {
+ public:
+  DeferredOutbox(transport::Participant& p, const std::string& topic)
+      : out_(p, topic) {}
+  bool publish(const T& sample) override {
+    queued_.push_back(sample);
+    return true;
+  }
+  int matched() const override { return out_.matched(); }
+  void stage() override { staged_.swap(queued_); }
+  void send() override {
+    for (const T& s : staged_)
+      if (!out_.publish(s)) spdlog::warn("a sample on {} was not written", out_.writer().topic_name());
+    staged_.clear();
+  }
+
+ private:
+  DdsOutbox<T, PubSub> out_;
+  std::vector<T> queued_, staged_;
+};
+
 // Owns the one mutex of a node: listeners call the node through call(); run() is the timer loop.
 // Node: on_timer(TimePoint), has_pending_work(). The readers are created before the node (the
-// node holds their links): a sample that comes before attach() is dropped (nothing is sent to a
-// node before it has said anything itself, so only a stray sample of another run can).
+// node holds their links): a sample that comes before attach() (or after the Attached guard is
+// gone) is dropped (nothing is sent to a node before it has said anything itself).
 template <class Node>
 class NodeDriver {
  public:
-  void attach(Node& node) {
+  class Attached {
+   public:
+    explicit Attached(NodeDriver& d) : d_(d) {}
+    ~Attached() {
+      std::lock_guard<std::mutex> lk(d_.m_);
+      d_.node_ = nullptr;
+    }
+    Attached(const Attached&) = delete;
+    Attached& operator=(const Attached&) = delete;
+
+   private:
+    NodeDriver& d_;
+  };
+  // Listeners reach the node until the returned guard is destroyed (declare it after the node).
+  [[nodiscard]] std::unique_ptr<Attached> attach(Node& node) {
     std::lock_guard<std::mutex> lk(m_);
     node_ = &node;
+    return std::make_unique<Attached>(*this);
   }
+  // Outboxes whose samples run() writes outside the mutex.
+  void defer(Deferred& d) { deferred_.push_back(&d); }
 
   // From a listener (or any thread): f(node, now) under the mutex; the timer loop is woken at
   // once when the node then has pending work (not on every sample: the per-tick path stays lean).
@@ -89,15 +144,22 @@ class NodeDriver {
 
   // Calls on_timer every `period`, and at once when the node has pending work, until done(node)
   // is true. after(node) runs after every on_timer, under the mutex (e.g. to print the results
-  // the node queued). The node must be attached.
+  // the node queued); then the deferred outboxes are written outside it. The node must be
+  // attached.
   void run(std::chrono::milliseconds period, const std::function<bool(Node&)>& done,
            const std::function<void(Node&)>& after = {}) {
-    std::unique_lock<std::mutex> lk(m_);
     for (;;) {
-      cv_.wait_for(lk, period, [&] { return node_->has_pending_work(); });
-      node_->on_timer(nodes::Clock::now());
-      if (after) after(*node_);
-      if (done(*node_)) return;
+      bool end;
+      {
+        std::unique_lock<std::mutex> lk(m_);
+        cv_.wait_for(lk, period, [&] { return node_->has_pending_work(); });
+        node_->on_timer(nodes::Clock::now());
+        if (after) after(*node_);
+        end = done(*node_);
+        for (Deferred* d : deferred_) d->stage();
+      }
+      for (Deferred* d : deferred_) d->send();
+      if (end) return;
     }
   }
 
@@ -105,6 +167,7 @@ class NodeDriver {
   Node* node_ = nullptr;
   std::mutex m_;
   std::condition_variable cv_;
+  std::vector<Deferred*> deferred_;
 };
 
 }  // namespace fjm::app
