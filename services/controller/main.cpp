@@ -53,18 +53,12 @@ int main(int argc, char** argv) {
   fjm::app::setup_logging("fjm-controller", common.log_level);
   fjm::app::install_signal_handlers();
   return fjm::guarded_main("fjm-controller", [&]() -> int {
-    fjm::Scenario sc;
-    try {
-      sc = fjm::load_scenario_file(scenario_path);
-    } catch (const std::exception& e) {
-      throw fjm::ExitError(fjm::kExitUsage, e.what());
-    }
+    const fjm::Scenario sc = fjm::app::load_scenario(scenario_path);
     cfg.run_id = common.run_id;
     cfg.memory_timeout = milliseconds(memory_ms);
     cfg.plant_timeout = milliseconds(plant_ms);
     cfg.commit_timeout = milliseconds(commit_ms);
-    std::random_device rd;
-    cfg.seed = (std::uint64_t(rd()) << 32) ^ rd();
+    cfg.seed = (std::uint64_t(std::random_device{}()) << 32) ^ std::random_device{}();
     auto part = fjm::app::make_participant(common, "fjm-controller");
     cfg.domain_id = part.domain_id();
     Out<fjm::TrialCommand, fjm::TrialCommandPubSubType> trial(part, fjm::TOPIC_TRIAL_COMMAND);
@@ -75,19 +69,15 @@ int main(int argc, char** argv) {
     fjm::app::DeferredOutbox<fjm::IterationSummary, fjm::IterationSummaryPubSubType> summary(part, fjm::TOPIC_ITERATION_SUMMARY);
     fjm::app::DeferredOutbox<fjm::LearningChunk, fjm::LearningChunkPubSubType> chunks(part, fjm::TOPIC_LEARNING_CHUNK);
     Out<fjm::ResumeRequest, fjm::ResumeRequestPubSubType> req(part, fjm::TOPIC_RESUME_REQUEST);
-    fjm::app::NodeDriver<ControllerNode> drv;
-    drv.defer(summary);
-    drv.defer(chunks);
+    fjm::app::NodeDriver<ControllerNode> drv({&summary, &chunks});
     In<fjm::PlantState, fjm::PlantStatePubSubType> state(
         part, fjm::TOPIC_PLANT_STATE, drv.to<fjm::PlantState>(&ControllerNode::on_state));
     In<fjm::LearningCommitted, fjm::LearningCommittedPubSubType> committed(
-        part, fjm::TOPIC_LEARNING_COMMITTED,
-        drv.to<fjm::LearningCommitted>(&ControllerNode::on_committed));
+        part, fjm::TOPIC_LEARNING_COMMITTED, drv.to<fjm::LearningCommitted>(&ControllerNode::on_committed));
     In<fjm::ResumeReply, fjm::ResumeReplyPubSubType> reply(
         part, fjm::TOPIC_RESUME_REPLY, drv.to<fjm::ResumeReply>(&ControllerNode::on_reply));
     In<fjm::LearningChunk, fjm::LearningChunkPubSubType> restore(
-        part, fjm::TOPIC_LEARNING_RESTORE,
-        drv.to<fjm::LearningChunk>(&ControllerNode::on_restore));
+        part, fjm::TOPIC_LEARNING_RESTORE, drv.to<fjm::LearningChunk>(&ControllerNode::on_restore));
     ControllerNode node(sc, cfg, {trial, cmd, track, summary, chunks, req, state, committed, reply, restore});
     const auto attached = drv.attach(node);
     drv.call([](ControllerNode& n, fjm::nodes::TimePoint now) { n.start(now); });

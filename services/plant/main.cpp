@@ -60,12 +60,7 @@ int main(int argc, char** argv) {
   fjm::app::setup_logging("fjm-plant", o.log_level);
   fjm::app::install_signal_handlers();
   return fjm::guarded_main("fjm-plant", [&]() -> int {
-    fjm::Scenario sc;
-    try {
-      sc = fjm::load_scenario_file(scenario_path);
-    } catch (const std::exception& e) {
-      throw fjm::ExitError(fjm::kExitUsage, e.what());
-    }
+    const fjm::Scenario sc = fjm::app::load_scenario(scenario_path);
     cfg.run_id = o.run_id;
     cfg.command_timeout = milliseconds(timeout_ms);
     auto part = fjm::app::make_participant(o, "fjm-plant");

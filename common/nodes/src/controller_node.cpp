@@ -172,10 +172,12 @@ void ControllerNode::send_trial(int command, int k, std::uint32_t attempt) {
 // The low-latency path: the controller step and the answer, in the caller's (listener's) thread.
 void ControllerNode::on_state(const PlantState& s, TimePoint now) {
   if (!state_filter_.same_run(proto::str(s.run_id()), cfg_.run_id)) return;
-  if (!state_filter_.finite(proto::all_finite(s), cfg_.run_id,
-                            "plant state of tick " + std::to_string(s.tick()) + " (iteration " +
-                                std::to_string(s.iteration()) + ")"))
+  if (!proto::all_finite(s)) {  // (the message only then: this is the per-tick path)
+    state_filter_.finite(false, cfg_.run_id,
+                         "plant state of tick " + std::to_string(s.tick()) + " (iteration " +
+                             std::to_string(s.iteration()) + ")");
     return;
+  }
   if (!state_filter_.active_trial(phase_ == Phase::Trial, s.iteration(), s.attempt(),
                                   ctrl_.iteration(), attempt_, cfg_.run_id))
     return;

@@ -59,10 +59,12 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
 
 void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
   if (!filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
-  if (!filter_.finite(proto::all_finite(c), cfg_.run_id,
-                      "command for tick " + std::to_string(c.tick()) + " of iteration " +
-                          std::to_string(c.iteration())))
+  if (!proto::all_finite(c)) {  // (the message only then: this is the per-tick path)
+    filter_.finite(false, cfg_.run_id,
+                   "command for tick " + std::to_string(c.tick()) + " of iteration " +
+                       std::to_string(c.iteration()));
     return;
+  }
   if (!filter_.active_trial(active_, c.iteration(), c.attempt(), k_, attempt_, cfg_.run_id)) return;
   if (cfg_.realtime) {
     if (c.tick() > cmd_tick_) {

@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "fjm/nodes/port.hpp"
+#include "fjm/scenario.hpp"
 #include "fjm/transport/qos.hpp"
 #include "fjm/transport/reader.hpp"
 #include "fjm/transport/writer.hpp"
@@ -99,6 +100,7 @@ class DeferredOutbox : public nodes::Outbox<T>, public Deferred {
 template <class Node>
 class NodeDriver {
  public:
+  explicit NodeDriver(std::vector<Deferred*> deferred = {}) : deferred_(std::move(deferred)) {}
   class Attached {
    public:
     explicit Attached(NodeDriver& d) : d_(d) {}
@@ -118,9 +120,6 @@ class NodeDriver {
     node_ = &node;
     return std::make_unique<Attached>(*this);
   }
-  // Outboxes whose samples run() writes outside the mutex.
-  void defer(Deferred& d) { deferred_.push_back(&d); }
-
   // From a listener (or any thread): f(node, now) under the mutex; the timer loop is woken at
   // once when the node then has pending work (not on every sample: the per-tick path stays lean).
   template <class F>
@@ -164,10 +163,14 @@ class NodeDriver {
   }
 
  private:
+  std::vector<Deferred*> deferred_;  // outboxes whose samples run() writes outside the mutex
   Node* node_ = nullptr;
   std::mutex m_;
   std::condition_variable cv_;
-  std::vector<Deferred*> deferred_;
 };
+
+// The scenario of a service: a file that cannot be read or is not a valid scenario is a usage
+// error (fjm::ExitError with kExitUsage, exit code 2).
+Scenario load_scenario(const std::string& path);
 
 }  // namespace fjm::app
