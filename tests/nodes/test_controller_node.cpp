@@ -2,9 +2,12 @@
 // resume handshake, the lockstep trial, attempt ids, the plant timeout, the commit gate, the
 // filters and counters, STOP and interrupt. No DDS, no process.
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "fjm/nodes/controller_node.hpp"
 #include "fjm/nodes/testing.hpp"
@@ -20,6 +23,30 @@ using testing::FakeLink;
 using testing::FakeOutbox;
 using testing::ManualClock;
 using Phase = ControllerNode::Phase;
+
+// The node's log lines while it lives (the default logger is restored afterwards).
+class LogCapture {
+ public:
+  LogCapture() : prev_(spdlog::default_logger()) {
+    auto logger = std::make_shared<spdlog::logger>(
+        "capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(out_));
+    logger->set_pattern("%v");
+    logger->set_level(spdlog::level::info);
+    spdlog::set_default_logger(logger);
+  }
+  ~LogCapture() { spdlog::set_default_logger(prev_); }
+  std::string text() const { return out_.str(); }
+  int count(const std::string& what) const {
+    int c = 0;
+    const std::string t = text();
+    for (auto p = t.find(what); p != std::string::npos; p = t.find(what, p + 1)) ++c;
+    return c;
+  }
+
+ private:
+  std::ostringstream out_;
+  std::shared_ptr<spdlog::logger> prev_;
+};
 
 // The short M1 scenario cut to 50 ticks per trial (fast), started on the reference (no initial
 // error: the constraint band is not left in so short a Ts).
@@ -375,6 +402,49 @@ TEST(ControllerNode, WaitsForThePlantThenStarts) {
   EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
   r.state_link.matched_ = 1;
   EXPECT_EQ(r.begin().iteration(), 0);
+}
+
+TEST(ControllerNode, WaitingForThePlantIsLoggedEveryTenSeconds) {
+  LogCapture log;
+  Rig r;
+  r.state_link.matched_ = 0;
+  r.start_new_run();
+  r.node.on_timer(r.clock.now);
+  EXPECT_EQ(log.count("waiting for the plant (fjm-plant --run-id r) on domain 0\n"), 1) << log.text();
+  for (int i = 0; i < 49; ++i) r.node.on_timer(r.clock.advance(200ms));  // 9.8 s
+  EXPECT_EQ(log.count("waiting for the plant"), 1);
+  r.node.on_timer(r.clock.advance(200ms));
+  EXPECT_EQ(log.count("waiting for the plant (fjm-plant --run-id r) on domain 0 (10 s so far)"), 1)
+      << log.text();
+  r.node.on_timer(r.clock.advance(10000ms));
+  EXPECT_EQ(log.count("(20 s so far)"), 1);
+  EXPECT_EQ(log.count("plant found"), 0);
+  r.state_link.matched_ = 1;
+  r.begin();
+  EXPECT_EQ(log.count("plant found"), 1);
+}
+
+TEST(ControllerNode, TheFinalLineCountsTheIgnoredStatesAndRestarts) {
+  LogCapture log;
+  ControllerConfig c = Rig::config();
+  c.iterations = 1;
+  Rig r(small_scenario(), c);
+  r.start_new_run();
+  r.begin();
+  r.node.on_state(r.state(0, "other"), r.clock.now);
+  r.node.on_timer(r.clock.advance(2001ms));  // plant timeout: one restart
+  ASSERT_EQ(r.trial.take().size(), 1u);        // the ABORT
+  r.begin();
+  r.node.on_state(r.state(3), r.clock.now);  // out of order
+  r.run_trial();
+  r.node.on_timer(r.clock.now);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  ASSERT_TRUE(r.node.finished());
+  EXPECT_EQ(log.count("run 'r' complete: iterations 0..0 (1 in this process); ignored plant states: "
+                      "1 of other runs, 0 stale, 1 out of order, 0 non-finite; 1 restarted trials\n"),
+            1)
+      << log.text();
+  EXPECT_EQ(log.count("iteration 0 committed (51 samples)"), 1);
 }
 
 TEST(ControllerNode, AnswersEveryStateOfTheCurrentTickAndTraces) {
