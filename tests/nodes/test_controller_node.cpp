@@ -596,6 +596,12 @@ struct Committing : Rig {
     run_trial();
     node.on_timer(clock.now);
   }
+  // The memory commits the (first copy of the) iteration: its figures come out.
+  void confirm() {
+    chunks.sent_.resize(1);
+    node.on_committed(commit_of_sent(0), clock.now);
+    EXPECT_EQ(node.take_results().size(), 1u);
+  }
 };
 
 TEST(ControllerNode, CommitWithTheSameChecksumStartsTheNextIteration) {
@@ -669,9 +675,7 @@ TEST(ControllerNode, NoCommitWithinTheTimeoutResendsEverything) {
   EXPECT_EQ(r.summary.sent_.size(), 2u);
   EXPECT_EQ(r.chunks.sent_.size(), 2u);
   EXPECT_EQ(r.summary.sent_[1].J(), r.summary.sent_[0].J());
-  r.chunks.sent_.resize(1);
-  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
-  EXPECT_EQ(r.node.take_results().size(), 1u);
+  r.confirm();
 }
 
 TEST(ControllerNode, MemoryGoneWaitsAndResendsWhenBack) {
@@ -695,9 +699,7 @@ TEST(ControllerNode, MemoryGoneWaitsAndResendsWhenBack) {
   // The new memory does not answer either: sent again after another timeout.
   r.node.on_timer(r.clock.advance(5000ms));
   EXPECT_EQ(r.chunks.sent_.size(), 3u);
-  r.chunks.sent_.resize(1);
-  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
-  EXPECT_EQ(r.node.take_results().size(), 1u);
+  r.confirm();
 }
 
 TEST(ControllerNode, LateCommitWhileWaitingForAMemoryIsAccepted) {
