@@ -1,5 +1,6 @@
-// The DDS implementation of the node port (fjm/nodes/port.hpp): an Outbox over a Fast DDS writer,
-// an Inbox (a Link) over a Fast DDS reader whose listener hands every sample to a callback, and
+// The DDS implementation of the node port (fjm/nodes/port.hpp): DdsOutbox (an Outbox over a Fast
+// DDS writer), DeferredOutbox (the same, written outside the node's mutex: for bulk samples),
+// DdsInbox (a Link over a Fast DDS reader whose listener hands every sample to a callback), and
 // NodeDriver, which serialises every call into a node under one mutex and runs its timer loop.
 // The service programs (services/plant, services/controller) are these plus flags.
 #pragma once
