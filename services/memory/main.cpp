@@ -12,7 +12,7 @@
 #include <thread>
 #include <variant>
 
-#include "dds_port.hpp"
+#include "fjm/dds_ports.hpp"
 #include "fjm.h"
 #include "fjmPubSubTypes.h"
 #include "fjm/app.hpp"
@@ -48,11 +48,13 @@ int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOp
                  [&](auto now) { node->on_timer(now); }, [&] { return node->next_deadline(); },
                  [&](auto now) { node->finish(now); }});
   ft::WriterEvents on_match{[&worker](const auto&) { worker.wake(); }, {}};
-  fjm::memory::WriterOutbox<fjm::ResumeReply, fjm::ResumeReplyPubSubType> reply(
-      participant, fjm::TOPIC_RESUME_REPLY, on_match);
-  fjm::memory::WriterOutbox<fjm::LearningChunk, fjm::LearningChunkPubSubType> restore(
-      participant, fjm::TOPIC_LEARNING_RESTORE, on_match);
-  fjm::memory::WriterOutbox<fjm::LearningCommitted, fjm::LearningCommittedPubSubType> committed(
+  using fjm::app::DdsOutbox;
+  auto qos = [](const std::string& topic) { return ft::qos_for_topic(topic); };
+  DdsOutbox<fjm::ResumeReply, fjm::ResumeReplyPubSubType> reply(
+      participant, fjm::TOPIC_RESUME_REPLY, qos(fjm::TOPIC_RESUME_REPLY), on_match);
+  DdsOutbox<fjm::LearningChunk, fjm::LearningChunkPubSubType> restore(
+      participant, fjm::TOPIC_LEARNING_RESTORE, qos(fjm::TOPIC_LEARNING_RESTORE), on_match);
+  DdsOutbox<fjm::LearningCommitted, fjm::LearningCommittedPubSubType> committed(
       participant, fjm::TOPIC_LEARNING_COMMITTED);
   fjm::nodes::MemoryNode::Options options;
   options.trace_grace = std::chrono::milliseconds(trace_grace_ms);

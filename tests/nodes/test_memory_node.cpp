@@ -31,7 +31,7 @@
 #include "fjm/scenario_io.hpp"
 #include "fjm/store.hpp"
 // The wiring's worker: header-only in common/app; test_nodes does not link fjm_app.
-#include "../../common/app/include/fjm/app/serial_worker.hpp"
+#include "fjm/app/serial_worker.hpp"
 
 namespace fjm::nodes {
 namespace {
@@ -790,8 +790,6 @@ TEST_F(MemoryNodeTest, FailedPublishIsLoggedNotFatal) {
 }  // namespace fjm::nodes
 
 // ---- the wiring's worker (fjm-memory: DDS listeners push, one thread feeds the node) ----------
-// (serial_worker.hpp is header-only, in common/app: included by path above, since test_nodes
-// does not link fjm_app.)
 namespace fjm::app {
 namespace {
 

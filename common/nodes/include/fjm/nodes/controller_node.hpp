@@ -1,7 +1,7 @@
 // ControllerNode: the service logic of fjm-controller (the learning controller of the lockstep
 // protocol) as a plain class fed by events: no DDS, no thread, no sleeping, no waiting.
 //
-// Phases (docs/architecture.md, the lockstep protocol):
+// Phases (deploy/ARCHITECTURE.md, the lockstep protocol):
 //   start(now)      looks for the learning memory (every memory link matched), up to
 //                   memory_timeout (then exit 4)
 //   resume          ResumeRequest with a random nonzero request id, repeated with the same id
@@ -39,9 +39,7 @@
 #include "fjm.h"
 #include "fjm/controller.hpp"
 #include "fjm/learning_trajectory.hpp"
-// exit_code() is one of the one table's codes (fjm_cli; the header alone is needed). fjm_nodes does
-// not link fjm_cli yet (common/nodes/CMakeLists.txt): once it does, this is "fjm/exit_codes.hpp".
-#include "../../../../cli/include/fjm/exit_codes.hpp"
+#include "fjm/exit_codes.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
 #include "fjm/protocol.hpp"
