@@ -5,3 +5,5 @@ add_library(fjm_store STATIC src/store.cpp)
 target_include_directories(fjm_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fjm_store PUBLIC fjm_core PRIVATE SQLiteCpp)
 target_compile_features(fjm_store PUBLIC cxx_std_17)
+# runs.created_by = "fjm-ailc <version>"
+target_compile_definitions(fjm_store PRIVATE FJM_VERSION="${PROJECT_VERSION}")

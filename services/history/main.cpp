@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "fjm/cli.hpp"
 #include "fjm/report.hpp"
 #include "fjm/store.hpp"
 #include "fjm/history.hpp"
@@ -19,24 +20,19 @@ namespace {
 
 using namespace fjm::history;
 
-const char* kExitCodes =
-    "Exit codes:\n"
-    "  0  success\n"
-    "  1  other error (cannot write the output, SQLite error, stored samples do not match "
-    "their checksum)\n"
-    "  2  bad command line\n"
-    "  3  the database file does not exist (\"PATH: no such file\")\n"
-    "  4  not an SQLite file or not an fjm-ailc database, or it cannot be opened\n"
-    "  5  an fjm-ailc database of a newer schema version\n"
-    "  6  unknown run (\"no run 'X' in PATH; runs: a, b\")\n"
-    "  7  unknown iteration (\"run 'X' has iterations 0..6, not 9\")\n"
-    "  8  gnuplot missing or failed (plot)\n"
-    "The database is opened read-only; its bytes never change. For a WAL-mode file SQLite\n"
-    "needs FILE-shm: in a writable directory it creates FILE-shm and an empty FILE-wal if they\n"
-    "are missing (owned by the reader: if fjm-memory runs as another user, read a copy). In a\n"
-    "read-only directory a file without a pending FILE-wal is read as immutable; one with a\n"
-    "pending FILE-wal (a writer crashed or is running) cannot be read there: read a copy of the\n"
-    "three files.";
+// The --help footer: the one exit-code table (fjm/exit_codes.hpp), then how the file is read.
+std::string help_footer() {
+  return std::string(fjm::exit_code_table()) +
+         "Errors are one line on stderr (\"fjm-history: error: no run 'X' in PATH; runs: a, b\").\n"
+         "The database is opened read-only; its bytes never change. A file of an older schema\n"
+         "version (1) is read as it is (fjm-memory or fjm-sim --db upgrade it when they open it).\n"
+         "For a WAL-mode file SQLite\n"
+         "needs FILE-shm: in a writable directory it creates FILE-shm and an empty FILE-wal if they\n"
+         "are missing (owned by the reader: if fjm-memory runs as another user, read a copy). In a\n"
+         "read-only directory a file without a pending FILE-wal is read as immutable; one with a\n"
+         "pending FILE-wal (a writer crashed or is running) cannot be read there: read a copy of the\n"
+         "three files.";
+}
 
 // Writes to --csv FILE or stdout.
 void with_output(const std::string& csv, const std::string& db,
@@ -44,7 +40,7 @@ void with_output(const std::string& csv, const std::string& db,
   if (csv.empty() || csv == "-") {
     write(stdout);
     if (std::fflush(stdout) != 0 || std::ferror(stdout))
-      throw Error(kError, "stdout: write failed");
+      throw fjm::ExitError(fjm::kExitError, "stdout: write failed");
     return;
   }
   OutFile f(csv, db);
@@ -85,7 +81,7 @@ int cmd_runs(fjm::LearningStore& st, bool json) {
       std::cout << j.dump() << "\n";
     }
     std::cout << std::flush;
-    return kOk;
+    return fjm::kExitOk;
   }
   std::vector<std::vector<std::string>> cells = {
       {"run", "method", "scenario", "iterations", "last J", "created (UTC)", "archived from"}};
@@ -116,7 +112,7 @@ int cmd_runs(fjm::LearningStore& st, bool json) {
   }
   if (lines.empty()) std::cout << "(no runs in " << st.path() << ")\n";
   std::cout << std::flush;
-  return kOk;
+  return fjm::kExitOk;
 }
 
 int cmd_iterations(fjm::LearningStore& st, const std::string& run, bool json) {
@@ -134,7 +130,7 @@ int cmd_iterations(fjm::LearningStore& st, const std::string& run, bool json) {
     if (rows.empty()) std::cout << "(run '" << run << "' has no committed iterations)\n";
   }
   std::cout << std::flush;
-  return kOk;
+  return fjm::kExitOk;
 }
 
 int cmd_export(fjm::LearningStore& st, const std::string& run, const std::string& iteration,
@@ -146,9 +142,9 @@ int cmd_export(fjm::LearningStore& st, const std::string& run, const std::string
     with_output(csv, st.path(), [&](std::FILE* f) { write_learning_csv(f, lt, info.dt); });
   } else {
     const auto rows = st.load_traces(run, k);
-    with_output(csv, st.path(), [&](std::FILE* f) { write_trace_csv(f, rows); });
+    with_output(csv, st.path(), [&](std::FILE* f) { write_trace_csv(f, k, rows); });
   }
-  return kOk;
+  return fjm::kExitOk;
 }
 
 }  // namespace
@@ -160,7 +156,12 @@ int main(int argc, char** argv) {
   CLI::App app{
       "fjm-history: reads the fjm-ailc learning memory (the SQLite file of fjm-memory), "
       "read-only."};
-  app.footer(kExitCodes);
+  const std::string footer = help_footer();
+  app.footer(footer);
+  // A bad command line: one line on stderr and exit 2.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("fjm-history: error: ") + e.what() + " (see --help)\n";
+  });
   app.require_subcommand(1);
   std::string db;
   app.add_option("--db", db, "SQLite file of fjm-memory")->required();
@@ -181,9 +182,10 @@ int main(int argc, char** argv) {
   auto* ex = app.add_subcommand(
       "export",
       "One iteration's samples as CSV with a header, doubles as %.17g, NaN (NULL) as nan:\n"
-      "  learning: tick,t,delta_hat,theta_1..theta_11 (n + 1 rows, checked against the stored "
-      "checksum)\n  trace:    tick,t,y_d,x1,e1,e_r,eps1,s,lower,upper,u,u_sat (the stored, "
-      "decimated tracking trace)");
+      "  learning: " + learning_csv_header() + "\n"
+      "            (n + 1 rows, checked against the stored checksum)\n"
+      "  trace:    " + fjm::tracking_csv_header() + "\n"
+      "            (the stored, decimated tracking trace; the format of fjm-sim --trace)");
   ex->add_option("RUN", ex_run, "Run id")->required();
   ex->add_option("--iteration,-k", ex_iter, "Iteration K (a number, 'first' or 'last')")
       ->required();
@@ -205,34 +207,19 @@ int main(int argc, char** argv) {
   pl->add_option("--width", po.width, "Image width [px] (default 1000)")->check(CLI::Range(100, 10000));
   pl->add_option("--height", po.height, "Image height [px] (default 600)")->check(CLI::Range(100, 10000));
 
-  for (auto* sub : {runs, its, ex, pl}) sub->footer(kExitCodes);
+  for (auto* sub : {runs, its, ex, pl}) sub->footer(footer);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "fjm-history: " << e.what() << " (see --help)\n";
-    return kUsage;
-  }
+  if (const int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
 
-  try {
+  return fjm::guarded_main("fjm-history", [&]() -> int {
     auto st = open_store(db);
     if (*runs) return cmd_runs(st, runs_json);
     if (*its) return cmd_iterations(st, it_run, it_json);
     if (*ex) return cmd_export(st, ex_run, ex_iter, ex_what, ex_csv);
     if (*pl) {
       for (const auto& f : plot(st, pl_runs, po)) std::cout << f << "\n";
-      return kOk;
+      return fjm::kExitOk;
     }
-  } catch (const Error& e) {
-    std::cerr << "fjm-history: " << e.what() << "\n";
-    return e.code;
-  } catch (const std::exception& e) {
-    std::cerr << "fjm-history: " << e.what() << "\n";
-    return kError;
-  }
-  return kUsage;
+    return fjm::kExitUsage;
+  });
 }

@@ -16,6 +16,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -26,8 +27,10 @@
 
 #include "temp_dir.hpp"
 
-#include "fjm/protocol.hpp"
+#include "fjm/learning_trajectory.hpp"
+#include "fjm/report.hpp"
 #include "fjm/store.hpp"
+#include "fjm/tracking_sample.hpp"
 
 namespace {
 
@@ -109,15 +112,22 @@ std::vector<fjm::TraceRow> make_traces(int n, int every) {
   return out;
 }
 
+// Every field of FJM_TRACKING_FIELDS, as doubles, in order.
+std::vector<double> fields_of(const fjm::TraceRow& r) {
+  std::vector<double> v;
+  fjm::for_each_tracking_field(r, [&](const char*, auto x) { v.push_back(double(x)); });
+  return v;
+}
+
 void expect_same_trace(const fjm::TraceRow& a, const fjm::TraceRow& b) {
   EXPECT_EQ(a.tick, b.tick);
-  const double fa[] = {a.t, a.y_d, a.x1, a.e1, a.e_r, a.eps1, a.s, a.lower, a.upper, a.u, a.u_sat};
-  const double fb[] = {b.t, b.y_d, b.x1, b.e1, b.e_r, b.eps1, b.s, b.lower, b.upper, b.u, b.u_sat};
-  for (int j = 0; j < 11; ++j) {
+  const auto fa = fields_of(a), fb = fields_of(b);
+  ASSERT_EQ(fa.size(), std::size_t(fjm::kTrackingFields));
+  for (int j = 0; j < fjm::kTrackingFields; ++j) {
     if (std::isnan(fa[j])) {
-      EXPECT_TRUE(std::isnan(fb[j])) << "tick " << a.tick << " field " << j;
+      EXPECT_TRUE(std::isnan(fb[j])) << "tick " << a.tick << " field " << fjm::kTrackingFieldNames[j];
     } else {
-      EXPECT_TRUE(same_bits(fa[j], fb[j])) << "tick " << a.tick << " field " << j;
+      EXPECT_TRUE(same_bits(fa[j], fb[j])) << "tick " << a.tick << " field " << fjm::kTrackingFieldNames[j];
     }
   }
 }
@@ -158,7 +168,7 @@ TEST(Store, CreatesSchemaAndMeta) {
   SQLite::Database db(path, SQLite::OPEN_READONLY);
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='application'").getString(),
             "fjm-ailc");
-  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='schema_version'").getString(), "1");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='schema_version'").getString(), "2");
   EXPECT_EQ(db.execAndGet("PRAGMA journal_mode").getString(), "wal");
   for (const char* t : {"meta", "runs", "iterations", "learning", "traces"})
     EXPECT_TRUE(db.tableExists(t)) << t;
@@ -211,12 +221,14 @@ TEST(Store, RoundTripIsBitExact) {
   EXPECT_TRUE(same_bits(f.delta_T, fig.delta_T));
   EXPECT_EQ(std::memcmp(f.theta_T.data(), fig.theta_T.data(), sizeof f.theta_T), 0);
   EXPECT_EQ(rows[0].samples, n + 1);
-  EXPECT_EQ(rows[0].checksum, fjm::protocol::checksum(lt));
-  EXPECT_EQ(fjm::LearningStore::checksum(lt), fjm::protocol::checksum(lt));
-  EXPECT_EQ(store.stored_checksum("r1", 0), fjm::protocol::checksum(lt));
+  EXPECT_EQ(rows[0].checksum, fjm::checksum(lt));
+  EXPECT_EQ(store.stored_checksum("r1", 0), fjm::checksum(lt));
   EXPECT_FALSE(store.stored_checksum("r1", 1));
   EXPECT_TRUE(same_bits(rows[0].wall_time_s, 1.25));
   EXPECT_GT(rows[0].commit_time_s, 0.0);
+  EXPECT_EQ(rows[0].trace_rows, (long long)traces.size());
+  EXPECT_EQ(run->created_by, fjm::LearningStore::software_version());
+  EXPECT_EQ(fjm::LearningStore::software_version().rfind("fjm-ailc ", 0), 0u);
 
   const auto back = store.load_traces("r1", 0);
   ASSERT_EQ(back.size(), traces.size());
@@ -351,9 +363,9 @@ TEST(Store, RefusesANewerSchemaVersion) {
     db.exec("UPDATE meta SET value='3' WHERE key='schema_version'");
   }
   EXPECT_EQ(message_of([&] { fjm::LearningStore s(path); }),
-            path + ": schema version 3 is newer than this fjm-ailc (1)");
+            path + ": schema version 3 is newer than this fjm-ailc (2)");
   EXPECT_EQ(message_of([&] { fjm::LearningStore s(path, true); }),
-            path + ": schema version 3 is newer than this fjm-ailc (1)");
+            path + ": schema version 3 is newer than this fjm-ailc (2)");
 }
 
 TEST(Store, ReadOnlyNeverModifiesTheFile) {
@@ -598,4 +610,266 @@ TEST(Store, CommitTimeOfA30001TickIteration) {
       EXPECT_EQ(store.integrity_check(), "ok");
     }
   }
+}
+
+// ---- schema version 2 and the upgrade of version-1 files ------------------------------------
+
+namespace {
+
+const std::string kFixtureDir = FJM_FIXTURE_DIR;  // tests/fixtures/history_v1
+
+// A copy of the version-1 fixture in dir (the fixture itself is never opened read-write).
+std::string fixture_copy(const TempDir& dir) {
+  const std::string p = dir.file("history_v1.db");
+  fs::copy_file(kFixtureDir + "/history_v1.db", p);
+  return p;
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+std::string meta_value(const std::string& path, const std::string& key) {
+  SQLite::Database db(path, SQLite::OPEN_READONLY);
+  SQLite::Statement st(db, "SELECT value FROM meta WHERE key=?");
+  st.bind(1, key);
+  return st.executeStep() ? st.getColumn(0).getString() : "(none)";
+}
+
+// "name type" of every column of a table, in order.
+std::vector<std::string> columns_of(const std::string& path, const std::string& table) {
+  SQLite::Database db(path, SQLite::OPEN_READONLY);
+  SQLite::Statement st(db, "SELECT name, type FROM pragma_table_info(?)");
+  st.bind(1, table);
+  std::vector<std::string> out;
+  while (st.executeStep()) out.push_back(st.getColumn(0).getString() + " " + st.getColumn(1).getString());
+  return out;
+}
+
+bool has_column(const std::string& path, const std::string& table, const std::string& col) {
+  for (const auto& c : columns_of(path, table))
+    if (c.substr(0, c.find(' ')) == col) return true;
+  return false;
+}
+
+// Everything a reader gets from a store: per run the info, the iteration rows, every learning
+// trajectory (load_learning checks the stored checksum) and every trace row.
+struct Snapshot {
+  std::vector<fjm::RunInfo> runs;
+  std::map<std::string, std::vector<fjm::IterationRow>> rows;
+  std::map<std::pair<std::string, int>, fjm::LearningTrajectory> learning;
+  std::map<std::pair<std::string, int>, std::vector<fjm::TraceRow>> traces;
+};
+
+Snapshot snapshot(fjm::LearningStore& st) {
+  Snapshot s;
+  s.runs = st.runs();
+  for (const auto& r : s.runs) {
+    s.rows[r.run_id] = st.iterations(r.run_id);
+    for (const auto& it : s.rows[r.run_id]) {
+      const int k = it.figures.iteration;
+      s.learning[{r.run_id, k}] = st.load_learning(r.run_id, k, r.dt);
+      s.traces[{r.run_id, k}] = st.load_traces(r.run_id, k);
+    }
+  }
+  return s;
+}
+
+void expect_same(const Snapshot& a, const Snapshot& b) {
+  ASSERT_EQ(a.runs.size(), b.runs.size());
+  for (std::size_t i = 0; i < a.runs.size(); ++i) {
+    EXPECT_EQ(a.runs[i].run_id, b.runs[i].run_id);
+    EXPECT_EQ(a.runs[i].scenario_yaml, b.runs[i].scenario_yaml);
+    EXPECT_EQ(a.runs[i].scenario_hash, b.runs[i].scenario_hash);
+    EXPECT_EQ(a.runs[i].created_utc, b.runs[i].created_utc);
+    EXPECT_EQ(a.runs[i].archived_from, b.runs[i].archived_from);
+    EXPECT_EQ(a.runs[i].created_by, b.runs[i].created_by);
+  }
+  for (const auto& [id, rows] : a.rows) {
+    const auto& other = b.rows.at(id);
+    ASSERT_EQ(rows.size(), other.size()) << id;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      EXPECT_EQ(fjm::figures_to_json(rows[i].figures), fjm::figures_to_json(other[i].figures));
+      EXPECT_EQ(rows[i].checksum, other[i].checksum);
+      EXPECT_EQ(rows[i].samples, other[i].samples);
+      EXPECT_EQ(rows[i].trace_rows, other[i].trace_rows);
+      EXPECT_EQ(rows[i].committed_utc, other[i].committed_utc);
+    }
+  }
+  ASSERT_EQ(a.learning.size(), b.learning.size());
+  for (const auto& [key, lt] : a.learning) {
+    EXPECT_TRUE(same_bits(lt.theta, b.learning.at(key).theta)) << key.first << " " << key.second;
+    EXPECT_TRUE(same_bits(lt.delta, b.learning.at(key).delta)) << key.first << " " << key.second;
+  }
+  for (const auto& [key, tr] : a.traces) {
+    const auto& other = b.traces.at(key);
+    ASSERT_EQ(tr.size(), other.size());
+    for (std::size_t i = 0; i < tr.size(); ++i) expect_same_trace(tr[i], other[i]);
+  }
+}
+
+}  // namespace
+
+TEST(StoreSchema, TracesColumnsAreTheTrackingFields) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  { fjm::LearningStore store(path); }
+  const auto cols = columns_of(path, "traces");
+  ASSERT_EQ(cols.size(), std::size_t(2 + fjm::kTrackingFields));
+  EXPECT_EQ(cols[0], "run_id TEXT");
+  EXPECT_EQ(cols[1], "iteration INTEGER");
+  for (int j = 0; j < fjm::kTrackingFields; ++j) {
+    const std::string name = fjm::kTrackingFieldNames[j];
+    // tick is INTEGER; the doubles have no declared type (bit-exact storage).
+    EXPECT_EQ(cols[std::size_t(2 + j)], name + (name == "tick" ? " INTEGER" : " ")) << j;
+  }
+  const auto lcols = columns_of(path, "learning");
+  ASSERT_EQ(lcols.size(), 4 + fjm::learning_columns().size());
+  for (std::size_t j = 0; j < fjm::learning_columns().size(); ++j)
+    EXPECT_EQ(lcols[4 + j], fjm::learning_columns()[j] + " ");
+  EXPECT_EQ(fjm::learning_columns().front(), "delta_hat");
+  EXPECT_EQ(fjm::learning_columns().back(), "theta_11");
+}
+
+TEST(StoreSchema, TheFixtureIsVersion1) {
+  TempDir dir;  // a copy: a reader of a WAL file creates -shm next to it
+  const std::string p = fixture_copy(dir);
+  EXPECT_EQ(meta_value(p, "schema_version"), "1");
+  EXPECT_FALSE(has_column(p, "iterations", "trace_rows"));
+  EXPECT_FALSE(has_column(p, "runs", "created_by"));
+}
+
+TEST(StoreSchema, ReadOnlyReadsAVersion1FileAsItIs) {
+  TempDir dir;
+  const std::string path = fixture_copy(dir);
+  const std::string bytes = read_bytes(path);
+  {
+    fjm::LearningStore store(path, true);
+    EXPECT_EQ(store.schema_version(), 1);
+    EXPECT_FALSE(store.upgraded_from());
+    const auto snap = snapshot(store);
+    ASSERT_EQ(snap.runs.size(), 3u);
+    for (const auto& r : snap.runs) EXPECT_FALSE(r.created_by) << r.run_id;
+    // trace_rows is counted from the traces table.
+    for (const auto& [id, rows] : snap.rows)
+      for (const auto& row : rows)
+        EXPECT_EQ(row.trace_rows,
+                  (long long)snap.traces.at({id, row.figures.iteration}).size());
+    EXPECT_EQ(snap.rows.at("fixture").size(), 3u);
+    EXPECT_EQ(snap.traces.at({"fixture", 0}).size(), 51u);
+    EXPECT_EQ(store.integrity_check(), "ok");
+  }
+  EXPECT_EQ(read_bytes(path), bytes);
+  EXPECT_EQ(meta_value(path, "schema_version"), "1");
+}
+
+TEST(StoreSchema, OpeningAVersion1FileReadWriteUpgradesIt) {
+  TempDir dir;
+  const std::string path = fixture_copy(dir);
+  Snapshot before;
+  {
+    fjm::LearningStore ro(path, true);
+    before = snapshot(ro);
+  }
+  {
+    fjm::LearningStore store(path);
+    EXPECT_EQ(store.upgraded_from(), 1);
+    EXPECT_EQ(store.schema_version(), 2);
+    const auto after = snapshot(store);
+    expect_same(before, after);  // every run, iteration, learning sample and trace row
+    EXPECT_EQ(store.integrity_check(), "ok");
+    // The figures are those the controller printed (fixture.jsonl == fjm-sim --json).
+    for (const auto& [run, file] : {std::pair<std::string, std::string>{"fixture", "fixture.jsonl"},
+                                    {"fixture-abort", "fixture-abort.jsonl"}}) {
+      const auto want = lines_of(kFixtureDir + "/" + file);
+      const auto rows = store.iterations(run);
+      ASSERT_EQ(rows.size(), want.size()) << run;
+      for (std::size_t i = 0; i < rows.size(); ++i)
+        EXPECT_EQ(fjm::figures_to_json(rows[i].figures), want[i]) << run << " " << i;
+    }
+    // The new columns: trace_rows counted, created_by NULL for the runs made before v2.
+    for (const auto& r : store.runs()) EXPECT_FALSE(r.created_by) << r.run_id;
+    EXPECT_EQ(count_rows(path, "SELECT count(*) FROM iterations WHERE trace_rows IS NULL OR "
+                               "trace_rows != (SELECT count(*) FROM traces t WHERE t.run_id = "
+                               "iterations.run_id AND t.iteration = iterations.iteration)"),
+              0);
+    EXPECT_EQ(count_rows(path, "SELECT sum(trace_rows) FROM iterations"),
+              count_rows(path, "SELECT count(*) FROM traces"));
+    // The upgraded file takes new runs and iterations like a new one.
+    store.create_run(make_run("after", 100));
+    store.commit_iteration("after", make_figures(0), make_lt(0, 100), make_traces(100, 10), 0.5);
+    EXPECT_EQ(store.iterations("after").at(0).trace_rows, 11);
+    EXPECT_EQ(store.find_run("after")->created_by, fjm::LearningStore::software_version());
+  }
+  EXPECT_EQ(meta_value(path, "schema_version"), "2");
+  EXPECT_NE(meta_value(path, "upgraded_from_1").find(fjm::LearningStore::software_version()),
+            std::string::npos);
+  // The same columns, in the same order, as a file created by version 2.
+  const std::string fresh = dir.file("fresh.db");
+  { fjm::LearningStore s(fresh); }
+  for (const char* t : {"meta", "runs", "iterations", "learning", "traces"})
+    EXPECT_EQ(columns_of(path, t), columns_of(fresh, t)) << t;
+  // A second open does nothing.
+  const std::string note = meta_value(path, "upgraded_from_1");
+  {
+    fjm::LearningStore again(path);
+    EXPECT_FALSE(again.upgraded_from());
+    EXPECT_EQ(again.schema_version(), 2);
+    EXPECT_EQ(again.integrity_check(), "ok");
+  }
+  EXPECT_EQ(meta_value(path, "upgraded_from_1"), note);
+}
+
+// A fault in the middle of the upgrade (a trigger that aborts the trace_rows fill, after the
+// first ALTER TABLE) or at its last step (the schema_version row): the file stays version 1,
+// byte for byte, and upgrades once the fault is gone.
+TEST(StoreSchema, AFailedUpgradeLeavesVersion1) {
+  for (const char* table : {"iterations", "meta"}) {
+    SCOPED_TRACE(table);
+    TempDir dir;
+    const std::string path = fixture_copy(dir);
+    {
+      SQLite::Database db(path, SQLite::OPEN_READWRITE);
+      db.exec(std::string("CREATE TRIGGER fault BEFORE UPDATE ON ") + table +
+              " BEGIN SELECT RAISE(ABORT, 'injected fault'); END");
+    }
+    const std::string bytes = read_bytes(path);
+    const std::string msg = message_of([&] { fjm::LearningStore s(path); });
+    EXPECT_EQ(msg.rfind(path + ": upgrade from schema version 1 to 2 failed, the file is "
+                               "unchanged (still version 1): ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("injected fault"), std::string::npos) << msg;
+    EXPECT_EQ(read_bytes(path), bytes);
+    EXPECT_FALSE(fs::exists(path + "-wal") && fs::file_size(path + "-wal") > 0);
+    EXPECT_EQ(meta_value(path, "schema_version"), "1");
+    EXPECT_FALSE(has_column(path, "iterations", "trace_rows"));
+    EXPECT_FALSE(has_column(path, "runs", "created_by"));
+    {
+      fjm::LearningStore ro(path, true);  // still readable as version 1
+      EXPECT_EQ(ro.schema_version(), 1);
+      EXPECT_EQ(ro.integrity_check(), "ok");
+      EXPECT_EQ(ro.iterations("fixture").size(), 3u);
+    }
+    {
+      SQLite::Database db(path, SQLite::OPEN_READWRITE);
+      db.exec("DROP TRIGGER fault");
+    }
+    fjm::LearningStore store(path);
+    EXPECT_EQ(store.upgraded_from(), 1);
+    EXPECT_EQ(store.iterations("fixture").size(), 3u);
+  }
+}
+
+// A version-1 file the process may not write: the upgrade fails, the file is untouched.
+TEST(StoreSchema, AReadOnlyVersion1FileIsNotUpgraded) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root writes read-only files";
+  TempDir dir;
+  const std::string path = fixture_copy(dir);
+  ::chmod(path.c_str(), 0444);
+  const std::string bytes = read_bytes(path);
+  const std::string msg = message_of([&] { fjm::LearningStore s(path); });
+  EXPECT_NE(msg.find("still version 1"), std::string::npos) << msg;
+  EXPECT_EQ(read_bytes(path), bytes);
 }

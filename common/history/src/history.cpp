@@ -39,9 +39,9 @@ std::string file_uri(const std::string& path) {
   return out + "?mode=ro&immutable=1";
 }
 
-Error classify(std::string msg) {
-  if (contains(msg, "is newer than this fjm-ailc")) return Error(kNewerSchema, msg);
-  return Error(kNotFjm, msg);
+ExitError classify(std::string msg) {
+  if (contains(msg, "is newer than this fjm-ailc")) return ExitError(kExitNewerSchema, msg);
+  return ExitError(kExitNotDatabase, msg);
 }
 
 long long file_size(const std::string& p) {
@@ -55,12 +55,12 @@ long long file_size(const std::string& p) {
 LearningStore open_store(const std::string& path) {
   struct stat sb {};
   if (::stat(path.c_str(), &sb) != 0) {
-    if (errno == ENOENT || errno == ENOTDIR) throw Error(kNoFile, path + ": no such file");
-    throw Error(kNotFjm, path + ": cannot open: " + std::strerror(errno));
+    if (errno == ENOENT || errno == ENOTDIR) throw ExitError(kExitNoFile, path + ": no such file");
+    throw ExitError(kExitNotDatabase, path + ": cannot open: " + std::strerror(errno));
   }
-  if (S_ISDIR(sb.st_mode)) throw Error(kNotFjm, path + ": is a directory, not a database file");
+  if (S_ISDIR(sb.st_mode)) throw ExitError(kExitNotDatabase, path + ": is a directory, not a database file");
   if (::access(path.c_str(), R_OK) != 0)
-    throw Error(kNotFjm, path + ": cannot open: " + std::strerror(errno));
+    throw ExitError(kExitNotDatabase, path + ": cannot open: " + std::strerror(errno));
   // SQLITE_CONFIG_URI is on (main.cpp): a plain name that starts with "file:" would be read as
   // a URI.
   const std::string name = path.rfind("file:", 0) == 0 ? "./" + path : path;
@@ -89,7 +89,7 @@ LearningStore open_store(const std::string& path) {
         }
       }
       if (!dir_writable)
-        throw Error(kNotFjm, path + ": cannot read: its write-ahead log " + path +
+        throw ExitError(kExitNotDatabase, path + ": cannot read: its write-ahead log " + path +
                                  "-wal is pending and " + dir +
                                  " is not writable (a reader needs the -shm file); read a copy "
                                  "of the .db, -wal and -shm files or ask the owner to checkpoint");
@@ -102,7 +102,7 @@ RunInfo require_run(LearningStore& st, const std::string& run_id) {
   if (auto r = st.find_run(run_id)) return *r;
   std::string list;
   for (const auto& r : st.runs()) list += (list.empty() ? "" : ", ") + r.run_id;
-  throw Error(kUnknownRun, "no run '" + run_id + "' in " + st.path() + "; runs: " +
+  throw ExitError(kExitUnknownRun, "no run '" + run_id + "' in " + st.path() + "; runs: " +
                                (list.empty() ? std::string("none") : list));
 }
 
@@ -113,7 +113,7 @@ std::vector<IterationRow> rows_of(LearningStore& st, const std::string& run_id) 
 int resolve_iteration(const std::string& run_id, const std::vector<IterationRow>& rows,
                       const std::string& spec) {
   if (rows.empty())
-    throw Error(kUnknownIteration, "run '" + run_id + "' has no committed iterations, not " + spec);
+    throw ExitError(kExitUnknownIteration, "run '" + run_id + "' has no committed iterations, not " + spec);
   if (spec == "first") return rows.front().figures.iteration;
   if (spec == "last") return rows.back().figures.iteration;
   long k = 0;
@@ -140,34 +140,35 @@ int resolve_iteration(const std::string& run_id, const std::vector<IterationRow>
     for (std::size_t i = 0; i < rows.size(); ++i)
       have += (i ? ", " : "") + std::to_string(rows[i].figures.iteration);
   }
-  throw Error(kUnknownIteration, "run '" + run_id + "' has " + have + ", not " + spec);
+  throw ExitError(kExitUnknownIteration, "run '" + run_id + "' has " + have + ", not " + spec);
 }
 
-std::string csv_double(double x) {
-  if (std::isnan(x)) return "nan";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
-
-void write_trace_csv(std::FILE* f, const std::vector<TraceRow>& rows) {
-  std::fprintf(f, "%s\n", kTraceHeader);
+void write_trace_csv(std::FILE* f, int iteration, const std::vector<TraceRow>& rows) {
+  std::fprintf(f, "%s\n", tracking_csv_header().c_str());
   std::string line;
   for (const auto& r : rows) {
-    line = std::to_string(r.tick);
-    for (double v : {r.t, r.y_d, r.x1, r.e1, r.e_r, r.eps1, r.s, r.lower, r.upper, r.u, r.u_sat}) {
-      line += ',';
-      line += csv_double(v);
-    }
-    line += '\n';
+    line.clear();
+    append_tracking_csv(line, iteration, r);
     std::fputs(line.c_str(), f);
   }
 }
 
+int trace_csv_column(const std::string& name) {
+  if (name == "iteration") return 1;
+  for (int j = 0; j < kTrackingFields; ++j)
+    if (name == kTrackingFieldNames[j]) return j + 2;
+  throw std::invalid_argument("no trace column '" + name + "'");
+}
+
+std::string learning_csv_header() {
+  std::string h = "tick,t";
+  for (const auto& c : learning_columns()) h += "," + c;
+  return h;
+}
+
 void write_learning_csv(std::FILE* f, const LearningTrajectory& lt, double dt) {
-  std::string line = "tick,t,delta_hat";
-  for (int j = 1; j <= kRules; ++j) line += ",theta_" + std::to_string(j);
-  std::fprintf(f, "%s\n", line.c_str());
+  std::fprintf(f, "%s\n", learning_csv_header().c_str());
+  std::string line;
   for (int i = 0; i <= lt.n; ++i) {
     line = std::to_string(i) + ',' + csv_double(double(i) * dt) + ',' +
            csv_double(lt.delta[std::size_t(i)]);
@@ -184,9 +185,9 @@ void write_learning_csv(std::FILE* f, const LearningTrajectory& lt, double dt) {
 OutFile::OutFile(const std::string& p, const std::string& db_path) : path(p) {
   std::error_code ec;
   if (fs::exists(p, ec) && fs::equivalent(p, db_path, ec))
-    throw Error(kError, p + ": is the database itself; not overwritten");
+    throw ExitError(kExitError, p + ": is the database itself; not overwritten");
   f = std::fopen(p.c_str(), "w");
-  if (!f) throw Error(kError, p + ": cannot write: " + std::strerror(errno));
+  if (!f) throw ExitError(kExitError, p + ": cannot write: " + std::strerror(errno));
 }
 
 OutFile::~OutFile() {
@@ -198,7 +199,7 @@ void OutFile::close() {
   const bool bad = std::ferror(f) != 0;
   const int rc = std::fclose(f);
   f = nullptr;
-  if (bad || rc != 0) throw Error(kError, path + ": write failed: " + std::strerror(errno));
+  if (bad || rc != 0) throw ExitError(kExitError, path + ": write failed: " + std::strerror(errno));
 }
 
 }  // namespace fjm::history

@@ -21,6 +21,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <set>
@@ -38,6 +39,14 @@ namespace {
 const char* kFirstColor = "#1f77b4";  // first iteration
 const char* kLastColor = "#d62728";   // last iteration
 const char* kBandColor = "#2ca02c";   // constraint band
+
+// Column numbers (gnuplot, from 1) of the trace CSV (tracking_csv_header()): by field name.
+std::string col(const char* name) { return std::to_string(trace_csv_column(name)); }
+std::string cols(std::initializer_list<const char*> names) {
+  std::string s;
+  for (const char* n : names) s += (s.empty() ? "" : ":") + col(n);
+  return s;
+}
 const char* kRunColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
                             "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
 
@@ -111,7 +120,7 @@ bool executable(const std::string& p) {
 std::string find_gnuplot() {
   if (const char* env = std::getenv("FJM_GNUPLOT"); env && *env) {
     if (executable(env)) return env;
-    throw Error(kGnuplot, std::string("gnuplot not found: apt-get install gnuplot-nox (FJM_GNUPLOT=") +
+    throw ExitError(kExitGnuplot, std::string("gnuplot not found: apt-get install gnuplot-nox (FJM_GNUPLOT=") +
                               env + " is not an executable)");
   }
   const char* path = std::getenv("PATH");
@@ -122,7 +131,7 @@ std::string find_gnuplot() {
     const std::string p = dir + "/gnuplot";
     if (executable(p)) return p;
   }
-  throw Error(kGnuplot, "gnuplot not found: apt-get install gnuplot-nox");
+  throw ExitError(kExitGnuplot, "gnuplot not found: apt-get install gnuplot-nox");
 }
 
 struct RunData {
@@ -234,18 +243,18 @@ std::string tracking_body(const RunData& r, const PlotOptions& o) {
       << xrange(r) << "  set xlabel 't [s]'\n  set ylabel 'angle [rad]'\n"
       << ts_marker(r) << "  plot ";
     if (r.kc) {
-      s << f << " skip 1 using 2:9:10 with filledcurves fc rgb '" << kBandColor
+      s << f << " skip 1 using " << cols({"t", "lower", "upper"}) << " with filledcurves fc rgb '" << kBandColor
         << "' fs transparent solid 0.18 noborder title 'y_d + e_r ± k_c (k_c = "
         << short_num(*r.kc, "%g") << ")', \\\n"
-        << "    " << f << " skip 1 using 2:9 with lines lc rgb '" << kBandColor
+        << "    " << f << " skip 1 using " << cols({"t", "lower"}) << " with lines lc rgb '" << kBandColor
         << "' lw 1 notitle, \\\n"
-        << "    " << f << " skip 1 using 2:10 with lines lc rgb '" << kBandColor
+        << "    " << f << " skip 1 using " << cols({"t", "upper"}) << " with lines lc rgb '" << kBandColor
         << "' lw 1 notitle, \\\n    ";
     }
     // y_d drawn last (dashed), so that it stays visible where x1 follows it closely.
-    s << f << " skip 1 using 2:4 with lines lc rgb '" << color
+    s << f << " skip 1 using " << cols({"t", "x1"}) << " with lines lc rgb '" << color
       << "' lw 2 title 'x_1 (link angle)', \\\n"
-      << "    " << f << " skip 1 using 2:3 with lines lc rgb 'black' dt 2 lw 1.2 title 'y_d (reference)'\n";
+      << "    " << f << " skip 1 using " << cols({"t", "y_d"}) << " with lines lc rgb 'black' dt 2 lw 1.2 title 'y_d (reference)'\n";
   }
   s << "  unset multiplot\n";
   return s.str();
@@ -285,11 +294,11 @@ std::string error_body(const RunData& r, const PlotOptions& o) {
       << "  set xlabel 't [s]'\n  set ylabel 'error [rad]'\n"
       << ts_marker(r) << "  plot ";
     if (r.kc)
-      s << f << " skip 1 using 2:($6-" << kc << "):($6+" << kc
+      s << f << " skip 1 using " << col("t") << ":($" << col("e_r") << "-" << kc << "):($" << col("e_r") << "+" << kc
         << ") with filledcurves fc rgb '" << kBandColor << "' fs transparent solid 0.18 noborder "
         << "notitle, \\\n    ";
-    s << f << " skip 1 using 2:6 with lines lc rgb 'black' dt 2 lw 1.5 notitle, \\\n"
-      << "    " << f << " skip 1 using 2:5 with lines lc rgb '" << color << "' lw 2 notitle\n";
+    s << f << " skip 1 using " << cols({"t", "e_r"}) << " with lines lc rgb 'black' dt 2 lw 1.5 notitle, \\\n"
+      << "    " << f << " skip 1 using " << cols({"t", "e1"}) << " with lines lc rgb '" << color << "' lw 2 notitle\n";
     // Right panel: zoom to t >= Ts, with the key.
     s << "  set lmargin at screen " << mid + gap / 2 << "; set rmargin at screen " << right << "\n"
       << "  set key at screen " << right + 0.015
@@ -303,16 +312,16 @@ std::string error_body(const RunData& r, const PlotOptions& o) {
       << "  set yrange [" << num(-zmax) << ":" << num(zmax) << "]\n"
       << "  set ylabel ''\n  plot ";
     if (r.kc)
-      s << f << " skip 1 using 2:($6-" << kc << "):($6+" << kc
+      s << f << " skip 1 using " << col("t") << ":($" << col("e_r") << "-" << kc << "):($" << col("e_r") << "+" << kc
         << ") with filledcurves fc rgb '" << kBandColor
         << "' fs transparent solid 0.18 noborder title 'e_r ± k_c (k_c = "
         << short_num(*r.kc, "%g") << ")', \\\n"
-        << "    " << f << " skip 1 using 2:($6-" << kc << ") with lines lc rgb '" << kBandColor
+        << "    " << f << " skip 1 using " << col("t") << ":($" << col("e_r") << "-" << kc << ") with lines lc rgb '" << kBandColor
         << "' lw 1 notitle, \\\n"
-        << "    " << f << " skip 1 using 2:($6+" << kc << ") with lines lc rgb '" << kBandColor
+        << "    " << f << " skip 1 using " << col("t") << ":($" << col("e_r") << "+" << kc << ") with lines lc rgb '" << kBandColor
         << "' lw 1 notitle, \\\n    ";
-    s << f << " skip 1 using 2:6 with lines lc rgb 'black' dt 2 lw 1.5 title 'e_r (desired)', \\\n"
-      << "    " << f << " skip 1 using 2:5 with lines lc rgb '" << color << "' lw 2 title "
+    s << f << " skip 1 using " << cols({"t", "e_r"}) << " with lines lc rgb 'black' dt 2 lw 1.5 title 'e_r (desired)', \\\n"
+      << "    " << f << " skip 1 using " << cols({"t", "e1"}) << " with lines lc rgb '" << color << "' lw 2 title "
       << q("e_1, iteration " + std::to_string(k)) << "\n"
       << "  set autoscale y\n  set xtics autofreq\n  unset key\n";
   }
@@ -337,7 +346,7 @@ std::string control_body(const RunData& r, const PlotOptions& o) {
     const int k = r.shown[p];
     const char* color = (p == 0 && r.shown.size() > 1) ? kFirstColor : kLastColor;
     if (p) s << ", \\\n    ";
-    s << "'" << trace_file(r, k) << "' skip 1 using 2:12 with lines lc rgb '" << color
+    s << "'" << trace_file(r, k) << "' skip 1 using " << cols({"t", "u_sat"}) << " with lines lc rgb '" << color
       << "' lw " << (p == 0 ? "1.5" : "1.2") << " title "
       << q("iteration " + std::to_string(k));
   }
@@ -417,7 +426,7 @@ void run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::
       if (first_err.empty() && line.find("rror") != std::string::npos) first_err = line;
     }
     const std::string what = first_err.empty() ? last : first_err;
-    throw Error(kGnuplot, "gnuplot failed on " + (fs::path(dir) / (base + ".gp")).string() +
+    throw ExitError(kExitGnuplot, "gnuplot failed on " + (fs::path(dir) / (base + ".gp")).string() +
                               " (" + (WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st))
                                                     : std::string("killed")) +
                               ")" + (what.empty() ? "" : ": " + what) + "; see " + logp.string());
@@ -427,7 +436,7 @@ void run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::
   for (const char* ext : {".svg", ".png"}) {
     const fs::path out = fs::path(dir) / (base + ext);
     if (!fs::exists(out, ec) || fs::file_size(out, ec) == 0)
-      throw Error(kGnuplot, "gnuplot wrote no " + out.string());
+      throw ExitError(kExitGnuplot, "gnuplot wrote no " + out.string());
   }
 }
 
@@ -446,7 +455,7 @@ std::vector<std::string> plot(LearningStore& st, const std::vector<std::string>&
     while (!bases.insert(r.base).second) r.base += "_";
     r.rows = rows_of(st, id);
     if (r.rows.empty())
-      throw Error(kUnknownIteration, "run '" + id + "' has no committed iterations to plot");
+      throw ExitError(kExitUnknownIteration, "run '" + id + "' has no committed iterations to plot");
     try {
       r.sc = parse_scenario(r.info.scenario_yaml, "run '" + id + "'");
       r.kc = r.sc->controller.kc;
@@ -458,7 +467,7 @@ std::vector<std::string> plot(LearningStore& st, const std::vector<std::string>&
     for (int k : r.shown) {
       r.traces[k] = st.load_traces(id, k);
       if (r.traces[k].empty())
-        throw Error(kError, "run '" + id + "', iteration " + std::to_string(k) +
+        throw ExitError(kExitError, "run '" + id + "', iteration " + std::to_string(k) +
                                 ": no trace rows stored; nothing to plot");
     }
     if (!r.kc) {  // kc from the band (upper = y_d + e_r + kc), if the scenario did not parse
@@ -471,12 +480,12 @@ std::vector<std::string> plot(LearningStore& st, const std::vector<std::string>&
     runs.push_back(std::move(r));
   }
   if (o.width < 100 || o.height < 100 || o.width > 10000 || o.height > 10000)
-    throw Error(kUsage, "--width and --height must be within 100..10000 pixels");
+    throw ExitError(kExitUsage, "--width and --height must be within 100..10000 pixels");
   const std::string gnuplot = find_gnuplot();
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec || !fs::is_directory(o.out_dir))
-    throw Error(kError, o.out_dir + ": cannot create the output directory" +
+    throw ExitError(kExitError, o.out_dir + ": cannot create the output directory" +
                             (ec ? ": " + ec.message() : std::string()));
 
   std::vector<std::string> written;
@@ -502,7 +511,7 @@ std::vector<std::string> plot(LearningStore& st, const std::vector<std::string>&
     }
     for (int k : r.shown) {
       OutFile f(out(trace_file(r, k)), db);
-      write_trace_csv(f.f, r.traces.at(k));
+      write_trace_csv(f.f, k, r.traces.at(k));
       f.close();
       written.push_back(f.path);
     }

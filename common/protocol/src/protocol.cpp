@@ -46,39 +46,23 @@ IterationFigures from_summary(const IterationSummary& s) {
   return f;
 }
 
+// Generated from FJM_TRACKING_FIELDS (fjm/tracking_sample.hpp): the IDL accessors have the
+// fields' names.
 TrackingError to_tracking_error(const std::string& run_id, int iteration, const TrackingSample& s) {
   TrackingError e;
   e.run_id(run_id);
   e.iteration(iteration);
-  e.tick(s.tick);
-  e.t(s.t);
-  e.y_d(s.y_d);
-  e.x1(s.x1);
-  e.e1(s.e1);
-  e.e_r(s.e_r);
-  e.eps1(s.eps1);
-  e.s(s.s);
-  e.lower(s.lower);
-  e.upper(s.upper);
-  e.u(s.u);
-  e.u_sat(s.u_sat);
+#define FJM_TO_WIRE(type, name, doc) e.name(s.name);
+  FJM_TRACKING_FIELDS(FJM_TO_WIRE)
+#undef FJM_TO_WIRE
   return e;
 }
 
 TrackingSample from_tracking_error(const TrackingError& e) {
   TrackingSample s;
-  s.tick = e.tick();
-  s.t = e.t();
-  s.y_d = e.y_d();
-  s.x1 = e.x1();
-  s.e1 = e.e1();
-  s.e_r = e.e_r();
-  s.eps1 = e.eps1();
-  s.s = e.s();
-  s.lower = e.lower();
-  s.upper = e.upper();
-  s.u = e.u();
-  s.u_sat = e.u_sat();
+#define FJM_FROM_WIRE(type, name, doc) s.name = e.name();
+  FJM_TRACKING_FIELDS(FJM_FROM_WIRE)
+#undef FJM_FROM_WIRE
   return s;
 }
 

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <sqlite3.h>
@@ -21,9 +22,11 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// The schema (see store.hpp). Value columns carry no type on purpose: REAL affinity would store
-// whole-number doubles as integers and lose the sign of -0.0.
-constexpr const char* kSchema = R"sql(
+// The schema of a new file, version kStoreSchemaVersion (see store.hpp). Value columns carry no
+// type on purpose: REAL affinity would store whole-number doubles as integers and lose the sign
+// of -0.0. The columns a migration added come last in their table, as ALTER TABLE ADD COLUMN
+// puts them, so that a new file and an upgraded one have the same column order.
+constexpr const char* kSchemaFixed = R"sql(
 CREATE TABLE meta(
   key TEXT PRIMARY KEY,
   value TEXT
@@ -38,7 +41,8 @@ CREATE TABLE runs(
   dt REAL NOT NULL,
   iterations_planned INTEGER NOT NULL,
   created_utc TEXT NOT NULL,          -- ISO 8601 UTC
-  archived_from TEXT                  -- original run_id of an archived run, else NULL
+  archived_from TEXT,                 -- original run_id of an archived run, else NULL
+  created_by TEXT                     -- v2: 'fjm-ailc <version> (<program>)'; NULL: upgraded from v1
 );
 CREATE TABLE iterations(
   run_id TEXT NOT NULL,
@@ -55,52 +59,84 @@ CREATE TABLE iterations(
   wall_time_s REAL,                   -- controller wall time of the iteration
   commit_time_s REAL,                 -- transaction time up to its COMMIT
   committed_utc TEXT NOT NULL,
+  trace_rows INTEGER,                 -- v2: trace rows stored with the iteration (upgrade: counted)
   PRIMARY KEY(run_id, iteration)
 );
-CREATE TABLE learning(
-  run_id TEXT NOT NULL,
-  iteration INTEGER NOT NULL,
-  tick INTEGER NOT NULL,
-  t,                                  -- tick * dt
-  delta_hat,
-  theta_1, theta_2, theta_3, theta_4, theta_5, theta_6,
-  theta_7, theta_8, theta_9, theta_10, theta_11,
-  PRIMARY KEY(run_id, iteration, tick)
-) WITHOUT ROWID;
-CREATE TABLE traces(
-  run_id TEXT NOT NULL,
-  iteration INTEGER NOT NULL,
-  tick INTEGER NOT NULL,
-  t, y_d, x1, e1, e_r, eps1, s,
-  lower, upper, u, u_sat,             -- NULL where NaN (no bound / aborted tick)
-  PRIMARY KEY(run_id, iteration, tick)
-) WITHOUT ROWID;
 )sql";
 
-constexpr const char* kInsertLearning =
-    "INSERT INTO learning(run_id, iteration, tick, t, delta_hat, theta_1, theta_2, theta_3, "
-    "theta_4, theta_5, theta_6, theta_7, theta_8, theta_9, theta_10, theta_11) "
-    "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+// learning(run_id, iteration, tick, t, delta_hat, theta_1 .. theta_11): value columns of
+// learning_columns().
+std::string learning_table_sql() {
+  std::string sql =
+      "CREATE TABLE learning(\n  run_id TEXT NOT NULL,\n  iteration INTEGER NOT NULL,\n"
+      "  tick INTEGER NOT NULL,\n  t,                                  -- tick * dt\n  ";
+  const auto cols = learning_columns();
+  for (std::size_t j = 0; j < cols.size(); ++j) {
+    sql += cols[j];
+    sql += j == 0 ? ",                          -- delta_hat(t_i), then theta_hat(t_i)\n  " : ", ";
+  }
+  return sql + "\n  PRIMARY KEY(run_id, iteration, tick)\n) WITHOUT ROWID;\n";
+}
+
+// traces(run_id, iteration, <FJM_TRACKING_FIELDS>): an int field is INTEGER NOT NULL, a double
+// a value column without type (NULL where NaN: no bound / aborted tick).
+std::string traces_table_sql() {
+  std::string sql = "CREATE TABLE traces(\n  run_id TEXT NOT NULL,\n  iteration INTEGER NOT NULL,\n";
+  TrackingSample probe{};
+  int j = 0;
+  for_each_tracking_field(probe, [&](const char* name, const auto& v) {
+    std::string col = std::string("  ") + name;
+    if (std::is_integral_v<std::decay_t<decltype(v)>>) col += " INTEGER NOT NULL";
+    col += ",";
+    if (col.size() < 38) col.resize(38, ' ');
+    sql += col + "-- " + kTrackingFieldDocs[j++] + "\n";
+  });
+  return sql + "  PRIMARY KEY(run_id, iteration, tick)\n) WITHOUT ROWID;\n";
+}
+
+std::string placeholders(int n) {
+  std::string p = "(";
+  for (int i = 0; i < n; ++i) p += i ? ",?" : "?";
+  return p + ")";
+}
+
+std::string joined(const std::vector<std::string>& cols, const char* sep = ", ") {
+  std::string s;
+  for (const auto& c : cols) s += (s.empty() ? "" : sep) + c;
+  return s;
+}
+
+// The traces columns after (run_id, iteration): the tracking fields.
+std::string trace_field_list() {
+  std::string s;
+  for (const char* name : kTrackingFieldNames) s += (s.empty() ? "" : ", ") + std::string(name);
+  return s;
+}
+
 // Learning rows go in blocks of kBlockRows per INSERT (about a third less CPU than one row per
 // statement); the remainder one by one.
 constexpr int kBlockRows = 32;
-constexpr int kLearningColumns = 16;
+constexpr int kLearningColumns = 4 + 1 + kRules;  // run_id, iteration, tick, t, delta_hat, theta
 
-std::string insert_learning_block_sql() {
-  std::string sql = kInsertLearning;
-  for (int r = 1; r < kBlockRows; ++r) sql += ",(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+std::string insert_learning_sql(int rows) {
+  std::string sql = "INSERT INTO learning(run_id, iteration, tick, t, " + joined(learning_columns()) +
+                    ") VALUES" + placeholders(kLearningColumns);
+  for (int r = 1; r < rows; ++r) sql += "," + placeholders(kLearningColumns);
   return sql;
 }
 
-constexpr const char* kInsertTrace =
-    "INSERT INTO traces(run_id, iteration, tick, t, y_d, x1, e1, e_r, eps1, s, lower, upper, u, "
-    "u_sat) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+std::string insert_trace_sql() {
+  return "INSERT INTO traces(run_id, iteration, " + trace_field_list() + ") VALUES" +
+         placeholders(2 + kTrackingFields);
+}
 constexpr const char* kInsertIteration =
     "INSERT INTO iterations(run_id, iteration, J, max_abs_e1_after_Ts, violated, abort_tick, "
     "delta_T, theta_T_1, theta_T_2, theta_T_3, theta_T_4, theta_T_5, theta_T_6, theta_T_7, "
     "theta_T_8, theta_T_9, theta_T_10, theta_T_11, samples, checksum, wall_time_s, "
-    "commit_time_s, committed_utc) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
-constexpr const char* kRunColumns =
+    "commit_time_s, committed_utc, trace_rows) "
+    "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+// The runs columns read; created_by (v2) is NULL in a version-1 file read as it is.
+constexpr const char* kRunColumnsV1 =
     "run_id, scenario_name, method, scenario_yaml, scenario_hash, n_ticks, dt, "
     "iterations_planned, created_utc, archived_from";
 
@@ -117,6 +153,12 @@ double get_real(const SQLite::Column& c) {
   return c.isNull() ? std::numeric_limits<double>::quiet_NaN() : c.getDouble();
 }
 
+// A tracking field by its C++ type (FJM_TRACKING_FIELDS: int or double).
+void bind_value(SQLite::Statement& st, int index, int v) { st.bind(index, v); }
+void bind_value(SQLite::Statement& st, int index, double v) { bind_real(st, index, v); }
+void get_value(const SQLite::Column& c, int& v) { v = c.getInt(); }
+void get_value(const SQLite::Column& c, double& v) { v = get_real(c); }
+
 RunInfo read_run(SQLite::Statement& st) {
   RunInfo r;
   r.run_id = st.getColumn(0).getString();
@@ -129,6 +171,7 @@ RunInfo read_run(SQLite::Statement& st) {
   r.iterations_planned = st.getColumn(7).getInt();
   r.created_utc = st.getColumn(8).getString();
   if (!st.getColumn(9).isNull()) r.archived_from = st.getColumn(9).getString();
+  if (!st.getColumn(10).isNull()) r.created_by = st.getColumn(10).getString();
   return r;
 }
 
@@ -164,6 +207,8 @@ struct ResetOnExit {
 struct LearningStore::Impl {
   std::string path;
   bool read_only = false;
+  int version = kStoreSchemaVersion;   // the file's schema version (after an upgrade)
+  std::optional<int> upgraded_from;    // set when this open upgraded the file
   SQLite::Database db;
   std::unique_ptr<SQLite::Statement> ins_learning, ins_learning_block, ins_trace, ins_iteration;
 
@@ -194,7 +239,43 @@ struct LearningStore::Impl {
   }
   void check_or_create();
   void create_schema();
+  void upgrade(int from);
+  // Version-dependent column expressions: a version-1 file read as it is has no created_by and
+  // no trace_rows column (trace_rows is then counted, as the upgrade would store it).
+  std::string run_columns() const {
+    return std::string(kRunColumnsV1) + (version >= 2 ? ", created_by" : ", NULL");
+  }
+  std::string trace_rows_column() const {
+    return version >= 2 ? "trace_rows"
+                        : "(SELECT count(*) FROM traces tr WHERE tr.run_id = iterations.run_id "
+                          "AND tr.iteration = iterations.iteration)";
+  }
 };
+
+namespace {
+
+// One step of the schema history: applied to a file of version `from` (inside the upgrade's
+// transaction), it leaves a file of version from + 1.
+struct Migration {
+  int from;
+  const char* sql;
+};
+
+// Version 1 -> 2: iterations.trace_rows (the number of trace rows stored with the iteration, so
+// that a lost trace is visible; filled by counting the stored rows) and runs.created_by (the
+// software that created the run; NULL for runs created before version 2).
+constexpr Migration kMigrations[] = {
+    {1, R"sql(
+ALTER TABLE iterations ADD COLUMN trace_rows INTEGER;
+UPDATE iterations SET trace_rows = (SELECT count(*) FROM traces tr
+  WHERE tr.run_id = iterations.run_id AND tr.iteration = iterations.iteration);
+ALTER TABLE runs ADD COLUMN created_by TEXT;
+)sql"},
+};
+static_assert(sizeof kMigrations / sizeof kMigrations[0] == kStoreSchemaVersion - 1,
+              "one migration per schema version step");
+
+}  // namespace
 
 void LearningStore::Impl::check_or_create() {
   int tables = 0;
@@ -215,28 +296,62 @@ void LearningStore::Impl::check_or_create() {
   const auto app = meta("application");
   if (!app) fail("not an fjm-ailc database (no application in its meta table)");
   if (*app != "fjm-ailc") fail("not an fjm-ailc database (application '" + *app + "')");
-  const auto version = meta("schema_version");
-  if (!version) fail("not an fjm-ailc database (no schema_version in its meta table)");
+  const auto text = meta("schema_version");
+  if (!text) fail("not an fjm-ailc database (no schema_version in its meta table)");
   long v = 0;
   try {
     std::size_t pos = 0;
-    v = std::stol(*version, &pos);
-    if (pos != version->size()) throw std::invalid_argument(*version);
+    v = std::stol(*text, &pos);
+    if (pos != text->size()) throw std::invalid_argument(*text);
   } catch (const std::exception&) {
-    fail("schema version '" + *version + "' is not a number");
+    fail("schema version '" + *text + "' is not a number");
   }
   if (v > kStoreSchemaVersion) {
     fail("schema version " + std::to_string(v) + " is newer than this fjm-ailc (" +
          std::to_string(kStoreSchemaVersion) + ")");
   }
   if (v < 1) fail("schema version " + std::to_string(v) + " is not valid");
-  // v == 1: the only version so far (a later version migrates older files here).
+  version = int(v);
+  if (version < kStoreSchemaVersion && !read_only) upgrade(version);
+}
+
+// Every step from `from` to kStoreSchemaVersion in ONE transaction, the meta row last: a failure
+// at any point rolls everything back and leaves the file as it was (version `from`).
+void LearningStore::Impl::upgrade(int from) {
+  try {
+    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+    // Another process may have upgraded the file between our check and our write lock.
+    const auto now = meta("schema_version");
+    const int v = now ? std::atoi(now->c_str()) : from;
+    if (v >= kStoreSchemaVersion) {
+      version = v;
+      return;
+    }
+    for (const Migration& m : kMigrations)
+      if (m.from >= v) db.exec(m.sql);
+    SQLite::Statement up(db, "UPDATE meta SET value=? WHERE key='schema_version'");
+    up.bind(1, std::to_string(kStoreSchemaVersion));
+    up.exec();
+    SQLite::Statement note(db, "INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
+    note.bind(1, "upgraded_from_" + std::to_string(v));
+    note.bind(2, LearningStore::utc_now_iso() + " by " + LearningStore::software_version());
+    note.exec();
+    tx.commit();
+    upgraded_from = v;
+    version = kStoreSchemaVersion;
+  } catch (const std::exception& e) {
+    fail("upgrade from schema version " + std::to_string(from) + " to " +
+         std::to_string(kStoreSchemaVersion) + " failed, the file is unchanged (still version " +
+         std::to_string(from) + "): " + e.what());
+  }
 }
 
 void LearningStore::Impl::create_schema() {
   SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
   if (has_table("meta")) return;  // another process created it meanwhile: checked on reopen
-  db.exec(kSchema);
+  db.exec(kSchemaFixed);
+  db.exec(learning_table_sql());
+  db.exec(traces_table_sql());
   SQLite::Statement ins(db, "INSERT INTO meta(key, value) VALUES(?, ?)");
   ins.bind(1, "application");
   ins.bind(2, "fjm-ailc");
@@ -293,14 +408,14 @@ bool LearningStore::read_only() const { return impl_->read_only; }
 
 std::optional<RunInfo> LearningStore::find_run(const std::string& run_id) {
   SQLite::Statement st(impl_->db,
-                       std::string("SELECT ") + kRunColumns + " FROM runs WHERE run_id=?");
+                       "SELECT " + impl_->run_columns() + " FROM runs WHERE run_id=?");
   st.bind(1, run_id);
   if (!st.executeStep()) return std::nullopt;
   return read_run(st);
 }
 
 std::vector<RunInfo> LearningStore::runs() {
-  SQLite::Statement st(impl_->db, std::string("SELECT ") + kRunColumns +
+  SQLite::Statement st(impl_->db, "SELECT " + impl_->run_columns() +
                                       " FROM runs ORDER BY created_utc, run_id");
   std::vector<RunInfo> out;
   while (st.executeStep()) out.push_back(read_run(st));
@@ -317,8 +432,8 @@ void LearningStore::create_run(const RunInfo& info) {
   SQLite::Transaction tx(impl_->db, SQLite::TransactionBehavior::IMMEDIATE);
   if (impl_->run_exists(info.run_id))
     throw std::runtime_error("run '" + info.run_id + "' already exists");
-  SQLite::Statement st(impl_->db, std::string("INSERT INTO runs(") + kRunColumns +
-                                      ") VALUES(?,?,?,?,?,?,?,?,?,?)");
+  SQLite::Statement st(impl_->db, std::string("INSERT INTO runs(") + kRunColumnsV1 +
+                                      ", created_by) VALUES(?,?,?,?,?,?,?,?,?,?,?)");
   st.bind(1, info.run_id);
   st.bind(2, info.scenario_name);
   st.bind(3, info.method);
@@ -333,6 +448,7 @@ void LearningStore::create_run(const RunInfo& info) {
   } else {
     st.bind(10);
   }
+  st.bind(11, info.created_by.value_or(software_version()));
   st.exec();
   tx.commit();
 }
@@ -384,8 +500,8 @@ std::vector<IterationRow> LearningStore::iterations(const std::string& run_id) {
       impl_->db,
       "SELECT iteration, J, max_abs_e1_after_Ts, violated, abort_tick, delta_T, theta_T_1, "
       "theta_T_2, theta_T_3, theta_T_4, theta_T_5, theta_T_6, theta_T_7, theta_T_8, theta_T_9, "
-      "theta_T_10, theta_T_11, samples, checksum, wall_time_s, commit_time_s, committed_utc "
-      "FROM iterations WHERE run_id=? ORDER BY iteration");
+      "theta_T_10, theta_T_11, samples, checksum, wall_time_s, commit_time_s, committed_utc, " +
+          impl_->trace_rows_column() + " FROM iterations WHERE run_id=? ORDER BY iteration");
   st.bind(1, run_id);
   std::vector<IterationRow> out;
   while (st.executeStep()) {
@@ -403,6 +519,7 @@ std::vector<IterationRow> LearningStore::iterations(const std::string& run_id) {
     r.wall_time_s = get_real(st.getColumn(19));
     r.commit_time_s = get_real(st.getColumn(20));
     r.committed_utc = st.getColumn(21).getString();
+    r.trace_rows = st.getColumn(22).getInt64();
     out.push_back(std::move(r));
   }
   return out;
@@ -435,10 +552,10 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
 
   auto& db = impl_->db;
   if (!impl_->ins_learning) {
-    impl_->ins_learning = std::make_unique<SQLite::Statement>(db, kInsertLearning);
+    impl_->ins_learning = std::make_unique<SQLite::Statement>(db, insert_learning_sql(1));
     impl_->ins_learning_block =
-        std::make_unique<SQLite::Statement>(db, insert_learning_block_sql());
-    impl_->ins_trace = std::make_unique<SQLite::Statement>(db, kInsertTrace);
+        std::make_unique<SQLite::Statement>(db, insert_learning_sql(kBlockRows));
+    impl_->ins_trace = std::make_unique<SQLite::Statement>(db, insert_trace_sql());
     impl_->ins_iteration = std::make_unique<SQLite::Statement>(db, kInsertIteration);
   }
   SQLite::Statement& sl = *impl_->ins_learning;
@@ -476,18 +593,8 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
   st.bind(2, k);
   for (const TraceRow& r : traces) {
     st.reset();
-    st.bind(3, r.tick);
-    bind_real(st, 4, r.t);
-    bind_real(st, 5, r.y_d);
-    bind_real(st, 6, r.x1);
-    bind_real(st, 7, r.e1);
-    bind_real(st, 8, r.e_r);
-    bind_real(st, 9, r.eps1);
-    bind_real(st, 10, r.s);
-    bind_real(st, 11, r.lower);
-    bind_real(st, 12, r.upper);
-    bind_real(st, 13, r.u);
-    bind_real(st, 14, r.u_sat);
+    int index = 3;
+    for_each_tracking_field(r, [&](const char*, const auto& v) { bind_value(st, index++, v); });
     st.exec();
   }
   // The iteration row last: it is what makes the iteration count as committed.
@@ -510,6 +617,7 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
   bind_real(si, 21, wall_time_s);
   si.bind(22, seconds_since(t0));
   si.bind(23, utc_now_iso());
+  si.bind(24, static_cast<int64_t>(traces.size()));
   si.exec();
   tx.commit();
   return seconds_since(t0);
@@ -532,10 +640,8 @@ LearningTrajectory LearningStore::load_learning(const std::string& run_id, int i
   LearningTrajectory lt;
   lt.resize(n);
   lt.iteration = iteration;
-  SQLite::Statement st(impl_->db,
-                       "SELECT tick, delta_hat, theta_1, theta_2, theta_3, theta_4, theta_5, "
-                       "theta_6, theta_7, theta_8, theta_9, theta_10, theta_11 FROM learning "
-                       "WHERE run_id=? AND iteration=? ORDER BY tick");
+  SQLite::Statement st(impl_->db, "SELECT tick, " + joined(learning_columns()) +
+                                      " FROM learning WHERE run_id=? AND iteration=? ORDER BY tick");
   st.bind(1, run_id);
   st.bind(2, iteration);
   int expect = 0;
@@ -577,26 +683,15 @@ std::optional<std::uint64_t> LearningStore::stored_checksum(const std::string& r
 }
 
 std::vector<TraceRow> LearningStore::load_traces(const std::string& run_id, int iteration) {
-  SQLite::Statement st(impl_->db,
-                       "SELECT tick, t, y_d, x1, e1, e_r, eps1, s, lower, upper, u, u_sat "
-                       "FROM traces WHERE run_id=? AND iteration=? ORDER BY tick");
+  SQLite::Statement st(impl_->db, "SELECT " + trace_field_list() +
+                                      " FROM traces WHERE run_id=? AND iteration=? ORDER BY tick");
   st.bind(1, run_id);
   st.bind(2, iteration);
   std::vector<TraceRow> out;
   while (st.executeStep()) {
     TraceRow r;
-    r.tick = st.getColumn(0).getInt();
-    r.t = get_real(st.getColumn(1));
-    r.y_d = get_real(st.getColumn(2));
-    r.x1 = get_real(st.getColumn(3));
-    r.e1 = get_real(st.getColumn(4));
-    r.e_r = get_real(st.getColumn(5));
-    r.eps1 = get_real(st.getColumn(6));
-    r.s = get_real(st.getColumn(7));
-    r.lower = get_real(st.getColumn(8));
-    r.upper = get_real(st.getColumn(9));
-    r.u = get_real(st.getColumn(10));
-    r.u_sat = get_real(st.getColumn(11));
+    int index = 0;
+    for_each_tracking_field(r, [&](const char*, auto& v) { get_value(st.getColumn(index++), v); });
     out.push_back(r);
   }
   return out;
@@ -642,5 +737,20 @@ std::uint64_t LearningStore::checksum(const LearningTrajectory& lt) { return fjm
 std::string LearningStore::checksum_hex(std::uint64_t c) { return fjm::checksum_hex(c); }
 
 std::string LearningStore::utc_now_iso() { return utc_stamp(false); }
+
+std::string LearningStore::software_version() { return "fjm-ailc " FJM_VERSION; }
+
+int LearningStore::schema_version() const { return impl_->version; }
+
+std::optional<int> LearningStore::upgraded_from() const { return impl_->upgraded_from; }
+
+const std::vector<std::string>& learning_columns() {
+  static const std::vector<std::string> cols = [] {
+    std::vector<std::string> c{"delta_hat"};
+    for (int j = 1; j <= kRules; ++j) c.push_back("theta_" + std::to_string(j));
+    return c;
+  }();
+  return cols;
+}
 
 }  // namespace fjm

@@ -12,6 +12,7 @@
 #include "fjm/plant.hpp"
 #include "fjm/reference.hpp"
 #include "fjm/scenario.hpp"
+#include "fjm/tracking_sample.hpp"  // TrackingSample
 
 namespace fjm {
 
@@ -24,16 +25,6 @@ struct IterationFigures {
   int abort_tick = -1;  // -1: not aborted
   double delta_T = 0;
   Basis theta_T{};
-};
-
-// One tick of the tracking signals, for traces and the tracking-error topic. (No default member
-// initialisers: Controller::step sets every field, and zero-filling this on every tick costs a
-// measurable share of the tick.)
-struct TrackingSample {
-  int tick;
-  double t, y_d, x1, e1, e_r, eps1, s;
-  double lower, upper;  // y_d + e_r -/+ kc (NaN when kc is not set)
-  double u, u_sat;      // NaN when the tick aborted (no control computed)
 };
 
 struct TickOutput {

@@ -1,5 +1,6 @@
 // fjm-history internals: opening the store read-only, looking up runs and iterations with the
-// tool's error messages and exit codes, CSV export and the gnuplot figures.
+// tool's error messages and exit codes (fjm::ExitError with the one table, fjm/exit_codes.hpp),
+// CSV export and the gnuplot figures.
 #pragma once
 
 #include <cstdio>
@@ -7,49 +8,36 @@
 #include <string>
 #include <vector>
 
+#include "fjm/exit_codes.hpp"
 #include "fjm/store.hpp"
 
 namespace fjm::history {
 
-// Exit codes (also listed in fjm-history --help).
-enum Exit : int {
-  kOk = 0,
-  kError = 1,         // any other failure (I/O, SQLite error while reading, checksum mismatch)
-  kUsage = 2,         // bad command line
-  kNoFile = 3,        // the database file does not exist
-  kNotFjm = 4,        // not an SQLite file, not an fjm-ailc database, or cannot be opened
-  kNewerSchema = 5,   // an fjm-ailc database of a newer schema version
-  kUnknownRun = 6,
-  kUnknownIteration = 7,
-  kGnuplot = 8,       // gnuplot missing or failed
-};
-
-// One-line error with its exit code.
-class Error : public std::runtime_error {
- public:
-  Error(int code, const std::string& m) : std::runtime_error(m), code(code) {}
-  int code;
-};
-
-// Opens PATH read-only (LearningStore(path, true)); never writes to it. Throws Error with
-// kNoFile / kNotFjm / kNewerSchema. If the directory is not writable and the file has no WAL
+// Opens PATH read-only (LearningStore(path, true)); never writes to it (a file of an older schema
+// version is read as it is, see store.hpp). Throws ExitError with kExitNoFile /
+// kExitNotDatabase / kExitNewerSchema. If the directory is not writable and the file has no WAL
 // (so SQLite cannot create the -shm file a WAL-mode reader needs), it is opened as immutable.
 LearningStore open_store(const std::string& path);
 
-// The run, or Error(kUnknownRun, "no run 'X' in PATH; runs: a, b").
+// The run, or ExitError(kExitUnknownRun, "no run 'X' in PATH; runs: a, b").
 RunInfo require_run(LearningStore& st, const std::string& run_id);
 // Committed iteration rows of the run (ascending).
 std::vector<IterationRow> rows_of(LearningStore& st, const std::string& run_id);
 // Resolves "first", "last" or a number against the committed iterations, or throws
-// Error(kUnknownIteration, "run 'X' has iterations 0..6, not 9").
+// ExitError(kExitUnknownIteration, "run 'X' has iterations 0..6, not 9").
 int resolve_iteration(const std::string& run_id, const std::vector<IterationRow>& rows,
                       const std::string& spec);
 
-// %.17g, "nan" for NaN.
-std::string csv_double(double x);
-inline constexpr const char* kTraceHeader =
-    "tick,t,y_d,x1,e1,e_r,eps1,s,lower,upper,u,u_sat";
-void write_trace_csv(std::FILE* f, const std::vector<TraceRow>& rows);
+// %.17g, "nan" for NaN (fjm/tracking_sample.hpp).
+using fjm::csv_double;
+// The trace CSV of iteration k: tracking_csv_header() (iteration,tick,t,...,u_sat, from
+// FJM_TRACKING_FIELDS), then one row per stored tick: the same format as fjm-sim --trace.
+void write_trace_csv(std::FILE* f, int iteration, const std::vector<TraceRow>& rows);
+// The 1-based column of a field in that CSV ("iteration" is 1, "tick" 2, ...); throws for an
+// unknown name.
+int trace_csv_column(const std::string& name);
+// tick,t, then learning_columns() (delta_hat,theta_1..theta_11).
+std::string learning_csv_header();
 void write_learning_csv(std::FILE* f, const LearningTrajectory& lt, double dt);
 
 // Writes DIR/<file> and refuses to overwrite the database itself.

@@ -1,10 +1,12 @@
 // fjm::LearningStore: the learning memory's SQLite file (one file, WAL mode, one transaction per
-// committed iteration). No DDS: the memory service (fjm-memory) and the history tool both use it.
+// committed iteration). No DDS: the memory service (fjm-memory), fjm-sim --db and the history
+// tool (fjm-history) use it.
 //
-// Schema, version 1 (`sqlite3 FILE .schema` prints the same, with these comments):
+// Schema, version 2 (`sqlite3 FILE .schema` prints the same, with comments):
 //
 //   meta(key TEXT PRIMARY KEY, value TEXT)
-//       rows: application = 'fjm-ailc', schema_version = '1'
+//       rows: application = 'fjm-ailc', schema_version = '2';
+//             upgraded_from_1 = '<UTC time> by fjm-ailc <version>' in a file upgraded from v1
 //   runs(run_id TEXT PRIMARY KEY,
 //        scenario_name TEXT, method TEXT,          -- 'M1' | 'M2' | 'M3'
 //        scenario_yaml TEXT,                       -- canonical scenario text (scenario_to_yaml)
@@ -12,7 +14,10 @@
 //        n_ticks INTEGER,                          -- n: ticks are 0..n (n + 1 samples)
 //        dt REAL, iterations_planned INTEGER,
 //        created_utc TEXT,                         -- ISO 8601, e.g. 2024-05-01T12:34:56.789Z
-//        archived_from TEXT NULL)                  -- set on archived runs: the original run_id
+//        archived_from TEXT NULL,                  -- set on archived runs: the original run_id
+//        created_by TEXT NULL)                     -- v2: 'fjm-ailc 0.1.0' (fjm-memory) or
+//                                                  -- 'fjm-ailc 0.1.0 (fjm-sim)'; NULL: the
+//                                                  -- run was created before version 2
 //   iterations(run_id, iteration INTEGER,         -- one row per committed iteration
 //        J, max_abs_e1_after_Ts, violated INTEGER (0/1), abort_tick INTEGER NULL (not aborted),
 //        delta_T, theta_T_1 .. theta_T_11,
@@ -22,13 +27,29 @@
 //        commit_time_s REAL,                       -- this iteration's transaction up to its
 //                                                  -- COMMIT (the WAL write + fsync excluded)
 //        committed_utc TEXT,
+//        trace_rows INTEGER,                       -- v2: trace rows stored with the iteration
+//                                                  -- (compare with count(*) of traces: a lost
+//                                                  -- trace is visible); upgrade: counted
 //        PRIMARY KEY(run_id, iteration))
 //   learning(run_id, iteration, tick INTEGER, t,  -- t = tick * dt
 //        delta_hat, theta_1 .. theta_11,          -- delta_hat(t_i), theta_hat(t_i)
 //        PRIMARY KEY(run_id, iteration, tick)) WITHOUT ROWID
-//   traces(run_id, iteration, tick, t, y_d, x1, e1, e_r, eps1, s, lower, upper, u, u_sat,
+//   traces(run_id, iteration, tick INTEGER, t, y_d, x1, e1, e_r, eps1, s, lower, upper, u, u_sat,
 //        PRIMARY KEY(run_id, iteration, tick)) WITHOUT ROWID
-//        -- the (decimated) tracking error of the iteration, for plots
+//        -- the (decimated) tracking error of the iteration, for plots; the columns after
+//        -- iteration are FJM_TRACKING_FIELDS (fjm/tracking_sample.hpp), in that order
+//
+// Version 1 (fjm-ailc up to commit 9b09b33; tests/fixtures/history_v1) is version 2 without
+// runs.created_by and iterations.trace_rows, with schema_version = '1'.
+//
+// Versions. A file of an older version opened read-write is upgraded to this version in ONE
+// transaction (the ALTER TABLEs, the filling of trace_rows from a count of the stored trace
+// rows, and the meta row, all or nothing: if any step fails the file stays exactly as it was and
+// the open throws "PATH: upgrade from schema version 1 to 2 failed, the file is unchanged (still
+// version 1): ..."); upgraded_from() then says it did, so that the caller can log it. A file of
+// an older version opened read-only is read as it is, never written: created_by reads as NULL
+// and trace_rows is counted from the traces table (the values the upgrade would store).
+// A newer version is refused: "PATH: schema version 3 is newer than this fjm-ailc (2)".
 //
 // Value columns (every double of a run except runs.dt and the times) are declared WITHOUT a type
 // (BLOB affinity; the values are stored as SQLite REAL, i.e. the 8 IEEE bytes, and typeof() says
@@ -48,11 +69,16 @@
 #include <vector>
 
 #include "fjm/controller.hpp"
-#include "fjm/laws.hpp"
+#include "fjm/learning_trajectory.hpp"
+#include "fjm/tracking_sample.hpp"
 
 namespace fjm {
 
-inline constexpr int kStoreSchemaVersion = 1;
+inline constexpr int kStoreSchemaVersion = 2;
+
+// The value columns of a learning row after (run_id, iteration, tick, t): delta_hat, theta_1 ..
+// theta_11 (the store's table and fjm-history's CSV export).
+const std::vector<std::string>& learning_columns();
 
 struct RunInfo {
   std::string run_id;
@@ -65,6 +91,9 @@ struct RunInfo {
   int iterations_planned = 0;
   std::string created_utc;    // ISO 8601 UTC; empty in create_run: now
   std::optional<std::string> archived_from;
+  // The software that created the run (v2); create_run: unset means software_version(). Unset
+  // when read from a run created before version 2.
+  std::optional<std::string> created_by;
 };
 
 struct IterationRow {
@@ -74,9 +103,10 @@ struct IterationRow {
   double wall_time_s = 0;
   double commit_time_s = 0;
   std::string committed_utc;
+  long long trace_rows = 0;  // trace rows stored with the iteration
 };
 
-// One row of the traces table: the controller's tracking sample of one tick.
+// One row of the traces table: the controller's tracking sample of one tick (FJM_TRACKING_FIELDS).
 using TraceRow = TrackingSample;
 
 enum class Durability {
@@ -90,7 +120,8 @@ class LearningStore {
   // Opens (read_only: never creates, never writes) or creates the file. Throws std::runtime_error
   // with a one-line message: "PATH: not an fjm-ailc database (no meta table)",
   // "PATH: schema version 3 is newer than this fjm-ailc (1)", "PATH: cannot open: ...", ...
-  // A refused file is not modified.
+  // A refused file is not modified. An older version is upgraded (read-write) or read as it is
+  // (read-only): see "Versions" above.
   explicit LearningStore(const std::string& path, bool read_only = false,
                          Durability durability = Durability::Full);
   ~LearningStore();
@@ -101,6 +132,10 @@ class LearningStore {
 
   const std::string& path() const;
   bool read_only() const;
+  // The file's schema version: kStoreSchemaVersion, or an older one opened read-only.
+  int schema_version() const;
+  // The version this open upgraded the file from (nullopt: no upgrade happened).
+  std::optional<int> upgraded_from() const;
 
   std::optional<RunInfo> find_run(const std::string& run_id);
   // All runs, oldest first (archived ones included).
@@ -151,6 +186,8 @@ class LearningStore {
   // fjm::protocol::checksum (kept here because fjm_store links no DDS types).
   static std::uint64_t checksum(const LearningTrajectory& lt);
   static std::string checksum_hex(std::uint64_t c);
+  // "fjm-ailc <project version>", the default runs.created_by.
+  static std::string software_version();
   // The current UTC time as ISO 8601 with milliseconds ("2024-05-01T12:34:56.789Z").
   static std::string utc_now_iso();
 
