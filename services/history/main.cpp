@@ -78,6 +78,8 @@ int cmd_runs(fjm::LearningStore& st, bool json) {
       j["created_utc"] = l.info.created_utc;
       j["archived_from"] = l.info.archived_from ? nlohmann::ordered_json(*l.info.archived_from)
                                                 : nlohmann::ordered_json();
+      j["created_by"] = l.info.created_by ? nlohmann::ordered_json(*l.info.created_by)
+                                          : nlohmann::ordered_json();
       std::cout << j.dump() << "\n";
     }
     std::cout << std::flush;

@@ -70,7 +70,7 @@ class Decimator {
 // or resumed as fjm-memory would do it for fjm-controller --run-id ID [--new-run].
 class Recorder {
  public:
-  Recorder(const Options& o, const fjm::Scenario& sc) : store_(o.db), run_id_(o.run_id) {
+  Recorder(const Options& o, const fjm::Scenario& sc) : store_(open(o.db)), run_id_(o.run_id) {
     if (const auto from = store_.upgraded_from(); from && !o.quiet)
       std::fprintf(stderr, "fjm-sim: %s: upgraded from schema version %d to %d\n", o.db.c_str(),
                    *from, store_.schema_version());
@@ -121,6 +121,18 @@ class Recorder {
   }
 
  private:
+  // The open failures with the table's codes (7 not a database / cannot open / upgrade failed,
+  // 8 newer schema).
+  static fjm::LearningStore open(const std::string& path) {
+    try {
+      return fjm::LearningStore(path);
+    } catch (const fjm::StoreOpenError& e) {
+      throw fjm::ExitError(e.kind() == fjm::StoreOpenError::NewerSchema ? fjm::kExitNewerSchema
+                                                                       : fjm::kExitNotDatabase,
+                           e.what());
+    }
+  }
+
   fjm::LearningStore store_;
   std::string run_id_;
   int last_ = -1;

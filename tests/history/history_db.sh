@@ -6,8 +6,10 @@
 #   - `export` writes n + 1 = 5001 learning rows and the stored trace rows; every value is a
 #     number or nan;
 #   - `plot` writes non-empty SVG and PNG files of the requested size;
-#   - missing file, non-fjm SQLite file, newer schema, unknown run, unknown iteration, missing
-#     gnuplot: one line on stderr and the documented exit code;
+#   - missing file (6), non-fjm SQLite file (7), newer schema (8), unknown run (9), unknown
+#     iteration (10), missing gnuplot (11): one line on stderr and the exit code of the one table
+#     (fjm/exit_codes.hpp);
+#   - fjm-sim --db of the same scenario stores the same learning checksums (and trace rows);
 #   - the database file's sha256 is unchanged by every subcommand.
 source "$(dirname "$0")/../services/lib.sh"
 HIST=${FJM_HISTORY:-$FJM_BIN/history/fjm-history}
@@ -56,6 +58,18 @@ h() {
 }
 ok() { h "$@"; [ $RC -eq 0 ] || fail "fjm-history $*: exit $RC: $(cat "$T/err")"; }
 
+# --- the same run in process: fjm-sim --db stores the same learning (and the same trace) ----------
+"$SIM" "$SHORT" --json -q --db "$T/sim.db" --run-id "$RUN" >"$T/sim.jsonl" || fail "fjm-sim --db: exit $?"
+cmp "$T/ctl.jsonl" "$T/sim.jsonl" || fail "fjm-sim --json != controller JSON"
+sums() { rsql "$1" "SELECT iteration || ' ' || checksum || ' ' || samples FROM iterations WHERE run_id = '$RUN' ORDER BY iteration"; }
+[ "$(sums "$DB")" = "$(sums "$T/sim.db")" ] || fail "learning checksums: distributed $(sums "$DB") != fjm-sim --db $(sums "$T/sim.db")"
+for k in 0 1 2; do
+  "$HIST" --db "$DB" export "$RUN" -k $k --what trace >"$T/dist_tr.csv"
+  "$HIST" --db "$T/sim.db" export "$RUN" -k $k --what trace >"$T/sim_tr.csv"
+  cmp "$T/dist_tr.csv" "$T/sim_tr.csv" || fail "iteration $k: the distributed trace differs from fjm-sim --db's"
+done
+note "ok: fjm-sim --db holds the same learning checksums and trace rows as the distributed run"
+
 # --- runs, iterations --------------------------------------------------------------------
 ok runs
 grep -Eq "^$RUN +M1 +short-m1-T1 +3/3 " "$T/out" || { cat "$T/out"; fail "runs: no line for $RUN"; }
@@ -95,7 +109,7 @@ for i, l in enumerate(lines[1:]):
 EOF
 }
 LHEAD="tick,t,delta_hat,theta_1,theta_2,theta_3,theta_4,theta_5,theta_6,theta_7,theta_8,theta_9,theta_10,theta_11"
-THEAD="tick,t,y_d,x1,e1,e_r,eps1,s,lower,upper,u,u_sat"
+THEAD="iteration,tick,t,y_d,x1,e1,e_r,eps1,s,lower,upper,u,u_sat"
 for k in 0 1 2; do
   ok export "$RUN" --iteration $k --what learning
   check_csv "$T/out" "$LHEAD" 5001
@@ -144,7 +158,7 @@ else
   note "SKIP plot figures: gnuplot is not installed (apt-get install gnuplot-nox)"
 fi
 FJM_GNUPLOT=$T/no-gnuplot h plot "$RUN" --out "$T/fig2"
-[ $RC -eq 8 ] || fail "plot without gnuplot: exit $RC, expected 8"
+[ $RC -eq 11 ] || fail "plot without gnuplot: exit $RC, expected 11"
 grep -q "gnuplot not found: apt-get install gnuplot-nox" "$T/err" || fail "plot without gnuplot: $(cat "$T/err")"
 
 # --- errors: one line on stderr, nothing on stdout, the documented exit code ------------------
@@ -158,26 +172,26 @@ expect() {
   grep -qF -- "$pat" "$T/err" || fail "fjm-history $*: '$(cat "$T/err")' does not say '$pat'"
   [ ! -s "$T/out" ] || fail "fjm-history $*: wrote to stdout"
 }
-expect 3 "$T/none.db: no such file" --db "$T/none.db" runs
+expect 6 "$T/none.db: no such file" --db "$T/none.db" runs
 sqlite3 "$T/other.db" "CREATE TABLE t(x); INSERT INTO t VALUES(1);"
 OSHA=$(sha256sum "$T/other.db")
-expect 4 "$T/other.db: not an fjm-ailc database" --db "$T/other.db" runs
-expect 4 "$T/other.db: not an fjm-ailc database" --db "$T/other.db" iterations "$RUN"
+expect 7 "$T/other.db: not an fjm-ailc database" --db "$T/other.db" runs
+expect 7 "$T/other.db: not an fjm-ailc database" --db "$T/other.db" iterations "$RUN"
 [ "$(sha256sum "$T/other.db")" = "$OSHA" ] || fail "the non-fjm database was modified"
 echo "just text, not a database at all" >"$T/text.db"
-expect 4 "$T/text.db: not an SQLite database" --db "$T/text.db" runs
+expect 7 "$T/text.db: not an SQLite database" --db "$T/text.db" runs
 cp "$DB" "$T/newer.db"
 sqlite3 "$T/newer.db" "UPDATE meta SET value='99' WHERE key='schema_version'"
 NSHA=$(sha256sum "$T/newer.db")
-expect 5 "$T/newer.db: schema version 99 is newer than this fjm-ailc (1)" --db "$T/newer.db" runs
-expect 5 "schema version 99 is newer" --db "$T/newer.db" export "$RUN" -k 0
+expect 8 "$T/newer.db: schema version 99 is newer than this fjm-ailc (2)" --db "$T/newer.db" runs
+expect 8 "schema version 99 is newer" --db "$T/newer.db" export "$RUN" -k 0
 [ "$(sha256sum "$T/newer.db")" = "$NSHA" ] || fail "the newer-schema database was modified"
-expect 6 "no run 'nope' in $DB; runs: $RUN" --db "$DB" iterations nope
-expect 6 "no run 'nope' in $DB; runs: $RUN" --db "$DB" export nope -k 0
-expect 6 "no run 'nope' in $DB; runs: $RUN" --db "$DB" plot "$RUN" nope --out "$T/fig3"
+expect 9 "no run 'nope' in $DB; runs: $RUN" --db "$DB" iterations nope
+expect 9 "no run 'nope' in $DB; runs: $RUN" --db "$DB" export nope -k 0
+expect 9 "no run 'nope' in $DB; runs: $RUN" --db "$DB" plot "$RUN" nope --out "$T/fig3"
 [ ! -e "$T/fig3" ] || fail "plot with an unknown run wrote $T/fig3"
-expect 7 "run '$RUN' has iterations 0..2, not 9" --db "$DB" export "$RUN" --iteration 9
-expect 7 "run '$RUN' has iterations 0..2, not 9" --db "$DB" export "$RUN" --iteration 9 --what trace
+expect 10 "run '$RUN' has iterations 0..2, not 9" --db "$DB" export "$RUN" --iteration 9
+expect 10 "run '$RUN' has iterations 0..2, not 9" --db "$DB" export "$RUN" --iteration 9 --what trace
 expect 2 "" --db "$DB" export "$RUN" --iteration 0 --what neither
 expect 2 "" --db "$DB"
 expect 1 "is the database itself" --db "$DB" export "$RUN" -k 0 --csv "$DB"
@@ -199,7 +213,7 @@ if [ "$(id -u)" -eq 0 ] && command -v setpriv >/dev/null &&
   head -c 4096 /dev/urandom >"$T/ro/h.db-wal"
   rc=0
   as_nobody --db "$T/ro/h.db" runs >/dev/null 2>"$T/ro.err" || rc=$?
-  [ $rc -eq 4 ] && grep -q "is pending" "$T/ro.err" \
+  [ $rc -eq 7 ] && grep -q "is pending" "$T/ro.err" \
     || fail "read-only directory, pending WAL: exit $rc: $(cat "$T/ro.err")"
   chmod 700 "$T"
   note "ok: read-only directory (as nobody): read as immutable; a pending WAL is refused"

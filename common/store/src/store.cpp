@@ -217,6 +217,9 @@ struct LearningStore::Impl {
   [[noreturn]] void fail(const std::string& what) const {
     throw std::runtime_error(path + ": " + what);
   }
+  [[noreturn]] void fail_open(StoreOpenError::Kind kind, const std::string& what) const {
+    throw StoreOpenError(kind, path + ": " + what);
+  }
   void require_writable() const {
     if (read_only) fail("opened read-only");
   }
@@ -284,33 +287,33 @@ void LearningStore::Impl::check_or_create() {
     st.executeStep();
     tables = st.getColumn(0).getInt();
   } catch (const SQLite::Exception& e) {
-    fail(std::string("not an SQLite database (") + e.what() + ")");
+    fail_open(StoreOpenError::NotDatabase, std::string("not an SQLite database (") + e.what() + ")");
   }
   if (!has_table("meta")) {
     if (tables == 0 && !read_only) {
       create_schema();
       return;
     }
-    fail("not an fjm-ailc database (no meta table)");
+    fail_open(StoreOpenError::NotDatabase, "not an fjm-ailc database (no meta table)");
   }
   const auto app = meta("application");
-  if (!app) fail("not an fjm-ailc database (no application in its meta table)");
-  if (*app != "fjm-ailc") fail("not an fjm-ailc database (application '" + *app + "')");
+  if (!app) fail_open(StoreOpenError::NotDatabase, "not an fjm-ailc database (no application in its meta table)");
+  if (*app != "fjm-ailc") fail_open(StoreOpenError::NotDatabase, "not an fjm-ailc database (application '" + *app + "')");
   const auto text = meta("schema_version");
-  if (!text) fail("not an fjm-ailc database (no schema_version in its meta table)");
+  if (!text) fail_open(StoreOpenError::NotDatabase, "not an fjm-ailc database (no schema_version in its meta table)");
   long v = 0;
   try {
     std::size_t pos = 0;
     v = std::stol(*text, &pos);
     if (pos != text->size()) throw std::invalid_argument(*text);
   } catch (const std::exception&) {
-    fail("schema version '" + *text + "' is not a number");
+    fail_open(StoreOpenError::NotDatabase, "schema version '" + *text + "' is not a number");
   }
   if (v > kStoreSchemaVersion) {
-    fail("schema version " + std::to_string(v) + " is newer than this fjm-ailc (" +
+    fail_open(StoreOpenError::NewerSchema, "schema version " + std::to_string(v) + " is newer than this fjm-ailc (" +
          std::to_string(kStoreSchemaVersion) + ")");
   }
-  if (v < 1) fail("schema version " + std::to_string(v) + " is not valid");
+  if (v < 1) fail_open(StoreOpenError::NotDatabase, "schema version " + std::to_string(v) + " is not valid");
   version = int(v);
   if (version < kStoreSchemaVersion && !read_only) upgrade(version);
 }
@@ -340,7 +343,7 @@ void LearningStore::Impl::upgrade(int from) {
     upgraded_from = v;
     version = kStoreSchemaVersion;
   } catch (const std::exception& e) {
-    fail("upgrade from schema version " + std::to_string(from) + " to " +
+    fail_open(StoreOpenError::UpgradeFailed, "upgrade from schema version " + std::to_string(from) + " to " +
          std::to_string(kStoreSchemaVersion) + " failed, the file is unchanged (still version " +
          std::to_string(from) + "): " + e.what());
   }
@@ -369,7 +372,7 @@ LearningStore::LearningStore(const std::string& path, bool read_only, Durability
   try {
     impl_ = std::make_unique<Impl>(path, read_only, flags);
   } catch (const SQLite::Exception& e) {
-    throw std::runtime_error(path + ": cannot open: " + e.what());
+    throw StoreOpenError(StoreOpenError::CannotOpen, path + ": cannot open: " + e.what());
   }
   try {
     if (!read_only) {
@@ -384,7 +387,7 @@ LearningStore::LearningStore(const std::string& path, bool read_only, Durability
       }
       if (tables == 0 || ours) {
         const std::string mode = impl_->db.execAndGet("PRAGMA journal_mode=WAL").getString();
-        if (mode != "wal") impl_->fail("cannot switch to WAL journal mode (got '" + mode + "')");
+        if (mode != "wal") impl_->fail_open(StoreOpenError::CannotOpen, "cannot switch to WAL journal mode (got '" + mode + "')");
       }
     }
     impl_->check_or_create();
@@ -395,7 +398,7 @@ LearningStore::LearningStore(const std::string& path, bool read_only, Durability
                                                     : "PRAGMA synchronous=NORMAL");
     }
   } catch (const SQLite::Exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
+    throw StoreOpenError(StoreOpenError::NotDatabase, path + ": " + e.what());
   }
 }
 

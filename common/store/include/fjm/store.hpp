@@ -65,6 +65,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,25 @@ struct IterationRow {
 // One row of the traces table: the controller's tracking sample of one tick (FJM_TRACKING_FIELDS).
 using TraceRow = TrackingSample;
 
+// Why a file could not be opened (LearningStore's constructor), so that a program can choose
+// its exit code (fjm-history, fjm-sim: CannotOpen / NotDatabase / UpgradeFailed -> 7,
+// NewerSchema -> 8). what() is the one-line message.
+class StoreOpenError : public std::runtime_error {
+ public:
+  enum Kind {
+    CannotOpen,     // SQLite could not open the file (permissions, missing directory, ...)
+    NotDatabase,    // not SQLite, not an fjm-ailc database, damaged, or an invalid version
+    NewerSchema,    // "schema version N is newer than this fjm-ailc (2)"
+    UpgradeFailed,  // an older version could not be upgraded (the file is unchanged)
+  };
+  StoreOpenError(Kind kind, const std::string& message)
+      : std::runtime_error(message), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
 enum class Durability {
   Full,    // PRAGMA synchronous = FULL: a committed iteration survives a power cut (default)
   Normal,  // synchronous = NORMAL: survives a process crash; the last commits may roll back on
@@ -117,7 +137,7 @@ enum class Durability {
 
 class LearningStore {
  public:
-  // Opens (read_only: never creates, never writes) or creates the file. Throws std::runtime_error
+  // Opens (read_only: never creates, never writes) or creates the file. Throws StoreOpenError
   // with a one-line message: "PATH: not an fjm-ailc database (no meta table)",
   // "PATH: schema version 3 is newer than this fjm-ailc (1)", "PATH: cannot open: ...", ...
   // A refused file is not modified. An older version is upgraded (read-write) or read as it is

@@ -1,0 +1,13 @@
+# Tests that need no DDS (also registered with FJM_BUILD_SERVICES=OFF): fjm-sim --db recorded
+# into a learning history and read back by fjm-history, the schema-version-1 fixture, the store.
+find_program(SQLITE3 sqlite3 REQUIRED)
+add_test(NAME history.sim_db COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/history_sim_db.sh)
+set_tests_properties(history.sim_db PROPERTIES
+  LABELS "history"
+  TIMEOUT 300
+  ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>;FJM_HISTORY=$<TARGET_FILE:fjm-history>")
+# The store's tests (tests/memory/test_store.cpp) need no DDS either; with the services that
+# directory is added by tests/CMakeLists.txt.
+if(NOT FJM_BUILD_SERVICES)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/tests/memory ${CMAKE_CURRENT_BINARY_DIR}/memory)
+endif()
