@@ -381,7 +381,7 @@ TEST_F(MemoryService, NewRunCommitResendResumeRefuse) {
   fjm::LearningCommitted c;
   ASSERT_TRUE(ctl.wait_committed("run-a", 0, &c, 0));
   EXPECT_TRUE(c.ok()) << c.message().to_string();
-  EXPECT_EQ(c.checksum(), fp::checksum(lt0));
+  EXPECT_EQ(c.checksum(), fjm::checksum(lt0));
   EXPECT_EQ(c.samples(), kN + 1);
   EXPECT_EQ(count(db, "SELECT count(*) FROM learning WHERE run_id='run-a'"), kN + 1);
   EXPECT_EQ(count(db, "SELECT count(*) FROM traces WHERE run_id='run-a'"), kN / 50 + 1);
@@ -391,7 +391,7 @@ TEST_F(MemoryService, NewRunCommitResendResumeRefuse) {
   ctl.send_iteration("run-a", lt0);
   ASSERT_TRUE(ctl.wait_committed("run-a", 0, &c, from));
   EXPECT_TRUE(c.ok()) << c.message().to_string();
-  EXPECT_EQ(c.checksum(), fp::checksum(lt0));
+  EXPECT_EQ(c.checksum(), fjm::checksum(lt0));
   EXPECT_EQ(count(db, "SELECT count(*) FROM learning WHERE run_id='run-a'"), kN + 1);
   EXPECT_EQ(count(db, "SELECT count(*) FROM iterations WHERE run_id='run-a'"), 1);
 
@@ -415,7 +415,7 @@ TEST_F(MemoryService, NewRunCommitResendResumeRefuse) {
   ASSERT_TRUE(restored(ctl, "run-a", 0, &back, from));
   EXPECT_TRUE(same_bits(back.theta, lt0.theta));
   EXPECT_TRUE(same_bits(back.delta, lt0.delta));
-  EXPECT_EQ(fp::checksum(back), fp::checksum(lt0));
+  EXPECT_EQ(fjm::checksum(back), fjm::checksum(lt0));
 
   // Another scenario under the same run id: refused with the reason.
   const std::string yaml2 = scenario_text(3.0);

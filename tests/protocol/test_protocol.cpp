@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "fjm/protocol.hpp"
 
@@ -39,7 +40,7 @@ TEST(Protocol, ChunksReassembleBitForBitInAnyOrder) {
   ASSERT_TRUE(as.complete());
   EXPECT_EQ(std::memcmp(as.trajectory().theta.data(), lt.theta.data(), lt.theta.size() * 8), 0);
   EXPECT_EQ(std::memcmp(as.trajectory().delta.data(), lt.delta.data(), lt.delta.size() * 8), 0);
-  EXPECT_EQ(proto::checksum(as.trajectory()), proto::checksum(lt));
+  EXPECT_EQ(fjm::checksum(as.trajectory()), fjm::checksum(lt));
 }
 
 TEST(Protocol, DuplicatesForeignAndInvalidChunks) {
@@ -70,9 +71,37 @@ TEST(Protocol, DuplicatesForeignAndInvalidChunks) {
 
 TEST(Protocol, ChecksumSeesEveryBit) {
   auto lt = synthetic(10, 0);
-  const auto a = proto::checksum(lt);
+  const auto a = fjm::checksum(lt);
   lt.delta[7] = std::nextafter(lt.delta[7], 10.0);
-  EXPECT_NE(proto::checksum(lt), a);
+  EXPECT_NE(fjm::checksum(lt), a);
+}
+
+// The conversion is generated from FJM_TRACKING_FIELDS: every field, a distinct value each
+// (a NaN and a -0.0 among them), goes to the wire accessor of its name and comes back.
+TEST(Protocol, TrackingSampleRoundTripsEveryField) {
+  fjm::TrackingSample s;
+  double next = 1.5;
+  fjm::for_each_tracking_field(s, [&](const char*, auto& v) { v = decltype(v + 0)(next++); });
+  s.e1 = -0.0;
+  s.lower = std::nan("");
+  const fjm::TrackingError e = proto::to_tracking_error("run-7", 4, s);
+  EXPECT_EQ(proto::str(e.run_id()), "run-7");
+  EXPECT_EQ(e.iteration(), 4);
+  EXPECT_EQ(e.tick(), s.tick);
+  EXPECT_EQ(e.t(), s.t);
+  EXPECT_EQ(e.s(), s.s);
+  EXPECT_EQ(e.u_sat(), s.u_sat);
+  const fjm::TrackingSample back = proto::from_tracking_error(e);
+  int fields = 0;
+  std::vector<double> a, b;
+  fjm::for_each_tracking_field(s, [&](const char*, auto v) { a.push_back(double(v)); ++fields; });
+  fjm::for_each_tracking_field(back, [&](const char*, auto v) { b.push_back(double(v)); });
+  EXPECT_EQ(fields, fjm::kTrackingFields);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    EXPECT_EQ(std::memcmp(&a[j], &b[j], sizeof(double)), 0) << fjm::kTrackingFieldNames[j];
+  }
+  EXPECT_TRUE(std::signbit(back.e1));
 }
 
 TEST(Protocol, SummaryRoundTripAndFiniteChecks) {

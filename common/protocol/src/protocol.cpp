@@ -14,8 +14,6 @@ bool finite_all(const double* v, std::size_t n) {
 }
 }  // namespace
 
-std::uint64_t checksum(const LearningTrajectory& lt) { return fjm::checksum(lt); }
-
 IterationSummary to_summary(const std::string& run_id, const IterationFigures& f, int ticks,
                             double wall_time_s) {
   IterationSummary s;
@@ -46,8 +44,6 @@ IterationFigures from_summary(const IterationSummary& s) {
   return f;
 }
 
-// Generated from FJM_TRACKING_FIELDS (fjm/tracking_sample.hpp): the IDL accessors have the
-// fields' names.
 TrackingError to_tracking_error(const std::string& run_id, int iteration, const TrackingSample& s) {
   TrackingError e;
   e.run_id(run_id);

@@ -551,7 +551,7 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
     if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite theta sample");
   for (double v : lt.delta)
     if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite delta sample");
-  const std::uint64_t sum = checksum(lt);
+  const std::uint64_t sum = fjm::checksum(lt);
 
   auto& db = impl_->db;
   if (!impl_->ins_learning) {
@@ -615,7 +615,7 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
   bind_real(si, 7, f.delta_T);
   for (int j = 0; j < kRules; ++j) bind_real(si, 8 + j, f.theta_T[std::size_t(j)]);
   si.bind(19, static_cast<int64_t>(lt.samples()));
-  const std::string sum_hex = checksum_hex(sum);
+  const std::string sum_hex = fjm::checksum_hex(sum);
   si.bind(20, sum_hex);
   bind_real(si, 21, wall_time_s);
   si.bind(22, seconds_since(t0));
@@ -662,10 +662,10 @@ LearningTrajectory LearningStore::load_learning(const std::string& run_id, int i
   if (expect != n + 1)
     throw std::runtime_error(what + ": learning samples incomplete (" + std::to_string(expect) +
                              " of " + std::to_string(n + 1) + ")");
-  const std::uint64_t sum = checksum(lt);
+  const std::uint64_t sum = fjm::checksum(lt);
   if (sum != *stored)
     throw std::runtime_error(what + ": learning samples do not match the stored checksum (" +
-                             checksum_hex(sum) + " != " + checksum_hex(*stored) + ")");
+                             fjm::checksum_hex(sum) + " != " + fjm::checksum_hex(*stored) + ")");
   return lt;
 }
 
@@ -734,10 +734,6 @@ std::string LearningStore::integrity_check() {
   if (!st.executeStep()) return "no answer";
   return st.getColumn(0).getString();
 }
-
-std::uint64_t LearningStore::checksum(const LearningTrajectory& lt) { return fjm::checksum(lt); }
-
-std::string LearningStore::checksum_hex(std::uint64_t c) { return fjm::checksum_hex(c); }
 
 std::string LearningStore::utc_now_iso() { return utc_stamp(false); }
 

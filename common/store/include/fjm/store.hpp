@@ -202,10 +202,6 @@ class LearningStore {
   // PRAGMA integrity_check: "ok" or SQLite's first message.
   std::string integrity_check();
 
-  // FNV-1a 64 over the bytes of theta then delta (IEEE doubles, host order): the same value as
-  // fjm::protocol::checksum (kept here because fjm_store links no DDS types).
-  static std::uint64_t checksum(const LearningTrajectory& lt);
-  static std::string checksum_hex(std::uint64_t c);
   // "fjm-ailc <project version>", the default runs.created_by.
   static std::string software_version();
   // The current UTC time as ISO 8601 with milliseconds ("2024-05-01T12:34:56.789Z").
