@@ -39,8 +39,10 @@ std::string file_uri(const std::string& path) {
   return out + "?mode=ro&immutable=1";
 }
 
-ExitError classify(std::string msg) {
-  if (contains(msg, "is newer than this fjm-ailc")) return ExitError(kExitNewerSchema, msg);
+// The store's open failure with the table's code: a newer schema 8, anything else 7.
+ExitError classify(const std::exception& e, const std::string& msg) {
+  const auto* open = dynamic_cast<const StoreOpenError*>(&e);
+  if (open && open->kind() == StoreOpenError::NewerSchema) return ExitError(kExitNewerSchema, msg);
   return ExitError(kExitNotDatabase, msg);
 }
 
@@ -85,7 +87,7 @@ LearningStore open_store(const std::string& path) {
         } catch (const std::exception& e2) {
           std::string m2 = e2.what();
           replace_all(m2, uri, path);
-          throw classify(m2);
+          throw classify(e2, m2);
         }
       }
       if (!dir_writable)
@@ -94,7 +96,7 @@ LearningStore open_store(const std::string& path) {
                                  " is not writable (a reader needs the -shm file); read a copy "
                                  "of the .db, -wal and -shm files or ask the owner to checkpoint");
     }
-    throw classify(msg);
+    throw classify(e, msg);
   }
 }
 
