@@ -25,13 +25,12 @@ std::string help_footer() {
   return std::string(fjm::exit_code_table()) +
          "Errors are one line on stderr (\"fjm-history: error: no run 'X' in PATH; runs: a, b\").\n"
          "The database is opened read-only; its bytes never change. A file of an older schema\n"
-         "version (1) is read as it is (fjm-memory or fjm-sim --db upgrade it when they open it).\n"
-         "For a WAL-mode file SQLite\n"
-         "needs FILE-shm: in a writable directory it creates FILE-shm and an empty FILE-wal if they\n"
-         "are missing (owned by the reader: if fjm-memory runs as another user, read a copy). In a\n"
-         "read-only directory a file without a pending FILE-wal is read as immutable; one with a\n"
-         "pending FILE-wal (a writer crashed or is running) cannot be read there: read a copy of the\n"
-         "three files.";
+         "version (1) is read as it is (fjm-memory and fjm-sim --db upgrade it when they open\n"
+         "it). For a WAL-mode file SQLite needs FILE-shm: in a writable directory it creates\n"
+         "FILE-shm and an empty FILE-wal if they are missing (owned by the reader: if fjm-memory\n"
+         "runs as another user, read a copy). In a read-only directory a file without a pending\n"
+         "FILE-wal is read as immutable; one with a pending FILE-wal (a writer crashed or is\n"
+         "running) cannot be read there: read a copy of the three files.";
 }
 
 // Writes to --csv FILE or stdout.
