@@ -17,8 +17,7 @@ HIST=${FJM_HISTORY:-$FJM_BIN/history/fjm-history}
 command -v python3 >/dev/null || fail "python3 is needed"
 DB=$T/h.db
 RUN=hist
-# Read-only queries (a read-write sqlite3 could checkpoint a WAL into the file).
-rsql() { sqlite3 -readonly -batch -noheader "$1" "$2"; }
+source "$(dirname "$0")/lib_history.sh"  # rsql, h, ok, expect
 
 # stop NAME...: SIGTERM (the services shut down cleanly: the memory closes the file, Fast DDS
 # removes its shared-memory segments), then wait up to 10 s.
@@ -49,14 +48,6 @@ cmp "$T/ctl.jsonl" "$T/live.jsonl" || fail "iterations --json (memory running) !
 stop plant memory
 
 SHA=$(sha256sum "$DB" | cut -d' ' -f1)
-# h ARGS...: runs fjm-history on the database (stdout $T/out, stderr $T/err, exit code $RC)
-# and checks that the file's bytes did not change.
-h() {
-  RC=0
-  "$HIST" --db "$DB" "$@" >"$T/out" 2>"$T/err" || RC=$?
-  [ "$(sha256sum "$DB" | cut -d' ' -f1)" = "$SHA" ] || fail "fjm-history $* changed $DB"
-}
-ok() { h "$@"; [ $RC -eq 0 ] || fail "fjm-history $*: exit $RC: $(cat "$T/err")"; }
 
 # --- the same run in process: fjm-sim --db stores the same learning (and the same trace) ----------
 "$SIM" "$SHORT" --json -q --db "$T/sim.db" --run-id "$RUN" >"$T/sim.jsonl" || fail "fjm-sim --db: exit $?"
@@ -80,6 +71,7 @@ runs = [json.loads(l) for l in open(sys.argv[1])]
 assert [r["run_id"] for r in runs] == ["hist"], runs
 r = runs[0]
 assert r["method"] == "M1" and r["iterations"] == 3 and r["iterations_planned"] == 3, r
+assert r["created_by"].startswith("fjm-ailc ") and "fjm-sim" not in r["created_by"], r
 assert r["n_ticks"] == 5000 and isinstance(r["last_J"], float), r
 EOF
 ok iterations "$RUN" --json
@@ -162,39 +154,29 @@ FJM_GNUPLOT=$T/no-gnuplot h plot "$RUN" --out "$T/fig2"
 grep -q "gnuplot not found: apt-get install gnuplot-nox" "$T/err" || fail "plot without gnuplot: $(cat "$T/err")"
 
 # --- errors: one line on stderr, nothing on stdout, the documented exit code ------------------
-# expect CODE PATTERN fjm-history-args... (with --db given in the args)
-expect() {
-  local code=$1 pat=$2; shift 2
-  local rc=0
-  "$HIST" "$@" >"$T/out" 2>"$T/err" || rc=$?
-  [ $rc -eq "$code" ] || fail "fjm-history $*: exit $rc, expected $code ($(cat "$T/err"))"
-  [ "$(wc -l <"$T/err")" -eq 1 ] || fail "fjm-history $*: stderr is not one line: $(cat "$T/err")"
-  grep -qF -- "$pat" "$T/err" || fail "fjm-history $*: '$(cat "$T/err")' does not say '$pat'"
-  [ ! -s "$T/out" ] || fail "fjm-history $*: wrote to stdout"
-}
-expect 6 "$T/none.db: no such file" --db "$T/none.db" runs
+expect 6 "$T/none.db: no such file" "$HIST" --db "$T/none.db" runs
 sqlite3 "$T/other.db" "CREATE TABLE t(x); INSERT INTO t VALUES(1);"
 OSHA=$(sha256sum "$T/other.db")
-expect 7 "$T/other.db: not an fjm-ailc database" --db "$T/other.db" runs
-expect 7 "$T/other.db: not an fjm-ailc database" --db "$T/other.db" iterations "$RUN"
+expect 7 "$T/other.db: not an fjm-ailc database" "$HIST" --db "$T/other.db" runs
+expect 7 "$T/other.db: not an fjm-ailc database" "$HIST" --db "$T/other.db" iterations "$RUN"
 [ "$(sha256sum "$T/other.db")" = "$OSHA" ] || fail "the non-fjm database was modified"
 echo "just text, not a database at all" >"$T/text.db"
-expect 7 "$T/text.db: not an SQLite database" --db "$T/text.db" runs
+expect 7 "$T/text.db: not an SQLite database" "$HIST" --db "$T/text.db" runs
 cp "$DB" "$T/newer.db"
 sqlite3 "$T/newer.db" "UPDATE meta SET value='99' WHERE key='schema_version'"
 NSHA=$(sha256sum "$T/newer.db")
-expect 8 "$T/newer.db: schema version 99 is newer than this fjm-ailc (2)" --db "$T/newer.db" runs
-expect 8 "schema version 99 is newer" --db "$T/newer.db" export "$RUN" -k 0
+expect 8 "$T/newer.db: schema version 99 is newer than this fjm-ailc (2)" "$HIST" --db "$T/newer.db" runs
+expect 8 "schema version 99 is newer" "$HIST" --db "$T/newer.db" export "$RUN" -k 0
 [ "$(sha256sum "$T/newer.db")" = "$NSHA" ] || fail "the newer-schema database was modified"
-expect 9 "no run 'nope' in $DB; runs: $RUN" --db "$DB" iterations nope
-expect 9 "no run 'nope' in $DB; runs: $RUN" --db "$DB" export nope -k 0
-expect 9 "no run 'nope' in $DB; runs: $RUN" --db "$DB" plot "$RUN" nope --out "$T/fig3"
+expect 9 "no run 'nope' in $DB; runs: $RUN" "$HIST" --db "$DB" iterations nope
+expect 9 "no run 'nope' in $DB; runs: $RUN" "$HIST" --db "$DB" export nope -k 0
+expect 9 "no run 'nope' in $DB; runs: $RUN" "$HIST" --db "$DB" plot "$RUN" nope --out "$T/fig3"
 [ ! -e "$T/fig3" ] || fail "plot with an unknown run wrote $T/fig3"
-expect 10 "run '$RUN' has iterations 0..2, not 9" --db "$DB" export "$RUN" --iteration 9
-expect 10 "run '$RUN' has iterations 0..2, not 9" --db "$DB" export "$RUN" --iteration 9 --what trace
-expect 2 "" --db "$DB" export "$RUN" --iteration 0 --what neither
-expect 2 "" --db "$DB"
-expect 1 "is the database itself" --db "$DB" export "$RUN" -k 0 --csv "$DB"
+expect 10 "run '$RUN' has iterations 0..2, not 9" "$HIST" --db "$DB" export "$RUN" --iteration 9
+expect 10 "run '$RUN' has iterations 0..2, not 9" "$HIST" --db "$DB" export "$RUN" --iteration 9 --what trace
+expect 2 "" "$HIST" --db "$DB" export "$RUN" --iteration 0 --what neither
+expect 2 "" "$HIST" --db "$DB"
+expect 1 "is the database itself" "$HIST" --db "$DB" export "$RUN" -k 0 --csv "$DB"
 
 # --- a read-only directory (as user nobody; only when run as root) --------------------------
 # A WAL-mode reader needs FILE-shm; without write access to the directory and no pending WAL

@@ -10,7 +10,8 @@
 #     scenario under the same run id is refused (exit 3);
 #   - the schema-version-1 fixture: fjm-history reads it as it is (iterations --json ==
 #     fixture.jsonl, bytes unchanged); fjm-sim --db upgrades it (stderr says so) and then records
-#     the same scenario with the same learning checksums as the distributed run stored there;
+#     the same scenarios with the same learning checksums and trace rows as the distributed runs
+#     stored there (also the aborted one); a trace ends with the abort tick;
 #   - errors: one line on stderr and the table's exit code (6 no file, 7 not fjm, 8 newer schema,
 #     9 unknown run, 10 unknown iteration, 11 gnuplot, 2 usage, 1 other).
 FJM_BIN=${FJM_BIN:-.} FJM_SRC=${FJM_SRC:?}
@@ -23,7 +24,7 @@ command -v python3 >/dev/null || fail "python3 is needed"
 FIX=$FJM_SRC/tests/fixtures/history_v1
 DB=$T/sim.db
 RUN=simrun
-rsql() { sqlite3 -readonly -batch -noheader "$1" "$2"; }
+source "$FJM_SRC/tests/history/lib_history.sh"  # rsql, h, ok, expect
 sums() { rsql "$1" "SELECT iteration || ' ' || checksum FROM iterations WHERE run_id = '$2' ORDER BY iteration"; }
 
 # --- record, then read ---------------------------------------------------------------------
@@ -36,12 +37,6 @@ cmp "$T/plain.jsonl" "$T/sim.jsonl" || fail "fjm-sim --db changed the JSON lines
 [ "$(rsql "$DB" 'PRAGMA integrity_check')" = ok ] || fail "integrity_check"
 
 SHA=$(sha256sum "$DB" | cut -d' ' -f1)
-h() {
-  RC=0
-  "$HIST" --db "$DB" "$@" >"$T/out" 2>"$T/err" || RC=$?
-  [ "$(sha256sum "$DB" | cut -d' ' -f1)" = "$SHA" ] || fail "fjm-history $* changed $DB"
-}
-ok() { h "$@"; [ $RC -eq 0 ] || fail "fjm-history $*: exit $RC: $(cat "$T/err")"; }
 
 ok iterations "$RUN" --json
 cmp "$T/sim.jsonl" "$T/out" || { diff "$T/sim.jsonl" "$T/out" | head; fail "iterations --json != fjm-sim --json"; }
@@ -135,6 +130,25 @@ grep -q "upgraded from schema version 1 to 2" "$T/again.err" || fail "no upgrade
 cmp "$FIX/fixture.jsonl" "$T/again.jsonl" || fail "fjm-sim fixture.yaml != fixture.jsonl"
 "$HIST" --db "$V1" iterations fixture --json | cmp - "$FIX/fixture.jsonl" || fail "upgraded: iterations --json != fixture.jsonl"
 [ "$(sums "$V1" again)" = "$(sums "$V1" fixture)" ] || fail "fjm-sim --db checksums != the distributed run's: $(sums "$V1" again) / $(sums "$V1" fixture)"
+for k in 0 1 2; do  # the distributed trace rows (stored by fjm-memory) == fjm-sim --db's
+  cmp <("$HIST" --db "$V1" export fixture -k $k --what trace) <("$HIST" --db "$V1" export again -k $k --what trace) \
+    || fail "iteration $k: fjm-sim --db trace != the distributed run's"
+done
+# An aborted run: the trace ends with the abort tick, also when it is not a multiple of
+# --trace-every (7 here: ticks 0, 7, 14 and the abort tick 20).
+"$SIM" "$FIX/fixture-abort.yaml" --json -q --db "$V1" --run-id again-abort >"$T/abort.jsonl" || fail "fjm-sim abort run"
+cmp "$FIX/fixture-abort.jsonl" "$T/abort.jsonl" || fail "fjm-sim fixture-abort.yaml != fixture-abort.jsonl"
+[ "$(sums "$V1" again-abort)" = "$(sums "$V1" fixture-abort)" ] || fail "aborted run: checksums != the distributed run's"
+cmp <("$HIST" --db "$V1" export fixture-abort -k 1 --what trace) <("$HIST" --db "$V1" export again-abort -k 1 --what trace) \
+  || fail "aborted run: trace != the distributed run's"
+"$SIM" "$FIX/fixture-abort.yaml" -q --db "$V1" --run-id abort7 --iterations 1 --trace-every 7 \
+  --trace "$T/abort7.csv" >/dev/null || fail "fjm-sim --trace-every 7"
+[ "$(rsql "$V1" "SELECT trace_rows || ' ' || abort_tick FROM iterations WHERE run_id = 'abort7'")" = "4 20" ] \
+  || fail "abort7: trace_rows/abort_tick $(rsql "$V1" "SELECT trace_rows || ' ' || abort_tick FROM iterations WHERE run_id = 'abort7'")"
+[ "$(rsql "$V1" "SELECT group_concat(tick) FROM (SELECT tick FROM traces WHERE run_id = 'abort7' ORDER BY tick)")" = "0,7,14,20" ] \
+  || fail "abort7: stored ticks"
+[ "$(cut -d, -f2 "$T/abort7.csv" | tail -n +2 | paste -sd,)" = "0,7,14,20" ] || fail "abort7: --trace ticks"
+[ "$(tail -1 "$T/abort7.csv" | cut -d, -f12,13)" = "nan,nan" ] || fail "abort7: u, u_sat at the abort tick are not nan"
 [ "$(rsql "$V1" "SELECT count(*) FROM iterations WHERE trace_rows IS NULL")" = 0 ] || fail "trace_rows not filled"
 [ "$(rsql "$V1" "SELECT count(*) FROM runs WHERE created_by IS NULL")" = 3 ] || fail "created_by of the v1 runs"
 "$SIM" "$FIX/fixture.yaml" -q --db "$V1" --run-id again 2>"$T/again2.err" >/dev/null || fail "second open"
@@ -142,15 +156,6 @@ cmp "$FIX/fixture.jsonl" "$T/again.jsonl" || fail "fjm-sim fixture.yaml != fixtu
 note "ok: v1 read as it is (bytes unchanged), upgraded by fjm-sim --db, checksums == the distributed run's"
 
 # --- errors: one line on stderr, nothing on stdout, the table's exit code ----------------------------
-expect() {
-  local code=$1 pat=$2; shift 2
-  local rc=0
-  "$@" >"$T/out" 2>"$T/err" || rc=$?
-  [ $rc -eq "$code" ] || fail "$*: exit $rc, expected $code ($(cat "$T/err"))"
-  [ "$(wc -l <"$T/err")" -eq 1 ] || fail "$*: stderr is not one line: $(cat "$T/err")"
-  grep -qF -- "$pat" "$T/err" || fail "$*: '$(cat "$T/err")' does not say '$pat'"
-  [ ! -s "$T/out" ] || fail "$*: wrote to stdout"
-}
 expect 6 "$T/none.db: no such file" "$HIST" --db "$T/none.db" runs
 sqlite3 "$T/other.db" "CREATE TABLE t(x);"
 expect 7 "not an fjm-ailc database" "$HIST" --db "$T/other.db" runs
