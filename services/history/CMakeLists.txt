@@ -2,9 +2,8 @@
 # per-iteration figures, exports learning/trace samples as CSV and draws the paper's figures
 # with gnuplot. No DDS: builds with FJM_BUILD_SERVICES=OFF.
 find_package(CLI11 REQUIRED)
-find_package(nlohmann_json REQUIRED)
 find_package(SQLite3 REQUIRED)
 add_executable(fjm-history main.cpp)
 target_link_libraries(fjm-history PRIVATE
-  fjm_history fjm_store fjm_core fjm_cli CLI11::CLI11 nlohmann_json::nlohmann_json SQLite::SQLite3)
+  fjm_history fjm_store fjm_core fjm_cli CLI11::CLI11 SQLite::SQLite3)
 install(TARGETS fjm-history RUNTIME DESTINATION bin)

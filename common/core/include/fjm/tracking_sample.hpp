@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 // X(type, name, meaning): in wire, table and CSV order. type is int or double.
@@ -88,5 +89,30 @@ inline void append_tracking_csv(std::string& line, int iteration, const Tracking
   for_each_tracking_field(s, Put{line});
   line += '\n';
 }
+
+// The decimation of the stored trace (fjm-controller --trace-every, fjm-sim --trace / --db): every
+// every-th tick and the iteration's last one (n, or the abort tick). The last one is known only
+// when the iteration ends, so it is held back until then:
+//   begin(); for each tick: if (offer(s)) keep(s);   after the iteration: if (held()) keep(*held());
+class TraceDecimator {
+ public:
+  explicit TraceDecimator(int every) : every_(every < 1 ? 1 : every) {}
+  void begin() { held_.reset(); }
+  // True: keep s now. False: s is held (it is kept at the end if no later tick comes).
+  bool offer(const TrackingSample& s) {
+    if (s.tick % every_ == 0) {
+      held_.reset();
+      return true;
+    }
+    held_ = s;
+    return false;
+  }
+  // The iteration's last sample if offer() did not keep it.
+  const std::optional<TrackingSample>& held() const { return held_; }
+
+ private:
+  int every_;
+  std::optional<TrackingSample> held_;
+};
 
 }  // namespace fjm

@@ -40,6 +40,17 @@ int trace_csv_column(const std::string& name);
 std::string learning_csv_header();
 void write_learning_csv(std::FILE* f, const LearningTrajectory& lt, double dt);
 
+// The subcommands (stdout; export: --csv FILE or stdout, "-" too); each returns kExitOk or throws
+// ExitError.
+//   runs: one line per run (id, method, scenario, iterations committed/planned, last J,
+//         created, archived from); json: one JSON object per run and line.
+//   iterations: the per-iteration figures; json: the lines of fjm-sim --json, byte for byte.
+//   export: iteration K ("first", "last" or a number) as CSV, what = "learning" or "trace".
+int cmd_runs(LearningStore& st, bool json);
+int cmd_iterations(LearningStore& st, const std::string& run, bool json);
+int cmd_export(LearningStore& st, const std::string& run, const std::string& iteration,
+               const std::string& what, const std::string& csv);
+
 // Writes DIR/<file> and refuses to overwrite the database itself.
 struct OutFile {
   OutFile(const std::string& path, const std::string& db_path);
