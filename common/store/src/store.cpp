@@ -42,7 +42,7 @@ CREATE TABLE runs(
   iterations_planned INTEGER NOT NULL,
   created_utc TEXT NOT NULL,          -- ISO 8601 UTC
   archived_from TEXT,                 -- original run_id of an archived run, else NULL
-  created_by TEXT                     -- v2: 'fjm-ailc <version> (<program>)'; NULL: upgraded from v1
+  created_by TEXT                     -- v2: 'fjm-ailc <version>' [' (fjm-sim)']; NULL: made before v2
 );
 CREATE TABLE iterations(
   run_id TEXT NOT NULL,
@@ -67,21 +67,21 @@ CREATE TABLE iterations(
 // learning(run_id, iteration, tick, t, delta_hat, theta_1 .. theta_11): value columns of
 // learning_columns().
 std::string learning_table_sql() {
+  const auto& cols = learning_columns();
   std::string sql =
       "CREATE TABLE learning(\n  run_id TEXT NOT NULL,\n  iteration INTEGER NOT NULL,\n"
-      "  tick INTEGER NOT NULL,\n  t,                                  -- tick * dt\n  ";
-  const auto cols = learning_columns();
-  for (std::size_t j = 0; j < cols.size(); ++j) {
-    sql += cols[j];
-    sql += j == 0 ? ",                          -- delta_hat(t_i), then theta_hat(t_i)\n  " : ", ";
-  }
+      "  tick INTEGER NOT NULL,\n  t,                                  -- tick * dt\n  " +
+      cols[0] + ",                          -- delta_hat(t_i), then theta_hat(t_i)\n  ";
+  for (std::size_t j = 1; j < cols.size(); ++j) sql += cols[j] + (j + 1 < cols.size() ? ", " : ",");
   return sql + "\n  PRIMARY KEY(run_id, iteration, tick)\n) WITHOUT ROWID;\n";
 }
 
 // traces(run_id, iteration, <FJM_TRACKING_FIELDS>): an int field is INTEGER NOT NULL, a double
 // a value column without type (NULL where NaN: no bound / aborted tick).
 std::string traces_table_sql() {
-  std::string sql = "CREATE TABLE traces(\n  run_id TEXT NOT NULL,\n  iteration INTEGER NOT NULL,\n";
+  std::string sql =
+      "CREATE TABLE traces(\n  run_id TEXT NOT NULL,\n  iteration INTEGER NOT NULL,\n"
+      "  -- the tracking fields (FJM_TRACKING_FIELDS, fjm/tracking_sample.hpp); NaN is stored as NULL\n";
   TrackingSample probe{};
   int j = 0;
   for_each_tracking_field(probe, [&](const char* name, const auto& v) {
