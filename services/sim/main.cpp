@@ -1,32 +1,113 @@
 // fjm-sim: runs a scenario in one process (plant and controller objects of the core library,
-// driven tick by tick exactly as the distributed services drive them).
+// driven tick by tick exactly as the distributed services drive them). With --db the run is
+// recorded in a learning history (fjm::RunRecorder: the rows fjm-memory stores for the same run
+// of fjm-controller).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <set>
-#include <sstream>
 #include <string>
+#include <vector>
 
+#include "fjm/cli.hpp"
 #include "fjm/report.hpp"
+#include "fjm/run_recorder.hpp"
 #include "fjm/scenario_io.hpp"
 #include "fjm/simulator.hpp"
+#include "fjm/store.hpp"
 
 namespace {
 
-std::set<int> parse_int_list(const std::string& s) {
-  std::set<int> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    std::size_t pos = 0;
-    int v = std::stoi(item, &pos);
-    if (pos != item.size() || v < 0) throw std::invalid_argument(item);
-    out.insert(v);
+struct Options {
+  std::string scenario_path, trace_path, db, run_id = "default";
+  std::vector<int> trace_iters;
+  int iterations = 0, trace_every = 0;
+  bool json = false, quiet = false, new_run = false;
+};
+
+// The store's open failures and refusals with the table's exit codes.
+fjm::LearningStore open_store(const std::string& path) {
+  try {
+    return fjm::LearningStore(path);
+  } catch (const fjm::StoreOpenError& e) {
+    throw fjm::ExitError(e.kind() == fjm::StoreOpenError::NewerSchema ? fjm::kExitNewerSchema
+                                                                     : fjm::kExitNotDatabase,
+                         e.what());
   }
-  return out;
+}
+
+int run(const Options& o) {
+  fjm::Scenario sc;
+  try {
+    sc = fjm::load_scenario_file(o.scenario_path);
+  } catch (const std::exception& e) {
+    throw fjm::ExitError(fjm::kExitUsage, e.what());
+  }
+  // As fjm-controller --iterations: the run stops there; the scenario (and its hash) is kept.
+  const int last = o.iterations > 0 ? o.iterations : sc.timing.iterations;
+  const std::set<int> traced(o.trace_iters.begin(), o.trace_iters.end());
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> trace(nullptr, &std::fclose);
+  if (!o.trace_path.empty()) {
+    trace.reset(std::fopen(o.trace_path.c_str(), "w"));
+    if (!trace) throw fjm::ExitError(fjm::kExitUsage, "--trace: cannot open '" + o.trace_path + "'");
+    std::fprintf(trace.get(), "%s\n", fjm::tracking_csv_header().c_str());
+  }
+
+  fjm::Simulator sim(sc);
+  std::optional<fjm::LearningStore> store;
+  std::optional<fjm::RunRecorder> rec;
+  int first = 0;
+  if (!o.db.empty()) {
+    store.emplace(open_store(o.db));
+    if (const auto from = store->upgraded_from(); from && !o.quiet)
+      std::fprintf(stderr, "fjm-sim: %s: upgraded from schema version %d to %d\n", o.db.c_str(),
+                   *from, store->schema_version());
+    try {
+      rec.emplace(*store, sc, o.run_id, o.new_run,
+                  fjm::LearningStore::software_version() + " (fjm-sim)");
+    } catch (const fjm::RunRefused& e) {
+      throw fjm::ExitError(fjm::kExitRefused, e.what());
+    }
+    if (!rec->archived_as().empty() && !o.quiet)
+      std::fprintf(stderr, "fjm-sim: previous history archived as %s\n", rec->archived_as().c_str());
+    first = rec->resume_into(sim);
+    if (first > 0 && !o.quiet)
+      std::fprintf(stderr, "fjm-sim: run '%s' resumed after iteration %d\n", o.run_id.c_str(), first - 1);
+  }
+  if (!o.json && first < last) std::cout << fjm::table_header() << "\n" << std::flush;
+  fjm::TraceDecimator dec(o.trace_every > 0 ? o.trace_every : (rec ? 10 : 1));
+  std::vector<fjm::TraceRow> rows;
+  std::string line;
+  for (int k = first; k < last; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool tr = trace && (traced.empty() || traced.count(k));
+    auto keep = [&](const fjm::TrackingSample& s) {
+      if (rec) rows.push_back(s);
+      if (tr) {
+        line.clear();
+        fjm::append_tracking_csv(line, k, s);
+        std::fputs(line.c_str(), trace.get());
+      }
+    };
+    rows.clear();
+    dec.begin();
+    fjm::Simulator::TickCallback cb;
+    if (tr || rec) cb = [&](const fjm::TrackingSample& s) { if (dec.offer(s)) keep(s); };
+    const fjm::IterationFigures f = sim.run_iteration(k, cb);
+    if (dec.held()) keep(*dec.held());
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (rec) rec->commit(f, *sim.previous(), rows, wall);
+    std::cout << (o.json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;
+    if (!o.quiet)
+      std::fprintf(stderr, "fjm-sim: iteration %d/%d done in %.2f s (%d ticks)\n", k + 1, last,
+                   wall, sc.timing.ticks() + 1);
+  }
+  if (trace && (std::ferror(trace.get()) || std::fclose(trace.release()) != 0))
+    throw fjm::ExitError(fjm::kExitError, "--trace: write to '" + o.trace_path + "' failed");
+  return fjm::kExitOk;
 }
 
 }  // namespace
@@ -35,85 +116,35 @@ int main(int argc, char** argv) {
   CLI::App app{
       "fjm-sim: run an fjm-ailc scenario in process (plant + controller in one process).\n"
       "Prints one row per iteration (k, J, max |e1| after Ts, violated, delta_hat(T));\n"
-      "--json prints the golden-format JSON lines instead."};
-  std::string scenario_path, trace_path, trace_iters;
-  int iterations = 0, trace_every = 1;
-  bool json = false, quiet = false;
-  app.add_option("scenario", scenario_path, "Scenario YAML file")->required();
-  app.add_flag("--json", json, "One JSON object per iteration (the golden files' fields)");
-  app.add_option("--iterations", iterations, "Override timing.iterations")
+      "--json prints the golden-format JSON lines instead. --db records the run in a learning\n"
+      "history (the rows fjm-memory stores for fjm-controller), read it with fjm-history."};
+  Options o;
+  app.add_option("scenario", o.scenario_path, "Scenario YAML file")->required();
+  app.add_flag("--json", o.json, "One JSON object per iteration (the golden files' fields)");
+  app.add_option("--iterations", o.iterations,
+                 "Stop after iteration N-1 (default: timing.iterations; the scenario is kept)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--trace", trace_path,
-                 "Write a per-tick CSV (t, y_d, x1, e1, e_r, eps1, lower, upper, u, sat(u))");
-  app.add_option("--trace-iterations", trace_iters,
-                 "Comma-separated iterations to trace (default: all)");
-  app.add_option("--trace-every", trace_every, "Write every M-th tick to the trace (default 1)")
+  app.add_option("--trace", o.trace_path,
+                 "Write the tracking samples as CSV: " + fjm::tracking_csv_header() +
+                     " (the format of fjm-history export --what trace)");
+  app.add_option("--trace-iterations", o.trace_iters, "Iterations to trace, e.g. 0,6 (default: all)")
+      ->delimiter(',')
+      ->check(CLI::Range(0, 1000000000));
+  app.add_option("--trace-every", o.trace_every,
+                 "Keep every N-th tick (and each iteration's last one) in --trace and --db "
+                 "(default: 10 with --db, like fjm-controller, else 1)")
       ->check(CLI::PositiveNumber);
-  app.add_flag("-q,--quiet", quiet, "No progress on stderr");
-  CLI11_PARSE(app, argc, argv);
-
-  fjm::Scenario sc;
-  try {
-    sc = fjm::load_scenario_file(scenario_path);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fjm-sim: %s\n", e.what());
-    return 2;
-  }
-  if (iterations > 0) sc.timing.iterations = iterations;
-
-  std::set<int> traced;
-  bool trace_all = trace_iters.empty();
-  if (!trace_iters.empty()) {
-    try {
-      traced = parse_int_list(trace_iters);
-    } catch (const std::exception&) {
-      std::fprintf(stderr, "fjm-sim: --trace-iterations: expected a list like 0,6 (got '%s')\n",
-                   trace_iters.c_str());
-      return 2;
-    }
-  }
-  std::ofstream trace;
-  if (!trace_path.empty()) {
-    trace.open(trace_path);
-    if (!trace) {
-      std::fprintf(stderr, "fjm-sim: --trace: cannot open '%s' for writing\n", trace_path.c_str());
-      return 2;
-    }
-    trace << "iteration,tick,t,y_d,x1,e1,e_r,eps1,lower,upper,u,u_sat\n";
-  }
-
-  fjm::Simulator sim(sc);
-  if (!json) std::cout << fjm::table_header() << "\n" << std::flush;
-  const int n = sc.timing.ticks();
-  for (int k = 0; k < sc.timing.iterations; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
-    fjm::Simulator::TickCallback cb;
-    const bool tr = trace.is_open() && (trace_all || traced.count(k));
-    char line[512];
-    if (tr) {
-      cb = [&](const fjm::TrackingSample& s) {
-        if (s.tick % trace_every != 0 && s.tick != n) return;
-        std::snprintf(line, sizeof line,
-                      "%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k,
-                      s.tick, s.t, s.y_d, s.x1, s.e1, s.e_r, s.eps1, s.lower, s.upper, s.u,
-                      s.u_sat);
-        trace << line;
-      };
-    }
-    const fjm::IterationFigures f = sim.run_iteration(k, cb);
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << (json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;
-    if (!quiet)
-      std::fprintf(stderr, "fjm-sim: iteration %d/%d done in %.2f s (%d ticks)\n", k + 1,
-                   sc.timing.iterations, wall, n + 1);
-  }
-  if (trace.is_open()) {
-    trace.close();
-    if (!trace) {
-      std::fprintf(stderr, "fjm-sim: --trace: write to '%s' failed\n", trace_path.c_str());
-      return 1;
-    }
-  }
-  return 0;
+  app.add_option("--db", o.db,
+                 "Record the run in this learning history (SQLite; created if missing, a "
+                 "schema-version-1 file is upgraded); a known --run-id is resumed");
+  app.add_option("--run-id", o.run_id, "Run id in --db (default 'default')");
+  app.add_flag("--new-run", o.new_run,
+               "With --db: start the run id afresh, the old history kept as ID@archived-<time>");
+  app.add_flag("-q,--quiet", o.quiet, "No progress on stderr");
+  fjm::add_exit_code_footer(app);
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("fjm-sim: error: ") + e.what() + " (see --help)\n";
+  });
+  if (const int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
+  return fjm::guarded_main("fjm-sim", [&] { return run(o); });
 }

@@ -14,8 +14,6 @@ bool finite_all(const double* v, std::size_t n) {
 }
 }  // namespace
 
-std::uint64_t checksum(const LearningTrajectory& lt) { return fjm::checksum(lt); }
-
 IterationSummary to_summary(const std::string& run_id, const IterationFigures& f, int ticks,
                             double wall_time_s) {
   IterationSummary s;
@@ -50,35 +48,17 @@ TrackingError to_tracking_error(const std::string& run_id, int iteration, const 
   TrackingError e;
   e.run_id(run_id);
   e.iteration(iteration);
-  e.tick(s.tick);
-  e.t(s.t);
-  e.y_d(s.y_d);
-  e.x1(s.x1);
-  e.e1(s.e1);
-  e.e_r(s.e_r);
-  e.eps1(s.eps1);
-  e.s(s.s);
-  e.lower(s.lower);
-  e.upper(s.upper);
-  e.u(s.u);
-  e.u_sat(s.u_sat);
+#define FJM_TO_WIRE(type, name, doc) e.name(s.name);
+  FJM_TRACKING_FIELDS(FJM_TO_WIRE)
+#undef FJM_TO_WIRE
   return e;
 }
 
 TrackingSample from_tracking_error(const TrackingError& e) {
   TrackingSample s;
-  s.tick = e.tick();
-  s.t = e.t();
-  s.y_d = e.y_d();
-  s.x1 = e.x1();
-  s.e1 = e.e1();
-  s.e_r = e.e_r();
-  s.eps1 = e.eps1();
-  s.s = e.s();
-  s.lower = e.lower();
-  s.upper = e.upper();
-  s.u = e.u();
-  s.u_sat = e.u_sat();
+#define FJM_FROM_WIRE(type, name, doc) s.name = e.name();
+  FJM_TRACKING_FIELDS(FJM_FROM_WIRE)
+#undef FJM_FROM_WIRE
   return s;
 }
 
