@@ -39,6 +39,8 @@ std::unique_ptr<ft::Reader<T, PubSub>> queue_reader(ft::Participant& p, const st
 int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOptions& common) {
   fjm::LearningStore store(db_path);
   store.set_auto_checkpoint(false);  // the node checkpoints after each confirmed commit instead
+  if (const auto from = store.upgraded_from())
+    spdlog::info("{}: upgraded from schema version {} to {}", store.path(), *from, store.schema_version());
   spdlog::info("learning memory {} ({} runs stored)", store.path(), store.runs().size());
   ft::Participant participant = fjm::app::make_participant(common, "fjm-memory");
 

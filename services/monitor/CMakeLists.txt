@@ -7,7 +7,7 @@ find_package(CycloneDDS REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_executable(fjm-monitor main.cpp)
-target_link_libraries(fjm-monitor PRIVATE fjm_idl_cyclone CycloneDDS::ddsc fjm_cli CLI11::CLI11)
+target_link_libraries(fjm-monitor PRIVATE fjm_idl_cyclone CycloneDDS::ddsc fjm_cli fjm_core CLI11::CLI11)
 install(TARGETS fjm-monitor RUNTIME DESTINATION bin)
 # Cyclone config for one host (all traffic on 127.0.0.1): CYCLONEDDS_URI=file://<this file>
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/cyclonedds_loopback.xml DESTINATION share/fjm-ailc/qos)
