@@ -444,6 +444,7 @@ TEST(ControllerNode, TheFinalLineCountsTheIgnoredStatesAndRestarts) {
                       "1 of other runs, 0 stale, 1 out of order, 0 non-finite; 1 restarted trials\n"),
             1)
       << log.text();
+  EXPECT_EQ(log.count("plant states of other runs seen: run 'other' (1 state)\n"), 1) << log.text();
   EXPECT_EQ(log.count("iteration 0 committed (51 samples)"), 1);
 }
 
@@ -586,6 +587,182 @@ TEST(ControllerNode, M1AbortSendsAbortAndCommitsTheAbortedTrial) {
   EXPECT_EQ(r.node.restarts(), 0);
 }
 
+// --- issue 10, defect 9: a plant of another run id ----------------------------------------------
+
+TEST(ControllerNode, PlantStatesOfAnotherRunAreNamedAtOnceOncePerRun) {
+  LogCapture log;
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  for (int i = 0; i < 3; ++i) r.node.on_state(r.state(i, "theirs"), r.clock.now);
+  r.node.on_state(r.state(0, "third"), r.clock.now);
+  EXPECT_EQ(log.count("plant state of run 'theirs' ignored: this controller runs 'r' (a plant on "
+                      "domain 0 serves run 'theirs')"),
+            1)
+      << log.text();
+  EXPECT_EQ(log.count("plant state of run 'third' ignored"), 1) << log.text();
+  const auto& seen = r.node.foreign_plant_runs();
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(seen.at("theirs"), 3);
+  EXPECT_EQ(seen.at("third"), 1);
+  EXPECT_EQ(r.node.state_filter().count(Reject::ForeignRun), 4);
+  EXPECT_TRUE(r.cmd.sent_.empty());
+}
+
+TEST(ControllerNode, ForeignRunIdsKeptAreBounded) {
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  for (int i = 0; i < 1000; ++i) r.node.on_state(r.state(0, "x" + std::to_string(i)), r.clock.now);
+  EXPECT_EQ(r.node.foreign_plant_runs().size(), ControllerNode::kMaxForeignRuns);
+  EXPECT_EQ(r.node.state_filter().count(Reject::ForeignRun), 1000);
+}
+
+TEST(ControllerNode, PlantTimeoutWithoutAStateSaysNoPlantAnswersAndNamesTheRunsSeen) {
+  LogCapture log;
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  r.node.on_timer(r.clock.advance(2001ms));
+  EXPECT_EQ(log.count("no plant answers run 'r': no state of iteration 0 within 2000 ms of its "
+                      "start (1 plant state writers matched on domain 0; no plant state of any "
+                      "run seen)"),
+            1)
+      << log.text();
+  r.trial.take();  // the ABORT
+  r.begin();
+  for (int i = 0; i < 49; ++i) r.node.on_state(r.state(i % 50, "theirs"), r.clock.now);
+  r.node.on_timer(r.clock.advance(2001ms));
+  EXPECT_EQ(log.count("no plant answers run 'r': no state of iteration 0 within 2000 ms of its "
+                      "start (1 plant state writers matched on domain 0; plant states seen of run "
+                      "'theirs' (49 states): a plant started with another --run-id?)"),
+            1)
+      << log.text();
+  EXPECT_EQ(r.node.restarts(), 2);
+  // Waiting for the plant names them too.
+  r.state_link.matched_ = 0;
+  r.node.on_timer(r.clock.now);
+  EXPECT_EQ(log.count("waiting for the plant (fjm-plant --run-id r) on domain 0; plant states seen "
+                      "of run 'theirs' (49 states)"),
+            1)
+      << log.text();
+}
+
+TEST(ControllerNode, PlantTimeoutAfterProgressDoesNotSayNoPlantAnswers) {
+  LogCapture log;
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  ASSERT_TRUE(r.tick(0));
+  r.node.on_timer(r.clock.advance(2001ms));
+  EXPECT_EQ(r.node.restarts(), 1);
+  EXPECT_EQ(log.count("no plant answers"), 0) << log.text();
+  EXPECT_EQ(log.count("no plant state for 2000 ms at tick 1 of iteration 0"), 1) << log.text();
+}
+
+// --- issue 10, defect 10: implausible plant states ---------------------------------------------
+
+// The J of iteration 0 over a clean trial (the reference for the runs with a refused state).
+double clean_j() {
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  r.run_trial();
+  r.node.on_timer(r.clock.now);
+  return r.summary.sent_.at(0).J();
+}
+
+TEST(ControllerNode, ImplausibleStateIsRefusedAndTheIterationRestartedNeverStored) {
+  LogCapture log;
+  Rig r;
+  r.start_new_run();
+  const TrialCommand first = r.begin();
+  ASSERT_TRUE(r.tick(0));
+  ASSERT_TRUE(r.tick(1));
+  PlantState s = r.state(2);
+  s.x()[0] = 1e308;  // finite, but no robot link is there
+  r.node.on_state(s, r.clock.now);
+  EXPECT_TRUE(r.cmd.sent_.empty());  // not answered
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
+  EXPECT_EQ(t[0].attempt(), first.attempt());
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+  EXPECT_EQ(r.node.restarts(), 1);
+  EXPECT_EQ(r.node.implausible_states(), 1);
+  EXPECT_EQ(r.node.state_filter().count(Reject::OutOfRange), 1);
+  EXPECT_EQ(log.count("outside the plausible envelope (|q1|, |q2| <= 100 rad, |q1'|, |q2'| <= 10000 "
+                      "rad/s; --max-angle, --max-velocity): rejected, the trial is aborted"),
+            1)
+      << log.text();
+  EXPECT_TRUE(r.summary.sent_.empty());
+  EXPECT_TRUE(r.chunks.sent_.empty());
+  // The iteration runs again from tick 0; a second implausible state (a velocity) is counted and
+  // restarts again, but logged only once at error level.
+  r.begin();
+  s = r.state(0);
+  s.x()[3] = -2e4;
+  r.node.on_state(s, r.clock.now);
+  EXPECT_EQ(r.node.implausible_states(), 2);
+  EXPECT_EQ(r.node.restarts(), 2);
+  EXPECT_EQ(log.count("outside the plausible envelope"), 1);
+  ASSERT_EQ(r.trial.take().size(), 1u);  // the ABORT
+  const TrialCommand again = r.begin();
+  EXPECT_EQ(again.iteration(), 0);
+  r.run_trial();
+  r.node.on_timer(r.clock.now);
+  ASSERT_EQ(r.summary.sent_.size(), 1u);
+  EXPECT_EQ(r.summary.sent_[0].J(), clean_j());  // the refused states left no trace in J
+  EXPECT_EQ(r.summary.sent_[0].abort_tick(), -1);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  ASSERT_EQ(r.node.take_results().size(), 1u);
+}
+
+TEST(ControllerNode, EnvelopeIsConfigurableAndItsBoundsAreIncluded) {
+  ControllerConfig c = Rig::config();
+  c.max_angle = 0.3;
+  c.max_velocity = 0.6;
+  Rig r(small_scenario(), c);
+  r.start_new_run();
+  r.begin();
+  PlantState s = r.state(0);
+  s.x() = {0.3, -0.6, -0.3, 0.6};  // on the bounds: plausible
+  r.node.on_state(s, r.clock.now);
+  EXPECT_EQ(r.cmd.take().size(), 1u);
+  s = r.state(1);
+  s.x()[2] = 0.31;
+  r.node.on_state(s, r.clock.now);
+  EXPECT_TRUE(r.cmd.sent_.empty());
+  EXPECT_EQ(r.node.implausible_states(), 1);
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+}
+
+TEST(ControllerNode, ImplausibleStateOfAStaleAttemptIsOnlyStale) {
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  PlantState s = r.state(0);
+  s.attempt(r.node.attempt() + 1);
+  s.x()[0] = 1e308;
+  r.node.on_state(s, r.clock.now);
+  EXPECT_EQ(r.node.state_filter().count(Reject::Stale), 1);
+  EXPECT_EQ(r.node.implausible_states(), 0);
+  EXPECT_EQ(r.node.phase(), Phase::Trial);
+  EXPECT_TRUE(r.trial.sent_.empty());
+}
+
+TEST(ControllerNode, InitialStateOutsideTheEnvelopeExitsWith2) {
+  ControllerConfig c = Rig::config();
+  c.max_angle = 0.1;  // the scenario starts at 0.2 rad
+  Rig r(small_scenario(), c);
+  r.start_new_run();
+  ASSERT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitUsage);
+  EXPECT_NE(r.node.message().find("initial state of iteration 0"), std::string::npos)
+      << r.node.message();
+  EXPECT_TRUE(r.trial.sent_.empty());
+}
+
 // --- commit gate ------------------------------------------------------------------------------
 
 // Rig after one finished trial of iteration 0, its commit sent.
@@ -700,6 +877,66 @@ TEST(ControllerNode, MemoryGoneWaitsAndResendsWhenBack) {
   r.node.on_timer(r.clock.advance(5000ms));
   EXPECT_EQ(r.chunks.sent_.size(), 3u);
   r.confirm();
+}
+
+// --- issue 10, defect 4: the trace is resent with the iteration ---------------------------------
+
+void expect_same_trace(const std::vector<TrackingError>& a, const std::vector<TrackingError>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].iteration(), b[i].iteration());
+    EXPECT_EQ(a[i].tick(), b[i].tick());
+    EXPECT_EQ(a[i].e1(), b[i].e1());
+    EXPECT_EQ(a[i].u(), b[i].u());
+  }
+}
+
+TEST(ControllerNode, ResendAfterAMemoryRestartPublishesTheTraceAgainBeforeTheCommit) {
+  Committing r;
+  const auto trace = r.track.take();
+  ASSERT_EQ(trace.size(), 6u);  // ticks 0, 10, ..., 50
+  EXPECT_EQ(r.node.trace().size(), 6u);
+  r.chunks.matched_ = 0;  // the memory died
+  r.committed_link.matched_ = 0;
+  r.node.on_timer(r.clock.advance(5000ms));
+  for (int i = 0; i < 10; ++i) r.node.on_timer(r.clock.advance(100ms));
+  EXPECT_TRUE(r.track.sent_.empty());  // nothing while no memory is there
+  r.chunks.matched_ = 1;  // a new memory
+  r.committed_link.matched_ = 1;
+  r.node.on_timer(r.clock.advance(20ms));
+  ASSERT_EQ(r.summary.sent_.size(), 2u);
+  expect_same_trace(r.track.take(), trace);
+  r.confirm();
+}
+
+TEST(ControllerNode, ResendAfterTheCommitTimeoutPublishesTheTraceAgain) {
+  Committing r;
+  const auto trace = r.track.take();
+  r.node.on_timer(r.clock.advance(5000ms));
+  ASSERT_EQ(r.summary.sent_.size(), 2u);
+  expect_same_trace(r.track.take(), trace);
+  r.node.on_timer(r.clock.advance(5000ms));  // and at every further resend
+  ASSERT_EQ(r.summary.sent_.size(), 3u);
+  expect_same_trace(r.track.take(), trace);
+  r.confirm();
+}
+
+// Only the trace of the attempt that is committed (a restarted trial's rows are not resent).
+TEST(ControllerNode, ResentTraceIsTheCommittedAttemptsOnly) {
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  for (int i = 0; i < 12; ++i) ASSERT_TRUE(r.tick(i));  // traces ticks 0 and 10
+  r.node.on_timer(r.clock.advance(2001ms));              // plant timeout: restart
+  r.trial.take();
+  r.begin();
+  r.track.take();
+  r.run_trial();
+  const auto trace = r.track.take();
+  ASSERT_EQ(trace.size(), 6u);
+  r.node.on_timer(r.clock.now);
+  r.node.on_timer(r.clock.advance(5000ms));
+  expect_same_trace(r.track.take(), trace);
 }
 
 TEST(ControllerNode, LateCommitWhileWaitingForAMemoryIsAccepted) {

@@ -2,9 +2,12 @@
 // of the current tick, attempt ids, the filters and counters, the command watchdog, lost
 // liveliness, and the realtime zero-order hold. No DDS, no process.
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "fjm/nodes/plant_node.hpp"
 #include "fjm/nodes/testing.hpp"
@@ -159,6 +162,68 @@ TEST(PlantNode, FiltersAndCountsEveryIgnoredSample) {
   EXPECT_EQ(r.node.counters(),
             "ignored samples: 2 of other runs, 3 stale, 2 out of order, 2 non-finite; 0 trials "
             "aborted by timeout, 0 by lost liveliness");
+}
+
+// The node's log lines while it lives (the default logger is restored afterwards).
+class PlantLog {
+ public:
+  PlantLog() : prev_(spdlog::default_logger()) {
+    auto logger = std::make_shared<spdlog::logger>(
+        "capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(out_));
+    logger->set_pattern("%v");
+    logger->set_level(spdlog::level::info);
+    spdlog::set_default_logger(logger);
+  }
+  ~PlantLog() { spdlog::set_default_logger(prev_); }
+  std::string text() const { return out_.str(); }
+  int count(const std::string& what) const {
+    int c = 0;
+    const std::string t = text();
+    for (auto p = t.find(what); p != std::string::npos; p = t.find(what, p + 1)) ++c;
+    return c;
+  }
+
+ private:
+  std::ostringstream out_;
+  std::shared_ptr<spdlog::logger> prev_;
+};
+
+// Issue 10, defect 9: a plant of another run id says at once which start it ignores.
+TEST(PlantNode, StartOfAnotherRunIsLoggedAtOnceOncePerRun) {
+  PlantLog log;
+  Rig r;
+  r.node.on_trial(r.trial(TRIAL_START, 0, 7, "mine"), r.clock.now);
+  EXPECT_EQ(log.count("start of iteration 0 of run 'mine' ignored: this plant serves run 'r' (a "
+                      "controller of run 'mine' needs a plant started with --run-id mine)"),
+            1)
+      << log.text();
+  for (int k = 0; k < 5; ++k) r.node.on_trial(r.trial(TRIAL_START, 0, 8 + k, "mine"), r.clock.now);
+  r.node.on_trial(r.trial(TRIAL_ABORT, 0, 8, "mine"), r.clock.now);
+  EXPECT_EQ(log.count("of run 'mine' ignored"), 1) << log.text();
+  r.node.on_trial(r.trial(TRIAL_ABORT, 3, 1, "abort-only"), r.clock.now);  // no start: not named
+  EXPECT_EQ(log.count("abort-only"), 0) << log.text();
+  r.node.on_trial(r.trial(TRIAL_START, 2, 9, "yours"), r.clock.now);
+  EXPECT_EQ(log.count("start of iteration 2 of run 'yours' ignored: this plant serves run 'r'"), 1)
+      << log.text();
+  EXPECT_EQ(r.node.foreign_starts(), (std::set<std::string>{"mine", "yours"}));
+  EXPECT_FALSE(r.node.active());
+  EXPECT_TRUE(r.out.sent_.empty());
+  EXPECT_EQ(r.node.filter().count(Reject::ForeignRun), 9);
+  // Its own run still starts.
+  r.start();
+  EXPECT_TRUE(r.node.active());
+  EXPECT_EQ(r.out.take().size(), 1u);
+}
+
+TEST(PlantNode, ForeignRunIdsNamedAreBounded) {
+  PlantLog log;
+  Rig r;
+  for (int i = 0; i < 1000; ++i)
+    r.node.on_trial(r.trial(TRIAL_START, 0, 7, "x" + std::to_string(i)), r.clock.now);
+  EXPECT_EQ(r.node.foreign_starts().size(), PlantNode::kMaxForeignRuns);
+  EXPECT_EQ(log.count("ignored: this plant serves run 'r'"), int(PlantNode::kMaxForeignRuns));
+  EXPECT_EQ(log.count("starts of more than 16 other runs ignored"), 1) << log.text();
+  EXPECT_EQ(r.node.filter().count(Reject::ForeignRun), 1000);
 }
 
 TEST(PlantNode, NewStartDropsTheTrialAndOldAttemptIsStale) {

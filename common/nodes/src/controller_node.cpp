@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+
 #include "fjm/plant.hpp"
 #include "fjm/scenario_io.hpp"
 
@@ -13,6 +15,10 @@ using std::chrono::milliseconds;
 
 namespace {
 double ms_between(TimePoint a, TimePoint b) { return duration<double, std::milli>(b - a).count(); }
+// A run id as it goes into a log line: a hostile sample may carry a long one.
+std::string shown(const std::string& id) {
+  return id.size() <= 64 ? id : id.substr(0, 64) + "...";
+}
 }  // namespace
 
 ControllerNode::ControllerNode(const Scenario& sc, ControllerConfig cfg, ControllerPorts ports)
@@ -142,6 +148,12 @@ void ControllerNode::add_restore(const LearningChunk& c, TimePoint now) {
 void ControllerNode::begin_waiting_plant(int k, TimePoint now) {
   k_ = k;
   if (k >= last_) return finish();
+  const State x0 = initial_state_for_iteration(sc_.plant, k);
+  if (!plausible(x0))
+    return fail(kExitUsage,
+                fmt::format("the initial state of iteration {} [{}, {}, {}, {}] is outside the "
+                            "plausible envelope ({}): no trial of it could run",
+                            k, x0[0], x0[1], x0[2], x0[3], envelope()));
   phase_ = Phase::WaitingPlant;
   wait_since_ = next_wait_log_ = now;
   waited_ = false;
@@ -151,6 +163,7 @@ void ControllerNode::begin_waiting_plant(int k, TimePoint now) {
 void ControllerNode::begin_trial(TimePoint now) {
   ctrl_.begin_iteration(k_, has_prev_ ? &prev_ : nullptr);
   attempt_ = std::uint32_t(rng_());
+  trace_.clear();
   phase_ = Phase::Trial;
   t_trial_ = last_progress_ = now;
   send_trial(TRIAL_START, k_, attempt_);
@@ -170,8 +183,43 @@ void ControllerNode::send_trial(int command, int k, std::uint32_t attempt) {
 }
 
 // The low-latency path: the controller step and the answer, in the caller's (listener's) thread.
+bool ControllerNode::plausible(const State& x) const {
+  // (!(a <= b) is true for NaN too)
+  return std::fabs(x[0]) <= cfg_.max_angle && std::fabs(x[2]) <= cfg_.max_angle &&
+         std::fabs(x[1]) <= cfg_.max_velocity && std::fabs(x[3]) <= cfg_.max_velocity;
+}
+
+std::string ControllerNode::envelope() const {
+  return fmt::format("|q1|, |q2| <= {} rad, |q1'|, |q2'| <= {} rad/s; --max-angle, --max-velocity",
+                     cfg_.max_angle, cfg_.max_velocity);
+}
+
+// "run 'b' (49 states), run 'c' (1 state)" or "" when no plant state of another run came.
+std::string ControllerNode::seen_runs() const {
+  std::string out;
+  for (const auto& [id, count] : foreign_runs_) {
+    if (!out.empty()) out += ", ";
+    out += fmt::format("run '{}' ({} state{})", shown(id), count, count == 1 ? "" : "s");
+  }
+  return out;
+}
+
+void ControllerNode::foreign_state(const std::string& run_id) {
+  auto it = foreign_runs_.find(run_id);
+  if (it != foreign_runs_.end()) {
+    ++it->second;
+    return;
+  }
+  if (foreign_runs_.size() >= kMaxForeignRuns) return;  // counted by the filter only
+  foreign_runs_.emplace(run_id, 1);
+  spdlog::warn("plant state of run '{}' ignored: this controller runs '{}' (a plant on domain {} "
+               "serves run '{}')",
+               shown(run_id), shown(cfg_.run_id), cfg_.domain_id, shown(run_id));
+}
+
 void ControllerNode::on_state(const PlantState& s, TimePoint now) {
-  if (!state_filter_.same_run(proto::str(s.run_id()), cfg_.run_id)) return;
+  if (!state_filter_.same_run(proto::str(s.run_id()), cfg_.run_id))
+    return foreign_state(proto::str(s.run_id()));
   if (!proto::all_finite(s)) {  // (the message only then: this is the per-tick path)
     state_filter_.finite(false, cfg_.run_id,
                          "plant state of tick " + std::to_string(s.tick()) + " (iteration " +
@@ -184,6 +232,20 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
   if (!state_filter_.in_order(s.tick(), ctrl_.next_tick(), cfg_.run_id)) return;
   const int i = s.tick();
   const State x{s.x()[0], s.x()[1], s.x()[2], s.x()[3]};
+  if (!plausible(x)) {
+    // A fault of the sensor or the plant, not of the law: never stepped, never stored; the
+    // trial is aborted and the iteration starts again (as after a plant timeout).
+    ++implausible_;
+    ++restarts_;
+    state_filter_.reject(
+        Reject::OutOfRange, cfg_.run_id,
+        fmt::format("plant state of tick {} (iteration {}) [{}, {}, {}, {}] outside the plausible "
+                    "envelope ({}): rejected, the trial is aborted and the iteration started again",
+                    i, k_, x[0], x[1], x[2], x[3], envelope()),
+        spdlog::level::err);
+    send_trial(TRIAL_ABORT, k_, attempt_);
+    return begin_waiting_plant(k_, now);
+  }
   const TickOutput out = ctrl_.step(i, x);
   last_progress_ = now;
   if (out.abort) {
@@ -198,8 +260,10 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
     c.u(out.u);
     io_.command.publish(c);
   }
-  if (i % cfg_.trace_every == 0 || ctrl_.done())
-    io_.tracking.publish(proto::to_tracking_error(cfg_.run_id, ctrl_.iteration(), out.sample));
+  if (i % cfg_.trace_every == 0 || ctrl_.done()) {
+    trace_.push_back(proto::to_tracking_error(cfg_.run_id, ctrl_.iteration(), out.sample));
+    io_.tracking.publish(trace_.back());
+  }
   if (ctrl_.done()) {
     wall_ = duration<double>(now - t_trial_).count();
     phase_ = Phase::CommitPending;  // published from on_timer, not from this (listener) thread
@@ -208,6 +272,13 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
 }
 
 // --- commit -----------------------------------------------------------------------------------
+
+// The trace of the trial being committed, again (a restarted memory lost what it buffered; one
+// that still has it drops its buffer when the trace restarts at tick 0).
+void ControllerNode::send_trace() {
+  for (const auto& e : trace_)
+    if (!io_.tracking.publish(e)) spdlog::warn("tracking error of tick {} not written", e.tick());
+}
 
 void ControllerNode::send_commit() {
   io_.summary.publish(summary_);
@@ -241,7 +312,10 @@ void ControllerNode::finish() {
   std::string line = "run '" + cfg_.run_id + "' complete: iterations 0.." + std::to_string(last_ - 1) +
                      " (" + std::to_string(last_ - first()) + " in this process); ignored plant states: " +
                      state_filter_.summary() + "; " + std::to_string(restarts_) + " restarted trials";
+  if (implausible_ > 0)
+    line += " (" + std::to_string(implausible_) + " after an implausible plant state)";
   if (memory_filter_.total() > 0) line += "; ignored memory samples: " + memory_filter_.summary();
+  if (!foreign_runs_.empty()) spdlog::info("plant states of other runs seen: {}", seen_runs());
   spdlog::info("{}", line);
   phase_ = Phase::Finished;
   pending_ = false;
@@ -293,10 +367,11 @@ void ControllerNode::on_timer(TimePoint now) {
       }
       // No timeout: a controller may be started before its plant. Say so every plant_wait_log.
       if (now >= next_wait_log_) {
-        spdlog::info("waiting for the plant (fjm-plant --run-id {}) on domain {}{}", cfg_.run_id,
+        spdlog::info("waiting for the plant (fjm-plant --run-id {}) on domain {}{}{}", cfg_.run_id,
                      cfg_.domain_id,
                      waited_ ? fmt::format(" ({:.0f} s so far)", duration<double>(now - wait_since_).count())
-                             : "");
+                             : "",
+                     foreign_runs_.empty() ? "" : "; plant states seen of " + seen_runs());
         next_wait_log_ += cfg_.plant_wait_log;
       }
       waited_ = true;
@@ -304,6 +379,15 @@ void ControllerNode::on_timer(TimePoint now) {
     case Phase::Trial:
       if (now - last_progress_ > cfg_.plant_timeout) {
         ++restarts_;
+        if (ctrl_.next_tick() == 0)  // not one state of this attempt: is there a plant of this run?
+          spdlog::warn("no plant answers run '{}': no state of iteration {} within {} ms of its "
+                       "start ({} plant state writers matched on domain {}; {})",
+                       cfg_.run_id, k_, cfg_.plant_timeout.count(), io_.state.matched(),
+                       cfg_.domain_id,
+                       foreign_runs_.empty()
+                           ? std::string("no plant state of any run seen")
+                           : "plant states seen of " + seen_runs() +
+                                 ": a plant started with another --run-id?");
         spdlog::warn("no plant state for {} ms at tick {} of iteration {}: aborting the trial and "
                      "starting iteration {} again",
                      cfg_.plant_timeout.count(), ctrl_.next_tick(), k_, k_);
@@ -336,6 +420,7 @@ void ControllerNode::on_timer(TimePoint now) {
     case Phase::Resending:
       // A memory restarted since: wait until one is there again, then send everything again.
       if (io_.chunks.matched() > 0 && io_.committed.matched() > 0) {
+        send_trace();  // before the summary and the chunks: the memory commits on those
         send_commit();
         commit_sent_ = now;
         phase_ = Phase::Committing;

@@ -25,8 +25,31 @@ void PlantNode::start(TimePoint) {
                cfg_.command_timeout.count());
 }
 
+// A run id as it goes into a log line: a hostile sample may carry a long one.
+static std::string shown(const std::string& id) {
+  return id.size() <= 64 ? id : id.substr(0, 64) + "...";
+}
+
+void PlantNode::foreign_start(const TrialCommand& c) {
+  if (c.command() != TRIAL_START) return;
+  const std::string other = proto::str(c.run_id());
+  if (foreign_starts_.count(other)) return;
+  if (foreign_starts_.size() >= kMaxForeignRuns) {
+    if (!foreign_overflow_)
+      spdlog::warn("starts of more than {} other runs ignored (this plant serves run '{}'): "
+                   "further ones are counted only",
+                   kMaxForeignRuns, shown(cfg_.run_id));
+    foreign_overflow_ = true;
+    return;
+  }
+  foreign_starts_.insert(other);
+  spdlog::warn("start of iteration {} of run '{}' ignored: this plant serves run '{}' (a controller "
+               "of run '{}' needs a plant started with --run-id {})",
+               c.iteration(), shown(other), shown(cfg_.run_id), shown(other), shown(other));
+}
+
 void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
-  if (!filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
+  if (!filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return foreign_start(c);
   if (c.command() == TRIAL_START) {
     if (active_)
       spdlog::warn("start of iteration {} while iteration {} was at tick {}: previous trial dropped",

@@ -15,12 +15,22 @@
 //                   trace_every ticks and the last; no state for plant_timeout: ABORT, and the
 //                   iteration starts again (new attempt id, counted in restarts()); M1 abort:
 //                   ABORT and the trial ends
+//                   A state outside the plausible envelope (|q1|, |q2| <= max_angle,
+//                   |q1'|, |q2'| <= max_velocity) is a fault of the sensor or the plant, not of
+//                   the law: it is rejected (counted, logged once), the trial is aborted (ABORT)
+//                   and the iteration starts again as after a plant timeout; it is never
+//                   stored. An initial state outside the envelope: exit 2 (it could never run).
+//                   Plant states of other run ids are counted per run id, the first of each
+//                   logged at once; a plant timeout with no state of the attempt says that no
+//                   plant answers this run id and names the run ids the plants seen serve.
 //   commit k        the summary and the learning chunks, published from on_timer (never from
 //                   on_state: has_pending_work() tells the owner to call on_timer at once);
 //                   LearningCommitted with the same checksum and n+1 samples: the figures go to
 //                   the results queue and iteration k+1 starts; !ok or another checksum or
 //                   sample count: exit 5; nothing within commit_timeout: everything is sent again
-//                   as soon as a memory is matched (again)
+//                   as soon as a memory is matched (again): the tracking-error trace of the
+//                   trial first (the rows it published, kept until the commit), then the summary
+//                   and the chunks
 //   end             TrialCommand STOP, the final counters line, finished() with exit code 0
 //   interrupt(now)  ABORT of an active trial, exit 130
 //
@@ -31,6 +41,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <optional>
 #include <random>
 #include <string>
@@ -59,6 +70,9 @@ struct ControllerConfig {
   std::chrono::milliseconds plant_wait_log{10000};
   std::uint64_t seed = 0;  // request and attempt ids (the program seeds it from random_device)
   int domain_id = 0;       // for messages only
+  // The plausible envelope of a plant state [rad, rad/s]: outside it a state is refused.
+  double max_angle = 100.0;
+  double max_velocity = 1e4;
 };
 
 // What the node publishes on and which readers it asks for matched writers.
@@ -122,6 +136,13 @@ class ControllerNode {
   long restarts() const { return restarts_; }
   const SampleFilter& state_filter() const { return state_filter_; }
   const SampleFilter& memory_filter() const { return memory_filter_; }
+  // Plant states of other run ids, per run id (at most kMaxForeignRuns run ids are kept).
+  static constexpr std::size_t kMaxForeignRuns = 16;
+  const std::map<std::string, long>& foreign_plant_runs() const { return foreign_runs_; }
+  // Plant states refused as outside the plausible envelope (each aborted and restarted a trial).
+  long implausible_states() const { return implausible_; }
+  // The tracking-error rows published in the current (or last) trial: resent with the commit.
+  const std::vector<TrackingError>& trace() const { return trace_; }
   bool has_previous() const { return has_prev_; }
   const LearningTrajectory& previous() const { return prev_; }
   // Wall time of the last trial [s] (START to the last state).
@@ -133,6 +154,11 @@ class ControllerNode {
   void begin_trial(TimePoint now);
   void send_trial(int command, int k, std::uint32_t attempt);
   void send_commit();
+  void send_trace();
+  void foreign_state(const std::string& run_id);
+  bool plausible(const State& x) const;
+  std::string envelope() const;
+  std::string seen_runs() const;
   void accept_reply(const ResumeReply& r, TimePoint now);
   void add_restore(const LearningChunk& c, TimePoint now);
   void iteration_committed(TimePoint now);
@@ -171,6 +197,9 @@ class ControllerNode {
   double wall_ = 0;
   LearningTrajectory prev_;
   bool has_prev_ = false;
+  std::map<std::string, long> foreign_runs_;
+  long implausible_ = 0;
+  std::vector<TrackingError> trace_;
 
   // commit
   IterationSummary summary_;

@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <set>
 #include <string>
 
 #include "fjm.h"
@@ -58,12 +59,18 @@ class PlantNode {
   long liveliness_aborts() const { return liveliness_aborts_; }
   long late() const { return late_; }
   long trials_done() const { return done_; }
+  // The other run ids whose START this plant ignored (each logged once, at warn, naming it and
+  // this plant's run id): a plant started with another --run-id than its controller's says so at
+  // once. At most kMaxForeignRuns are named; further ones are only counted by the filter.
+  static constexpr std::size_t kMaxForeignRuns = 16;
+  const std::set<std::string>& foreign_starts() const { return foreign_starts_; }
   // "ignored samples: ...; N trials aborted by timeout, M by lost liveliness"
   std::string counters() const;
 
  private:
   void publish(double applied, TimePoint now);
   void finish(TimePoint now);
+  void foreign_start(const TrialCommand& c);
 
   Scenario sc_;
   PlantConfig cfg_;
@@ -81,6 +88,8 @@ class PlantNode {
   int cmd_tick_ = -1;
   TimePoint t_start_{}, last_publish_{}, last_cmd_time_{};
   long timeouts_ = 0, liveliness_aborts_ = 0, done_ = 0;
+  std::set<std::string> foreign_starts_;
+  bool foreign_overflow_ = false;
 };
 
 }  // namespace fjm::nodes
