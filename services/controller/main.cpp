@@ -4,6 +4,7 @@
 // (woken at once when the node has pending work) drives it, and its exit code ends the program.
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <iostream>
 #include <random>
 #include <thread>
@@ -48,12 +49,24 @@ int main(int argc, char** argv) {
   app.add_option("--commit-timeout", commit_ms,
                  "Send an iteration to the memory again after this many ms without a commit (default 5000)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--max-angle", cfg.max_angle,
+                 "Refuse plant states with |q1| or |q2| above this many rad: the trial is aborted "
+                 "and the iteration started again, the state never stored (default 100)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-velocity", cfg.max_velocity,
+                 "Refuse plant states with |q1'| or |q2'| above this many rad/s, as --max-angle "
+                 "(default 10000)")
+      ->check(CLI::PositiveNumber);
   fjm::add_exit_code_footer(app);
   if (const int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
   fjm::app::setup_logging("fjm-controller", common.log_level);
   fjm::app::install_signal_handlers();
   return fjm::guarded_main("fjm-controller", [&]() -> int {
     const fjm::Scenario sc = fjm::app::load_scenario(scenario_path);
+    for (const auto& [flag, v] : {std::pair<const char*, double>{"--max-angle", cfg.max_angle},
+                                  {"--max-velocity", cfg.max_velocity}})
+      if (!(std::isfinite(v) && v > 0))
+        throw fjm::ExitError(fjm::kExitUsage, std::string(flag) + " must be a finite number > 0");
     cfg.run_id = common.run_id;
     cfg.memory_timeout = milliseconds(memory_ms);
     cfg.plant_timeout = milliseconds(plant_ms);

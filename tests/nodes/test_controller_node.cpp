@@ -903,6 +903,11 @@ TEST(ControllerNode, ResendAfterAMemoryRestartPublishesTheTraceAgainBeforeTheCom
   EXPECT_TRUE(r.track.sent_.empty());  // nothing while no memory is there
   r.chunks.matched_ = 1;  // a new memory
   r.committed_link.matched_ = 1;
+  r.track.matched_ = 0;  // its trace reader not matched yet: wait for it too (a volatile topic)
+  r.node.on_timer(r.clock.advance(20ms));
+  EXPECT_TRUE(r.track.sent_.empty());
+  EXPECT_EQ(r.summary.sent_.size(), 1u);
+  r.track.matched_ = 1;
   r.node.on_timer(r.clock.advance(20ms));
   ASSERT_EQ(r.summary.sent_.size(), 2u);
   expect_same_trace(r.track.take(), trace);

@@ -419,7 +419,7 @@ void ControllerNode::on_timer(TimePoint now) {
       return;
     case Phase::Resending:
       // A memory restarted since: wait until one is there again, then send everything again.
-      if (io_.chunks.matched() > 0 && io_.committed.matched() > 0) {
+      if (io_.chunks.matched() > 0 && io_.committed.matched() > 0 && io_.tracking.matched() > 0) {
         send_trace();  // before the summary and the chunks: the memory commits on those
         send_commit();
         commit_sent_ = now;
