@@ -697,6 +697,10 @@ TEST(ControllerNode, ImplausibleStateIsRefusedAndTheIterationRestartedNeverStore
       << log.text();
   EXPECT_TRUE(r.summary.sent_.empty());
   EXPECT_TRUE(r.chunks.sent_.empty());
+  // The next START waits 200 ms (no spinning against a broken sensor).
+  r.node.on_timer(r.clock.advance(199ms));
+  EXPECT_TRUE(r.trial.sent_.empty());
+  r.clock.advance(1ms);
   // The iteration runs again from tick 0; a second implausible state (a velocity) is counted and
   // restarts again, but logged only once at error level.
   r.begin();
@@ -707,6 +711,7 @@ TEST(ControllerNode, ImplausibleStateIsRefusedAndTheIterationRestartedNeverStore
   EXPECT_EQ(r.node.restarts(), 2);
   EXPECT_EQ(log.count("outside the plausible envelope"), 1);
   ASSERT_EQ(r.trial.take().size(), 1u);  // the ABORT
+  r.clock.advance(200ms);
   const TrialCommand again = r.begin();
   EXPECT_EQ(again.iteration(), 0);
   r.run_trial();

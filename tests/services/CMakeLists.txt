@@ -1,7 +1,7 @@
 # Service tests: real processes over DDS on this host. Each test has its own domain id.
 find_program(SQLITE3 sqlite3 REQUIRED)
 set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart scenario_mismatch foreign_run
-    run_id_mismatch)
+    run_id_mismatch implausible_state)
 # Domains 200..209. The others: memory service tests 20..59, monitor 60..99, transport
 # 100..199 (from their pid), history 230: tests running in parallel never share a domain.
 set(domain 200)

@@ -244,7 +244,9 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
                     i, k_, x[0], x[1], x[2], x[3], envelope()),
         spdlog::level::err);
     send_trial(TRIAL_ABORT, k_, attempt_);
-    return begin_waiting_plant(k_, now);
+    begin_waiting_plant(k_, now);
+    not_before_ = now + cfg_.implausible_delay;
+    return;
   }
   const TickOutput out = ctrl_.step(i, x);
   last_progress_ = now;
@@ -361,6 +363,7 @@ void ControllerNode::on_timer(TimePoint now) {
                                    std::to_string(assembler_.iteration()));
       return;
     case Phase::WaitingPlant:
+      if (now < not_before_) return;  // after an implausible state
       if (io_.trial.matched() > 0 && io_.command.matched() > 0 && io_.state.matched() > 0) {
         if (waited_) spdlog::info("plant found");
         return begin_trial(now);

@@ -19,7 +19,8 @@
 //                   |q1'|, |q2'| <= max_velocity) is a fault of the sensor or the plant, not of
 //                   the law: it is rejected (counted, logged once), the trial is aborted (ABORT)
 //                   and the iteration starts again as after a plant timeout; it is never
-//                   stored. An initial state outside the envelope: exit 2 (it could never run).
+//                   stored; the next START waits implausible_delay. An initial state outside
+//                   the envelope: exit 2 (it could never run).
 //                   Plant states of other run ids are counted per run id, the first of each
 //                   logged at once; a plant timeout with no state of the attempt says that no
 //                   plant answers this run id and names the run ids the plants seen serve.
@@ -73,6 +74,9 @@ struct ControllerConfig {
   // The plausible envelope of a plant state [rad, rad/s]: outside it a state is refused.
   double max_angle = 100.0;
   double max_velocity = 1e4;
+  // After a trial aborted for an implausible state, the next START waits this long (a broken
+  // sensor does not make the controller and the plant spin).
+  std::chrono::milliseconds implausible_delay{200};
 };
 
 // What the node publishes on and which readers it asks for matched writers.
@@ -191,7 +195,7 @@ class ControllerNode {
   // trials
   int k_ = -1;
   std::uint32_t attempt_ = 0;
-  TimePoint t_trial_{}, last_progress_{}, wait_since_{}, next_wait_log_{};
+  TimePoint t_trial_{}, last_progress_{}, wait_since_{}, next_wait_log_{}, not_before_{};
   bool waited_ = false;
   long restarts_ = 0;
   double wall_ = 0;
