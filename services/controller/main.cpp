@@ -51,12 +51,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--max-angle", cfg.max_angle,
                  "Refuse plant states with |q1| or |q2| above this many rad: the trial is aborted "
-                 "and the iteration started again, the state never stored (default 100)")
-      ->check(CLI::PositiveNumber);
+                 "and the iteration started again, the state never stored (default 100)");
   app.add_option("--max-velocity", cfg.max_velocity,
                  "Refuse plant states with |q1'| or |q2'| above this many rad/s, as --max-angle "
-                 "(default 10000)")
-      ->check(CLI::PositiveNumber);
+                 "(default 10000)");
   fjm::add_exit_code_footer(app);
   if (const int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
   fjm::app::setup_logging("fjm-controller", common.log_level);
