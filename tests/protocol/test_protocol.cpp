@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
+#include <string>
 
 #include "fjm/protocol.hpp"
 
@@ -106,3 +108,126 @@ TEST(Protocol, SummaryRoundTripAndFiniteChecks) {
 }
 
 }  // namespace
+
+// Issue 10, defect 1: first_tick 2147483647 + count 1 overflowed the range check and indexed
+// far outside the buffers (SIGSEGV in fjm-memory and fjm-controller). Every field is checked,
+// overflow-safe, before any index or allocation.
+namespace malformed {
+
+fjm::LearningChunk good_chunk(int n = 99) {
+  return proto::to_chunks("run", synthetic(n, 2), 50)[0];
+}
+
+std::string invalid_why(const fjm::LearningChunk& c, int n = 99) {
+  proto::ChunkAssembler as("run", 2, n);
+  std::string why;
+  EXPECT_EQ(as.add(c, &why), proto::ChunkAssembler::Added::Invalid) << "accepted";
+  EXPECT_EQ(as.received(), 0u);
+  EXPECT_EQ(proto::check_chunk(c, n + 1), why);
+  return why;
+}
+
+}  // namespace malformed
+
+TEST(Protocol, FirstTickNearIntMaxIsRejectedNotOverflowed) {
+  using namespace malformed;
+  auto c = good_chunk();
+  c.first_tick(2147483647);
+  c.count(1);
+  c.theta().resize(11);
+  c.delta().resize(1);
+  EXPECT_NE(invalid_why(c).find("outside"), std::string::npos);
+  c.first_tick(2147483647 - 10);
+  c.count(50);
+  c.theta().resize(550);
+  c.delta().resize(50);
+  EXPECT_NE(invalid_why(c).find("outside"), std::string::npos);
+  c.first_tick(99);  // the last tick is 99 (n = 99): [99, +1) fits, [99, +2) does not
+  c.count(2);
+  c.theta().resize(22);
+  c.delta().resize(2);
+  EXPECT_NE(invalid_why(c).find("outside"), std::string::npos);
+}
+
+TEST(Protocol, EveryMalformedFieldIsRejected) {
+  using namespace malformed;
+  const auto ok = good_chunk();
+  EXPECT_EQ(proto::check_chunk(ok, 100), "");
+  auto c = ok;
+  c.first_tick(-1);
+  EXPECT_NE(invalid_why(c).find("outside"), std::string::npos);
+  c = ok;
+  c.first_tick(-2147483647 - 1);
+  EXPECT_NE(invalid_why(c).find("outside"), std::string::npos);
+  c = ok;
+  c.count(0);
+  EXPECT_NE(invalid_why(c).find("count"), std::string::npos);
+  c = ok;
+  c.count(-5);
+  EXPECT_NE(invalid_why(c).find("count"), std::string::npos);
+  c = ok;
+  c.count(-2147483647 - 1);
+  EXPECT_NE(invalid_why(c).find("count"), std::string::npos);
+  c = ok;
+  c.count(2147483647);
+  EXPECT_NE(invalid_why(c).find("count"), std::string::npos);
+  c = ok;
+  c.total_ticks(-1);
+  EXPECT_NE(invalid_why(c).find("total_ticks"), std::string::npos);
+  c = ok;
+  c.total_ticks(2147483647);
+  EXPECT_NE(invalid_why(c).find("total_ticks"), std::string::npos);
+  c = ok;
+  c.total_ticks(99);  // the run has n + 1 = 100
+  EXPECT_NE(invalid_why(c).find("total_ticks"), std::string::npos);
+  c = ok;
+  c.theta().pop_back();  // theta size != count * 11
+  EXPECT_NE(invalid_why(c).find("theta"), std::string::npos);
+  c = ok;
+  c.theta().push_back(0.0);
+  EXPECT_NE(invalid_why(c).find("theta"), std::string::npos);
+  c = ok;
+  c.delta().pop_back();  // delta size != count
+  EXPECT_NE(invalid_why(c).find("delta"), std::string::npos);
+  c = ok;
+  c.count(49);  // count disagrees with both sequences
+  EXPECT_NE(invalid_why(c).find("theta"), std::string::npos);
+  c = ok;
+  c.theta()[7] = std::numeric_limits<double>::infinity();
+  EXPECT_NE(invalid_why(c).find("non-finite"), std::string::npos);
+}
+
+TEST(Protocol, ChunkBoundIsKChunkTicks) {
+  // A chunk carries at most kChunkTicks ticks (the IDL bounds: theta <= 5500, delta <= 500).
+  static_assert(proto::kChunkTicks == 500, "fjm.idl bounds theta by 5500 and delta by 500");
+  static_assert(proto::kChunkTheta == 5500 && proto::kChunkDelta == 500, "");
+  const auto lt = synthetic(1200, 2);
+  auto big = proto::to_chunks("run", lt, 501)[0];
+  std::string why = proto::check_chunk(big, 1201);
+  EXPECT_NE(why.find("count 501 above the chunk bound 500"), std::string::npos) << why;
+  proto::ChunkAssembler as("run", 2, 1200);
+  EXPECT_EQ(as.add(big), proto::ChunkAssembler::Added::Invalid);
+  for (const auto& c : proto::to_chunks("run", lt)) EXPECT_EQ(as.add(c), proto::ChunkAssembler::Added::Ok);
+  EXPECT_TRUE(as.complete());
+}
+
+TEST(Protocol, RandomFieldsNeverCrashTheAssembler) {
+  std::mt19937 rng(10);
+  const int edges[] = {0, 1, -1, 49, 50, 51, 99, 100, 101, 500, 501, 2147483647, -2147483647 - 1,
+                       2147483647 - 49, 1 << 30};
+  std::uniform_int_distribution<int> pick(0, int(std::size(edges)) - 1);
+  proto::ChunkAssembler as("run", 2, 99);
+  for (int trial = 0; trial < 20000; ++trial) {
+    auto c = malformed::good_chunk();
+    c.first_tick(edges[pick(rng)]);
+    c.count(edges[pick(rng)]);
+    if (trial % 3 == 0) c.total_ticks(edges[pick(rng)]);
+    const int rows = std::min(edges[pick(rng)] & 1023, 600);
+    if (trial % 2 == 0) {
+      c.theta().resize(std::size_t(rows) * 11);
+      c.delta().resize(std::size_t(rows));
+    }
+    as.add(c);
+  }
+  EXPECT_LE(as.received(), 100u);
+}

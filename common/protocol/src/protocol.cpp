@@ -107,27 +107,42 @@ ChunkAssembler::ChunkAssembler(std::string run_id, int iteration, int n) : run_i
   have_.assign(std::size_t(n) + 1, false);
 }
 
+std::string check_chunk(const LearningChunk& c, int total) {
+  const auto num = [](long long v) { return std::to_string(v); };
+  // Every comparison in 64 bits or rearranged so that no sum of two wire values is formed.
+  if (total <= 0 || c.total_ticks() != total)
+    return "total_ticks " + num(c.total_ticks()) + ", expected " + num(total);
+  if (c.count() <= 0) return "count " + num(c.count()) + " not positive";
+  if (c.count() > kChunkTicks)
+    return "count " + num(c.count()) + " above the chunk bound " + num(kChunkTicks);
+  if (c.first_tick() < 0 || c.first_tick() >= total || c.count() > total - c.first_tick())
+    return "chunk [" + num(c.first_tick()) + ", +" + num(c.count()) + ") outside 0.." +
+           num(total - 1);
+  const std::size_t count = std::size_t(c.count());
+  if (c.theta().size() != count * std::size_t(kRules))
+    return "chunk sizes do not match its count: theta has " + num((long long)c.theta().size()) +
+           " values, count " + num(c.count()) + " needs " + num((long long)(count * kRules));
+  if (c.delta().size() != count)
+    return "chunk sizes do not match its count: delta has " + num((long long)c.delta().size()) +
+           " values, count " + num(c.count());
+  if (!all_finite(c)) return "non-finite number in learning chunk";
+  return {};
+}
+
 ChunkAssembler::Added ChunkAssembler::add(const LearningChunk& c, std::string* why) {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return Added::Invalid;
-  };
   if (str(c.run_id()) != run_id_ || c.iteration() != lt_.iteration) return Added::Foreign;
-  const int total = lt_.n + 1;
-  if (c.total_ticks() != total)
-    return fail("total_ticks " + std::to_string(c.total_ticks()) + ", expected " + std::to_string(total));
-  if (c.count() <= 0 || c.first_tick() < 0 || c.first_tick() + c.count() > total)
-    return fail("chunk [" + std::to_string(c.first_tick()) + ", +" + std::to_string(c.count()) +
-                ") outside 0.." + std::to_string(total - 1));
-  if (c.theta().size() != std::size_t(c.count()) * kRules || c.delta().size() != std::size_t(c.count()))
-    return fail("chunk sizes do not match its count");
-  if (!all_finite(c)) return fail("non-finite number in learning chunk");
-  if (have_[std::size_t(c.first_tick())]) return Added::Duplicate;
+  if (std::string m = check_chunk(c, lt_.n + 1); !m.empty()) {
+    if (why) *why = std::move(m);
+    return Added::Invalid;
+  }
+  const std::size_t first = std::size_t(c.first_tick());
+  const std::size_t count = std::size_t(c.count());
+  if (have_[first]) return Added::Duplicate;
   std::copy(c.theta().begin(), c.theta().end(), lt_.theta_at(c.first_tick()));
-  std::copy(c.delta().begin(), c.delta().end(), lt_.delta.begin() + c.first_tick());
-  for (int i = 0; i < c.count(); ++i) {
-    if (!have_[std::size_t(c.first_tick() + i)]) ++received_;
-    have_[std::size_t(c.first_tick() + i)] = true;
+  std::copy(c.delta().begin(), c.delta().end(), lt_.delta.begin() + std::ptrdiff_t(first));
+  for (std::size_t i = first; i < first + count; ++i) {
+    if (!have_[i]) ++received_;
+    have_[i] = true;
   }
   return Added::Ok;
 }

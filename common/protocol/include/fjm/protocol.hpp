@@ -12,8 +12,11 @@
 
 namespace fjm::protocol {
 
-// Learning samples per LearningChunk: 500 ticks x 12 doubles = 48 kB per sample.
+// Learning samples per LearningChunk: 500 ticks x 12 doubles = 48 kB per sample. The bound of
+// the wire type: fjm.idl bounds LearningChunk.theta by kChunkTheta and .delta by kChunkDelta.
 constexpr int kChunkTicks = 500;
+constexpr int kChunkTheta = kChunkTicks * kRules;  // 5500
+constexpr int kChunkDelta = kChunkTicks;           // 500
 
 // fjm::checksum (laws.hpp): the checksum of LearningCommitted.
 std::uint64_t checksum(const LearningTrajectory& lt);
@@ -29,7 +32,15 @@ TrackingSample from_tracking_error(const TrackingError& e);
 std::vector<LearningChunk> to_chunks(const std::string& run_id, const LearningTrajectory& lt,
                                      int chunk_ticks = kChunkTicks);
 
-// Collects the chunks of one (run, iteration) in any order; duplicates are ignored.
+// The shape of a learning chunk of an iteration of `total_ticks` ticks (n + 1), every field
+// checked without overflow before anything is indexed or allocated: 0 < count <= kChunkTicks,
+// 0 <= first_tick < total_ticks, count <= total_ticks - first_tick, total_ticks as given,
+// theta.size() == count * kRules, delta.size() == count, every number finite. "" if it is
+// well-formed, otherwise why not (the run id and iteration are not looked at).
+std::string check_chunk(const LearningChunk& c, int total_ticks);
+
+// Collects the chunks of one (run, iteration) in any order; duplicates are ignored. A chunk that
+// check_chunk refuses is Invalid and changes nothing.
 class ChunkAssembler {
  public:
   ChunkAssembler() = default;
