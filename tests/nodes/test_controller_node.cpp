@@ -375,6 +375,87 @@ TEST(ControllerNode, NonFiniteRestoreChunkExitsWith5) {
   EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
 }
 
+// Issue 10, defect 1 through fjm/learning_restore: first_tick 2147483647 + count 1 overflowed
+// the assembler's range check and crashed the controller.
+TEST(ControllerNode, RestoreChunkAtIntMaxIsRejectedNotACrash) {
+  Rig r;
+  r.node.start(r.clock.now);
+  auto c = protocol::to_chunks("r", stored(1, r.n))[0];
+  c.first_tick(2147483647);
+  c.count(1);
+  c.theta().resize(kRules);
+  c.delta().resize(1);
+  r.node.on_restore(c, r.clock.now);  // before the reply: rejected, counted
+  EXPECT_FALSE(r.node.finished());
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Malformed), 1);
+  auto other = c;
+  other.iteration(7);
+  r.node.on_reply(r.reply(RESUME_RESUME, 1, 2), r.clock.now);
+  r.node.on_restore(other, r.clock.now);  // another iteration: rejected, counted
+  EXPECT_FALSE(r.node.finished());
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Malformed), 2);
+  r.node.on_restore(c, r.clock.now);  // the restore it waits for: the resume fails, says why
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+  EXPECT_NE(r.node.message().find("bad restore chunk from the memory (restore chunk of iteration "
+                                  "1 at tick 2147483647: chunk [2147483647, +1) outside 0..50)"),
+            std::string::npos)
+      << r.node.message();
+}
+
+// Issue 10, defect 2: a chunk whose count does not match its sequences, for another (future)
+// iteration, is rejected and counted; the run goes on.
+TEST(ControllerNode, MalformedRestoreChunkOfAnotherIterationIsCountedNotFatal) {
+  Rig r;
+  r.node.start(r.clock.now);
+  r.node.on_reply(r.reply(RESUME_RESUME, 1, 2), r.clock.now);
+  const LearningTrajectory lt = stored(1, r.n);
+  auto cs = protocol::to_chunks("r", lt, 20);
+  auto future = cs[0];
+  future.iteration(5);
+  future.count(19);  // 20 rows of theta and delta
+  r.node.on_restore(future, r.clock.now);
+  EXPECT_FALSE(r.node.finished());
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Malformed), 1);
+  for (const auto& c : cs) r.node.on_restore(c, r.clock.now);
+  ASSERT_TRUE(r.node.resumed());
+  EXPECT_EQ(r.node.first(), 2);
+  EXPECT_EQ(fjm::checksum(r.node.previous()), fjm::checksum(lt));
+  // After the resume, too: rejected, counted.
+  r.node.on_restore(future, r.clock.now);
+  EXPECT_FALSE(r.node.finished());
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Malformed), 2);
+}
+
+TEST(ControllerNode, MalformedRestoreChunkBeforeTheReplyIsNamedAtTheTimeout) {
+  Rig r;
+  r.node.start(r.clock.now);
+  auto c = protocol::to_chunks("r", stored(1, r.n), 20)[1];
+  c.delta().pop_back();
+  r.node.on_restore(c, r.clock.now);
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Malformed), 1);
+  r.node.on_reply(r.reply(RESUME_RESUME, 1, 2), r.clock.now);
+  r.node.on_timer(r.clock.advance(20001ms));
+  ASSERT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+  EXPECT_NE(r.node.message().find("a malformed one came before the reply: restore chunk of "
+                                  "iteration 1 at tick 20: chunk sizes do not match its count"),
+            std::string::npos)
+      << r.node.message();
+}
+
+TEST(ControllerNode, RestoreChunksBeforeTheReplyAreBounded) {
+  Rig r;
+  r.node.start(r.clock.now);
+  const auto c = protocol::to_chunks("r", stored(1, r.n))[0];
+  for (int i = 0; i < 1000; ++i) r.node.on_restore(c, r.clock.now);
+  // n = 50: one chunk per restore; 2 + 8 kept, the others rejected.
+  EXPECT_EQ(r.node.memory_filter().count(Reject::Stale), 1000 - 10);
+  r.node.on_reply(r.reply(RESUME_RESUME, 1, 2), r.clock.now);
+  ASSERT_TRUE(r.node.resumed());  // the first kept one completes it
+  EXPECT_EQ(r.node.first(), 2);
+}
+
 TEST(ControllerNode, IncompleteRestoreExitsWith5AfterTheTimeout) {
   Rig r;
   r.node.start(r.clock.now);

@@ -408,7 +408,9 @@ TEST_F(MemoryNodeTest, NothingIsCommittedWithoutTheSummaryOrEveryChunk) {
   traces(trace("r", 1, kN));
   node->on_timer(clock.advance(60s));
   EXPECT_TRUE(committed.sent_.empty());
-  EXPECT_FALSE(node->next_deadline());
+  // (Only the expiry of the buffered iteration, 120 s after its last sample.)
+  ASSERT_TRUE(node->next_deadline());
+  EXPECT_EQ(*node->next_deadline(), clock.now + 60s);
   summary("r", make_figures(1));
   const auto c = one_commit();
   EXPECT_TRUE(c.ok());
@@ -467,45 +469,179 @@ TEST_F(MemoryNodeTest, ResendOfACommittedIterationIsConfirmedNeverRewritten) {
   EXPECT_EQ(node->totals().commits, 1);
 }
 
-TEST_F(MemoryNodeTest, InvalidChunkOrNonFiniteSummaryFailsTheIteration) {
+// Issue 10, defect 2: one malformed chunk (or a non-finite summary) used to fail its iteration
+// (LearningCommitted ok = false, what was buffered dropped): a controller waiting for that
+// commit exits 5. Anyone on the domain can write one: it is rejected and counted, nothing else.
+TEST_F(MemoryNodeTest, MalformedChunkOrNonFiniteSummaryIsRejectedAndFailsNothing) {
   ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
-  auto cs = fp::to_chunks("r", make_lt(0), kChunkTicks);
-  cs[1].total_ticks(kN + 5);
+  const auto lt0 = make_lt(0);
+  auto cs = fp::to_chunks("r", lt0, kChunkTicks);
   node->handle(cs[0], clock.now);
-  node->handle(cs[1], clock.now);
-  auto c = one_commit();
-  EXPECT_FALSE(c.ok());
-  EXPECT_EQ(c.iteration(), 0);
-  EXPECT_EQ(c.message().to_string().rfind("learning chunk at tick 40 rejected: total_ticks", 0),
-            0u)
-      << c.message().to_string();
-  EXPECT_EQ(node->filter().count(Reject::Malformed), 1);
-  EXPECT_EQ(node->pending(), 0u);  // what was buffered of it is dropped
-
-  // A chunk with a NaN: invalid too.
-  auto nan = fp::to_chunks("r", make_lt(0), kChunkTicks);
-  auto th = nan[2].theta();
-  th[3] = std::numeric_limits<double>::quiet_NaN();
-  nan[2].theta(th);
-  node->handle(nan[2], clock.now);
-  c = one_commit();
-  EXPECT_FALSE(c.ok());
-  EXPECT_NE(c.message().to_string().find("non-finite"), std::string::npos);
-  EXPECT_EQ(node->filter().count(Reject::Malformed), 2);
-
+  auto bad = cs[1];
+  bad.total_ticks(kN + 5);
+  node->handle(bad, clock.now);
+  auto mismatch = cs[1];
+  mismatch.count(mismatch.count() - 1);  // count does not match its sequences
+  node->handle(mismatch, clock.now);
+  auto overflow = cs[1];
+  overflow.first_tick(2147483647);  // defect 1: first_tick + count overflowed
+  overflow.count(1);
+  overflow.theta().resize(kRules);
+  overflow.delta().resize(1);
+  node->handle(overflow, clock.now);
+  auto nan = cs[2];
+  nan.theta()[3] = std::numeric_limits<double>::quiet_NaN();
+  node->handle(nan, clock.now);
   auto f = make_figures(0);
   f.J = std::numeric_limits<double>::infinity();
   summary("r", f);
-  c = one_commit();
-  EXPECT_FALSE(c.ok());
-  EXPECT_EQ(c.message().to_string(), "summary of iteration 0 has non-finite numbers: rejected");
+  EXPECT_TRUE(committed.sent_.empty());  // nothing failed
+  EXPECT_EQ(node->filter().count(Reject::Malformed), 4);
   EXPECT_EQ(node->filter().count(Reject::NonFinite), 1);
-  EXPECT_EQ(store.last_committed("r"), -1);
-  EXPECT_EQ(node->totals().failed, 3);
+  EXPECT_EQ(node->pending(), 1u);  // what was buffered of it is kept
+  EXPECT_EQ(node->totals().failed, 0);
 
-  // Sent again correctly: committed.
+  // The real samples: committed, with the chunk buffered before the junk.
+  traces(trace("r", 0, kN));
+  summary("r", make_figures(0));
+  node->handle(cs[1], clock.now);
+  node->handle(cs[2], clock.now);
+  const auto c = one_commit();
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.checksum(), fjm::checksum(lt0));
+  EXPECT_EQ(store.last_committed("r"), 0);
+}
+
+TEST_F(MemoryNodeTest, MalformedChunkOfAFutureIterationAllocatesNothing) {
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  auto c = fp::to_chunks("r", make_lt(3), kChunkTicks)[0];
+  c.delta().resize(5000);  // count 40, 5000 delta values
+  node->handle(c, clock.now);
+  EXPECT_EQ(node->filter().count(Reject::Malformed), 1);
+  EXPECT_EQ(node->pending(), 0u);
+  EXPECT_TRUE(committed.sent_.empty());
+}
+
+// ---- bounded buffers (issue 10, defect 3) -----------------------------------------------------
+
+TEST_F(MemoryNodeTest, SamplesBeyondTheWindowAreRejectedNotBuffered) {
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  // last = -1: iterations 0 .. 0 + window (4) may be buffered.
+  for (int k = 0; k < 200; ++k) {
+    node->handle(trace_at("r", k, 10), clock.now);
+    summary("r", make_figures(k));
+    node->handle(fp::to_chunks("r", make_lt(k), kChunkTicks)[0], clock.now);
+  }
+  EXPECT_EQ(node->pending(), 5u);
+  EXPECT_EQ(node->filter().count(Reject::OutOfRange), 3 * 195);
+  EXPECT_TRUE(committed.sent_.empty());
+  // The window moves with the commits.
+  iteration("r", make_lt(0));
+  ASSERT_TRUE(one_commit().ok());
+  node->handle(trace_at("r", 5, 10), clock.now);
+  EXPECT_EQ(node->pending(), 5u);  // 1..5
+  node->handle(trace_at("r", 6, 10), clock.now);
+  EXPECT_EQ(node->filter().count(Reject::OutOfRange), 3 * 195 + 1);
+  // Chunks of an iteration older than the last committed: not buffered either.
+  iteration("r", make_lt(1));
+  ASSERT_TRUE(one_commit().ok());
+  node->handle(fp::to_chunks("r", make_lt(0), kChunkTicks)[0], clock.now);
+  EXPECT_EQ(node->filter().count(Reject::Committed), 1);
+}
+
+TEST_F(MemoryNodeTest, WindowIsAnOption) {
+  MemoryNode::Options o;
+  o.window = 0;
+  make_node(o);
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  node->handle(trace_at("r", 0, 10), clock.now);
+  node->handle(trace_at("r", 1, 10), clock.now);
+  EXPECT_EQ(node->pending(), 1u);
+  EXPECT_EQ(node->filter().count(Reject::OutOfRange), 1);
+}
+
+TEST_F(MemoryNodeTest, AtMostMaxPendingIterationsTheLeastRecentlyFedIsDropped) {
+  MemoryNode::Options o;
+  o.max_pending = 3;
+  make_node(o);
+  const std::string y2 = scenario_text(2.5), h2 = hash_of(y2);
+  ASSERT_EQ(resume("a", yaml, hash).status(), RESUME_NEW_RUN);
+  ASSERT_EQ(resume("b", y2, h2).status(), RESUME_NEW_RUN);
+  node->handle(trace_at("a", 0, 10), clock.advance(1ms));
+  node->handle(trace_at("a", 1, 10), clock.advance(1ms));
+  node->handle(trace_at("b", 0, 10), clock.advance(1ms));
+  node->handle(trace_at("a", 0, 20), clock.advance(1ms));  // a/0 fed again: a/1 is the oldest
+  EXPECT_EQ(node->pending(), 3u);
+  node->handle(trace_at("b", 1, 10), clock.advance(1ms));  // a new one: a/1 dropped
+  EXPECT_EQ(node->pending(), 3u);
+  EXPECT_EQ(node->totals().evicted, 1);
+  for (int k = 2; k < 5; ++k) node->handle(trace_at("b", k, 10), clock.advance(1ms));
+  EXPECT_EQ(node->pending(), 3u);
+  EXPECT_EQ(node->totals().evicted, 4);
+  // What is left still commits when it completes (b/0 was dropped: a/0 was fed since).
+  iteration("a", make_lt(0));
+  EXPECT_TRUE(one_commit().ok());
+  EXPECT_EQ(store.last_committed("a"), 0);
+  const auto lines = node->totals_lines();
+  EXPECT_NE(lines[0].find("dropped for newer ones"), std::string::npos) << lines[0];
+}
+
+TEST_F(MemoryNodeTest, IterationWithoutASampleForTheExpiryIsDropped) {
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  traces(trace("r", 0, 50));
+  node->handle(fp::to_chunks("r", make_lt(1), kChunkTicks)[0], clock.now);
+  EXPECT_EQ(node->pending(), 2u);
+  ASSERT_TRUE(node->next_deadline());
+  EXPECT_EQ(*node->next_deadline(), clock.now + 120s);
+  node->on_timer(clock.advance(60s));
+  node->handle(trace_at("r", 0, 60), clock.now);  // progress: iteration 0 lives on
+  node->on_timer(clock.advance(60s));  // iteration 1: 120 s without a sample
+  EXPECT_EQ(node->pending(), 1u);
+  EXPECT_EQ(node->totals().expired, 1);
+  EXPECT_EQ(*node->next_deadline(), clock.now + 60s);
+  node->on_timer(clock.advance(60s));
+  EXPECT_EQ(node->pending(), 0u);
+  EXPECT_EQ(node->totals().expired, 2);
+  EXPECT_FALSE(node->next_deadline());
+  EXPECT_TRUE(committed.sent_.empty());
+  EXPECT_NE(node->totals_lines()[0].find("2 buffered iterations expired"), std::string::npos);
+  // Sent again in full: committed.
   iteration("r", make_lt(0));
   EXPECT_TRUE(one_commit().ok());
+}
+
+TEST_F(MemoryNodeTest, PendingExpiryIsAnOption) {
+  MemoryNode::Options o;
+  o.pending_expiry = 5s;
+  make_node(o);
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  node->handle(trace_at("r", 0, 10), clock.now);
+  EXPECT_EQ(*node->next_deadline(), clock.now + 5s);
+  node->on_timer(clock.advance(5s));
+  EXPECT_EQ(node->pending(), 0u);
+}
+
+TEST_F(MemoryNodeTest, UnknownRunIdsAreRememberedUpToTheCap) {
+  MemoryNode::Options o;
+  o.max_unknown = 8;
+  make_node(o);
+  for (int i = 0; i < 1000; ++i) node->handle(trace_at("x" + std::to_string(i), 0, 10), clock.now);
+  EXPECT_EQ(node->filter().count(Reject::UnknownRun), 1000);
+  EXPECT_EQ(node->pending(), 0u);
+  // A run created after it was looked up as unknown is known at once.
+  ASSERT_EQ(resume("x999", yaml, hash).status(), RESUME_NEW_RUN);
+  node->handle(trace_at("x999", 0, 10), clock.now);
+  EXPECT_EQ(node->pending(), 1u);
+}
+
+TEST_F(MemoryNodeTest, HeldRepliesAreCapped) {
+  MemoryNode::Options o;
+  o.max_held = 4;
+  make_node(o);
+  reply.matched_ = 0;  // no reader: replies are held
+  for (int i = 0; i < 6; ++i) node->handle(request("h" + std::to_string(i), yaml, hash), clock.now);
+  EXPECT_EQ(reply.sent_.size(), 5u);  // the fifth held one sent them all; the sixth is held
+  EXPECT_TRUE(node->holding_replies());
 }
 
 TEST_F(MemoryNodeTest, TraceGraceWaitsForTheTailAndCommitsAtTheDeadline) {

@@ -97,8 +97,30 @@ void ControllerNode::accept_reply(const ResumeReply& r, TimePoint now) {
 
 void ControllerNode::on_restore(const LearningChunk& c, TimePoint now) {
   if (!memory_filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
+  // Every field checked before the chunk is kept or indexed (issue 10: a malformed chunk crashed
+  // the controller, or ended the run). Only a malformed chunk of the restore this controller
+  // is waiting for fails the resume; any other one is rejected and counted.
+  if (std::string why = proto::check_chunk(c, n_ + 1); !why.empty()) {
+    const std::string what = "restore chunk of iteration " + std::to_string(c.iteration()) +
+                             " at tick " + std::to_string(c.first_tick()) + ": " + why;
+    if (phase_ == Phase::Restoring && c.iteration() == assembler_.iteration())
+      return fail(kExitMemoryError, "bad restore chunk from the memory (" + what + ")");
+    if (phase_ == Phase::Discovering || phase_ == Phase::Requesting) restore_malformed_ = what;
+    memory_filter_.reject(Reject::Malformed, cfg_.run_id, what + " (rejected)",
+                          spdlog::level::warn);
+    return;
+  }
   if (phase_ == Phase::Discovering || phase_ == Phase::Requesting) {
-    early_restore_.push_back(c);  // the reply may come after its chunks
+    // The reply may come after its chunks: kept, as many as a whole restore has (twice over).
+    const std::size_t whole = std::size_t(n_ + proto::kChunkTicks) / proto::kChunkTicks;
+    if (early_restore_.size() >= 2 * whole + 8) {
+      memory_filter_.reject(Reject::Stale, cfg_.run_id,
+                            "restore chunk before the reply: " + std::to_string(early_restore_.size()) +
+                                " kept already (rejected)",
+                            spdlog::level::warn);
+      return;
+    }
+    early_restore_.push_back(c);
     return;
   }
   if (phase_ != Phase::Restoring) {
@@ -111,7 +133,7 @@ void ControllerNode::on_restore(const LearningChunk& c, TimePoint now) {
 void ControllerNode::add_restore(const LearningChunk& c, TimePoint now) {
   std::string why;
   switch (assembler_.add(c, &why)) {
-    case proto::ChunkAssembler::Added::Invalid:
+    case proto::ChunkAssembler::Added::Invalid:  // (checked in on_restore: cannot happen)
       return fail(kExitMemoryError, "bad restore chunk from the memory: " + why);
     case proto::ChunkAssembler::Added::Duplicate:
       memory_filter_.reject(Reject::Duplicate, cfg_.run_id,
@@ -284,7 +306,11 @@ void ControllerNode::on_timer(TimePoint now) {
       if (now > restore_deadline_)
         fail(kExitMemoryError, "the learning memory sent " + std::to_string(assembler_.received()) +
                                    " of " + std::to_string(n_ + 1) + " stored samples of iteration " +
-                                   std::to_string(assembler_.iteration()));
+                                   std::to_string(assembler_.iteration()) +
+                                   (restore_malformed_.empty()
+                                        ? std::string()
+                                        : " (a malformed one came before the reply: " +
+                                              restore_malformed_ + ")"));
       return;
     case Phase::WaitingPlant:
       if (io_.trial.matched() > 0 && io_.command.matched() > 0 && io_.state.matched() > 0) {

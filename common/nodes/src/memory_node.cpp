@@ -58,6 +58,9 @@ MemoryNode::RunState* MemoryNode::lookup(const std::string& run_id) {
   if (unknown_.count(run_id)) return nullptr;
   auto info = store_.find_run(run_id);
   if (!info) {
+    // Remembered to spare the store a query per sample; a flood of made-up run ids only clears
+    // the set now and then.
+    if (unknown_.size() >= std::max<std::size_t>(options_.max_unknown, 1)) unknown_.clear();
     unknown_.insert(run_id);
     return nullptr;
   }
@@ -65,14 +68,54 @@ MemoryNode::RunState* MemoryNode::lookup(const std::string& run_id) {
   return &runs_.emplace(run_id, std::move(st)).first->second;
 }
 
-MemoryNode::Pending& MemoryNode::pending(const std::string& run_id, int k, const RunState& run) {
+bool MemoryNode::in_window(const RunState& run, int k) const {
+  return k >= 0 && k >= run.last && k - 1 - options_.window <= run.last;
+}
+
+MemoryNode::Pending* MemoryNode::pending(const std::string& run_id, int k, const RunState& run,
+                                         TimePoint now) {
+  if (!in_window(run, k)) return nullptr;
   auto it = pending_.find(Key{run_id, k});
   if (it == pending_.end()) {
-    Pending p;
-    p.chunks = fp::ChunkAssembler(run_id, k, run.info.n_ticks);
-    it = pending_.emplace(Key{run_id, k}, std::move(p)).first;
+    while (!pending_.empty() && pending_.size() >= std::max<std::size_t>(options_.max_pending, 1)) {
+      auto oldest = pending_.begin();
+      for (auto j = pending_.begin(); j != pending_.end(); ++j)
+        if (j->second.last_sample < oldest->second.last_sample) oldest = j;
+      drop(oldest->first, false);
+    }
+    it = pending_.emplace(Key{run_id, k}, Pending{}).first;
   }
-  return it->second;
+  it->second.last_sample = now;
+  return &it->second;
+}
+
+// An iteration that will not complete (no sample for pending_expiry, or room for a newer one):
+// its buffer is freed, counted, the first one logged (the others at debug level).
+void MemoryNode::drop(const Key& key, bool expired) {
+  auto it = pending_.find(key);
+  if (it == pending_.end()) return;
+  const Pending& p = it->second;
+  const long dropped = ++(expired ? totals_.expired : totals_.evicted);
+  const auto level = dropped == 1 ? spdlog::level::warn : spdlog::level::debug;
+  spdlog::log(level,
+              "run '{}' iteration {}: dropped what was buffered of it ({}; {} learning samples, "
+              "{} trace rows, {}){}",
+              key.first, key.second,
+              expired ? "no sample for " + std::to_string(options_.pending_expiry.count()) + " ms"
+                      : "room for a newer iteration, at most " +
+                            std::to_string(options_.max_pending) + " buffered",
+              p.has_chunks ? p.chunks.received() : 0, p.traces.size(),
+              p.summary ? "a summary" : "no summary",
+              dropped == 1 ? " [further ones at debug level]" : "");
+  erase_pending(key);
+}
+
+void MemoryNode::expire(TimePoint now) {
+  if (options_.pending_expiry.count() <= 0) return;
+  std::vector<Key> old;
+  for (const auto& [key, p] : pending_)
+    if (now - p.last_sample >= options_.pending_expiry) old.push_back(key);
+  for (const auto& key : old) drop(key, true);
 }
 
 void MemoryNode::erase_pending(const Key& key) {
@@ -231,7 +274,11 @@ void MemoryNode::resume(const ResumeRequest& req, TimePoint now) {
 
 void MemoryNode::remember_and_send(const std::string& id, const ResumeReply& reply,
                                    TimePoint now) {
-  if (reply.request_id() != 0) answered_[id] = reply;
+  if (reply.request_id() != 0) {
+    if (!answered_.count(id) && answered_.size() >= std::max<std::size_t>(options_.max_answered, 1))
+      answered_.erase(answered_.begin());  // a flood of run ids: forget one (it is asked again)
+    answered_[id] = reply;
+  }
   send_reply(reply, now);
 }
 
@@ -265,6 +312,10 @@ void MemoryNode::send_reply(ResumeReply reply, TimePoint now) {
   h.reply = std::move(reply);
   held_.push_back(std::move(h));
   flush_held(now, false);
+  if (held_.size() > std::max<std::size_t>(options_.max_held, 1)) {
+    spdlog::warn("{} replies held for their readers: sending them without waiting", held_.size());
+    flush_held(now, true);
+  }
 }
 
 // Sends the held replies in request order: each when its reader is matched, or match_wait passed
@@ -332,13 +383,19 @@ void MemoryNode::handle(const IterationSummary& s, TimePoint now) {
       // Transient local: a (re)started memory receives the summaries of committed iterations.
       return filter_.reject(Reject::Committed, id, "summary, " + it_str(k));
     }
-    if (!fp::all_finite(s)) {
-      filter_.reject(Reject::NonFinite, id, "summary, " + it_str(k));  // logged just below
-      return fail_iteration(id, k, "summary of iteration " + std::to_string(k) +
-                                       " has non-finite numbers: rejected");
-    }
-    Pending& p = pending(id, k, *run);
-    p.summary = s;
+    // A malformed sample is rejected and counted; it fails no iteration (anyone can write one).
+    if (!fp::all_finite(s))
+      return filter_.reject(Reject::NonFinite, id,
+                            "summary of iteration " + std::to_string(k) +
+                                " has non-finite numbers (rejected)",
+                            spdlog::level::err);
+    Pending* p = pending(id, k, *run, now);
+    if (!p)
+      return filter_.reject(Reject::OutOfRange, id,
+                            "summary, " + it_str(k) + " (last committed " +
+                                std::to_string(run->last) + "; rejected)",
+                            spdlog::level::warn);
+    p->summary = s;
     spdlog::debug("run '{}' iteration {}: summary (J = {})", id, k, s.J());
     try_complete(id, k, now, false);
   });
@@ -356,9 +413,28 @@ void MemoryNode::handle(const LearningChunk& c, TimePoint now) {
       return filter_.reject(Reject::OutOfRange, id,
                             "learning chunk of iteration " + std::to_string(k),
                             spdlog::level::warn);
-    Pending& p = pending(id, k, *run);
+    if (k < run->last)
+      return filter_.reject(Reject::Committed, id, "learning chunk, " + it_str(k),
+                            spdlog::level::info);
+    // Every field checked before anything is buffered or allocated; a malformed chunk fails no
+    // iteration (it may come from anyone on the domain) and drops nothing buffered.
+    if (std::string why = fp::check_chunk(c, run->info.n_ticks + 1); !why.empty())
+      return filter_.reject(Reject::Malformed, id,
+                            "learning chunk, " + it_str(k) + ", tick " +
+                                std::to_string(c.first_tick()) + ": " + why + " (rejected)",
+                            spdlog::level::err);
+    Pending* p = pending(id, k, *run, now);
+    if (!p)
+      return filter_.reject(Reject::OutOfRange, id,
+                            "learning chunk, " + it_str(k) + " (last committed " +
+                                std::to_string(run->last) + "; rejected)",
+                            spdlog::level::warn);
+    if (!p->has_chunks) {
+      p->chunks = fp::ChunkAssembler(id, k, run->info.n_ticks);
+      p->has_chunks = true;
+    }
     std::string why;
-    switch (p.chunks.add(c, &why)) {
+    switch (p->chunks.add(c, &why)) {
       case fp::ChunkAssembler::Added::Ok:
         break;
       case fp::ChunkAssembler::Added::Duplicate:
@@ -367,12 +443,10 @@ void MemoryNode::handle(const LearningChunk& c, TimePoint now) {
                                   std::to_string(c.first_tick()),
                               spdlog::level::info);
       case fp::ChunkAssembler::Added::Foreign:  // cannot happen: keyed by (run, iteration)
-        return filter_.reject(Reject::Malformed, id, "learning chunk of another iteration",
-                              spdlog::level::warn);
-      case fp::ChunkAssembler::Added::Invalid:
-        filter_.reject(Reject::Malformed, id, "learning chunk, " + it_str(k));  // logged below
-        return fail_iteration(id, k, "learning chunk at tick " + std::to_string(c.first_tick()) +
-                                         " rejected: " + why);
+      case fp::ChunkAssembler::Added::Invalid:  // cannot happen: checked above
+        return filter_.reject(Reject::Malformed, id,
+                              "learning chunk, " + it_str(k) + ": " + why + " (rejected)",
+                              spdlog::level::err);
     }
     try_complete(id, k, now, false);
   });
@@ -395,7 +469,12 @@ void MemoryNode::handle(const TrackingError& e, TimePoint now) {
       return filter_.reject(Reject::NonFinite, id,
                             "tracking error, " + where + ": time not finite (rejected)",
                             spdlog::level::err);
-    Pending* p = &pending(id, k, *run);
+    Pending* p = pending(id, k, *run, now);
+    if (!p)
+      return filter_.reject(Reject::OutOfRange, id,
+                            "tracking error, " + where + " (last committed " +
+                                std::to_string(run->last) + "; rejected)",
+                            spdlog::level::warn);
     if (!p->traces.empty() && e.tick() <= p->traces.back().tick) {
       // The controller restarted this iteration: the buffered trace belongs to the dead attempt.
       // (Only the trace: the summary and the learning samples of a restarted iteration are the
@@ -429,7 +508,7 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
     return;
   }
   Pending& p = it->second;
-  if (!p.chunks.complete()) return;
+  if (!p.has_chunks || !p.chunks.complete()) return;
 
   if (k <= run->last) {
     // A resend after a controller restart: confirm against what is stored, never rewrite.
@@ -507,6 +586,7 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
 // ---- time -------------------------------------------------------------------------------------
 
 void MemoryNode::on_timer(TimePoint now) {
+  guarded([&] { expire(now); });
   guarded([&] {
     const std::set<Key> due = waiting_;
     for (const auto& key : due) {
@@ -528,6 +608,8 @@ std::optional<TimePoint> MemoryNode::next_deadline() const {
     if (it != pending_.end() && it->second.ready_since) earliest(deadline_of(it->second));
   }
   if (!held_.empty()) earliest(held_.front().since + options_.match_wait);
+  if (options_.pending_expiry.count() > 0)
+    for (const auto& [key, p] : pending_) earliest(p.last_sample + options_.pending_expiry);
   return t;
 }
 
@@ -545,7 +627,13 @@ std::vector<std::string> MemoryNode::totals_lines() const {
                 std::to_string(totals_.resends) + " resends confirmed, " +
                 std::to_string(totals_.requests) + " resume requests" +
                 (totals_.failed ? ", " + std::to_string(totals_.failed) + " iterations failed"
-                                : std::string()));
+                                : std::string()) +
+                (totals_.expired ? ", " + std::to_string(totals_.expired) +
+                                       " buffered iterations expired"
+                                 : std::string()) +
+                (totals_.evicted ? ", " + std::to_string(totals_.evicted) +
+                                       " buffered iterations dropped for newer ones"
+                                 : std::string()));
   if (filter_.total() == 0)
     out.push_back("totals: no sample ignored or rejected");
   else

@@ -17,6 +17,7 @@ namespace fjm::protocol {
 constexpr int kChunkTicks = 500;
 constexpr int kChunkTheta = kChunkTicks * kRules;  // 5500
 constexpr int kChunkDelta = kChunkTicks;           // 500
+static_assert(kChunkTicks == CHUNK_TICKS && kRules == THETA_DIM, "fjm.idl and the chunk bound");
 
 // fjm::checksum (laws.hpp): the checksum of LearningCommitted.
 std::uint64_t checksum(const LearningTrajectory& lt);

@@ -7,8 +7,10 @@
 //   resume          ResumeRequest with a random nonzero request id, repeated with the same id
 //                   every request_repeat until the ResumeReply with that id comes (within
 //                   memory_timeout, else exit 4); REFUSED: exit 3; NEW_RUN: iteration 0; RESUME:
-//                   the restore chunks of the last committed iteration (a bad one: exit 5; not
-//                   all of them within another memory_timeout: exit 5), then iteration last+1
+//                   the restore chunks of the last committed iteration (a malformed one of that
+//                   iteration: exit 5, saying why; a malformed one of another iteration, or
+//                   before the reply: rejected and counted; not all of them within another
+//                   memory_timeout: exit 5), then iteration last+1
 //   trial k         waits for the plant (logged every plant_wait_log), TrialCommand START with a
 //                   new random attempt id, then one ControlCommand per PlantState of the current
 //                   tick, answered inside on_state (the low-latency path); tracking every
@@ -157,7 +159,8 @@ class ControllerNode {
   std::uint64_t request_id_ = 0;
   ResumeRequest request_;
   std::optional<ResumeReply> reply_;
-  std::deque<LearningChunk> early_restore_;  // restore chunks that came before the reply
+  std::deque<LearningChunk> early_restore_;  // restore chunks that came before the reply (bounded)
+  std::string restore_malformed_;            // why the last malformed one before the reply was
   protocol::ChunkAssembler assembler_;
   std::optional<int> first_;
   int last_ = 0;

@@ -20,7 +20,16 @@
 //    checkpointed after the confirmation.
 //  - Replies are deferred, never waited for: a reply (and its restore chunks) is held until the
 //    reply (restore) outbox reports a matched reader, or `match_wait` passed; on_timer sends it.
-//  - Every ignored or rejected sample goes through the one SampleFilter (counted per reason).
+//  - Every ignored or rejected sample goes through the one SampleFilter (counted per reason). A
+//    malformed sample (a chunk whose fields do not fit the run, non-finite numbers) is rejected
+//    and counted, and fails nothing: anyone on the domain can write one, and the controller
+//    would take a failure of its iteration as the end of the run.
+//  - Bounded: a sample buffers its iteration k only for k in [last, last + 1 + window] (last:
+//    a resend of the last committed iteration, confirmed against the store), at most
+//    max_pending iterations over every run (a new one drops the least recently fed), each
+//    dropped after pending_expiry without a new sample; dropped iterations are counted (Totals)
+//    and the first one logged. Run ids that are not in the store are remembered (as unknown) up
+//    to max_unknown, request answers up to max_answered runs, held replies up to max_held.
 #pragma once
 
 #include <chrono>
@@ -51,6 +60,13 @@ class MemoryNode {
     // How long a reply (or its restore chunks) is held for a matched reader before it is sent
     // anyway (the requester's readers may be discovered a little after its request arrived).
     std::chrono::milliseconds match_wait{std::chrono::seconds(10)};
+    // Buffers of iterations that never complete (issue 10): see the header comment.
+    int window = 4;
+    std::size_t max_pending = 16;
+    std::chrono::milliseconds pending_expiry{std::chrono::seconds(120)};
+    std::size_t max_unknown = 256;
+    std::size_t max_answered = 1024;
+    std::size_t max_held = 64;
   };
 
   struct Totals {
@@ -58,6 +74,8 @@ class MemoryNode {
     long resends = 0;   // resends of committed iterations answered (ok or not)
     long requests = 0;  // resume requests handled
     long failed = 0;    // iterations answered with ok = false (resends excluded)
+    long expired = 0;   // buffered iterations dropped after pending_expiry without a sample
+    long evicted = 0;   // buffered iterations dropped for a new one (max_pending)
   };
 
   MemoryNode(LearningStore& store, Outbox<ResumeReply>& reply, Outbox<LearningChunk>& restore,
@@ -107,6 +125,8 @@ class MemoryNode {
     std::vector<TraceRow> traces;
     std::optional<TimePoint> ready_since;  // complete, waiting for the trace tail
     TimePoint last_trace{};
+    TimePoint last_sample{};  // any sample of it (the expiry)
+    bool has_chunks = false;  // `chunks` is allocated at the first learning chunk
   };
   // A reply waiting for its reader, then its restore chunks waiting for theirs.
   struct Held {
@@ -120,7 +140,11 @@ class MemoryNode {
   using Key = std::pair<std::string, int>;
 
   RunState* lookup(const std::string& run_id);
-  Pending& pending(const std::string& run_id, int k, const RunState& run);
+  // The buffer of iteration k (created if needed); nullptr if k is outside the window.
+  Pending* pending(const std::string& run_id, int k, const RunState& run, TimePoint now);
+  bool in_window(const RunState& run, int k) const;
+  void drop(const Key& key, bool expired);
+  void expire(TimePoint now);
   void erase_pending(const Key& key);
   void drop_pending(const std::string& run_id);
   void publish_committed(const std::string& run_id, int k, std::size_t samples,
