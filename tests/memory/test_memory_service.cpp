@@ -9,6 +9,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -154,12 +155,17 @@ class MemoryProcess {
   MemoryProcess(const MemoryProcess&) = delete;
   MemoryProcess& operator=(const MemoryProcess&) = delete;
 
-  void start() {
+  void start(const std::string& log_level = "debug") {
     ASSERT_LT(pid_, 0) << "already running";
     const std::string domain = std::to_string(test_domain());
-    std::vector<std::string> args = {FJM_MEMORY_EXE, "--db",      db_,           "--domain",
-                                      domain,         "--profile", FJM_PROFILE_FILE,
-                                      "--log-level",  "debug"};
+    // FJM_TEST_MEMORY_EXE / FJM_TEST_PROFILE: another binary or profile (e.g. an older build,
+    // to measure a regression by hand).
+    const char* exe_env = std::getenv("FJM_TEST_MEMORY_EXE");
+    const char* profile_env = std::getenv("FJM_TEST_PROFILE");
+    const std::string exe = exe_env && *exe_env ? exe_env : FJM_MEMORY_EXE;
+    const std::string profile = profile_env && *profile_env ? profile_env : FJM_PROFILE_FILE;
+    std::vector<std::string> args = {exe,       "--db",    db_,         "--domain",  domain,
+                                      "--profile", profile, "--log-level", log_level};
     pid_ = fork();
     ASSERT_GE(pid_, 0);
     if (pid_ == 0) {
@@ -171,7 +177,7 @@ class MemoryProcess {
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
-      execv(FJM_MEMORY_EXE, argv.data());
+      execv(args[0].c_str(), argv.data());
       _exit(127);
     }
   }
@@ -200,6 +206,7 @@ class MemoryProcess {
     waitpid(pid_, &status, 0);
     pid_ = -1;
   }
+  pid_t pid() const { return pid_; }
   std::string log_text() const {
     std::ifstream in(log_);
     std::stringstream ss;
@@ -266,6 +273,10 @@ class Controller {
     return reply;
   }
 
+  bool write_chunk(const fjm::LearningChunk& c) { return chunk_.write(c); }
+  bool write_tracking(const fjm::TrackingError& e) { return tracking_.write(e); }
+  bool write_summary(const fjm::IterationSummary& s) { return summary_.write(s); }
+
   void send_trace(const std::string& run, int k, int first, int last, int every) {
     for (int i = first; every > 0 && i <= last; i += every) {
       fjm::TrackingSample s;
@@ -276,7 +287,7 @@ class Controller {
       s.lower = s.y_d - 0.07;
       s.upper = s.y_d + 0.07;
       s.u = s.u_sat = 1.0;
-      if (i == kN) s.u = s.u_sat = std::numeric_limits<double>::quiet_NaN();
+      if (i == last_tick_) s.u = s.u_sat = std::numeric_limits<double>::quiet_NaN();
       EXPECT_TRUE(tracking_.write(fp::to_tracking_error(run, k, s)));
     }
   }
@@ -323,7 +334,22 @@ class Controller {
   ft::Reader<fjm::LearningChunk, fjm::LearningChunkPubSubType> restore_;
   ft::Reader<fjm::LearningCommitted, fjm::LearningCommittedPubSubType> committed_;
   std::uint64_t request_id_ = 0;
+
+ public:
+  int last_tick_ = kN;  // the trace's last tick (n of the run)
 };
+
+// VmRSS and VmHWM (peak) of a process [kB] (/proc/PID/status); -1 if unreadable.
+std::pair<long, long> rss_kb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  long rss = -1, hwm = -1;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) rss = std::stol(line.substr(6));
+    if (line.rfind("VmHWM:", 0) == 0) hwm = std::stol(line.substr(6));
+  }
+  return {rss, hwm};
+}
 
 long long count(const std::string& db, const std::string& sql) {
   SQLite::Database d(db, SQLite::OPEN_READONLY);
@@ -641,4 +667,90 @@ TEST_F(MemoryService, ResumeOfA30001TickIteration) {
   const auto at = log.find("restored iteration");
   if (at != std::string::npos)
     std::printf("[ timing ] memory: %s\n", log.substr(at, log.find('\n', at) - at).c_str());
+}
+
+// Issue 10, defect 3: junk samples of iterations that never complete were buffered for ever
+// (fjm-memory's RSS 21 MB -> 115 MB after 200 chunks of 200 iterations, 209 MB after 200 tracking
+// errors of 200 iterations, on a 10 001-tick run). Now at most a window of iterations is
+// buffered: the RSS stays bounded (goal < 64 MB), and the real iteration still commits.
+TEST_F(MemoryService, FloodOfJunkSamplesKeepsTheMemoryBounded) {
+  const std::string text = scenario_text(2.0, "{T: 1.0, dt: 0.0001, Ts: 0.9, iterations: 500}");
+  const int n = fjm::parse_scenario(text).timing.ticks();
+  ASSERT_EQ(n, 10000);
+  memory.start("info");
+  Controller ctl;
+  ctl.last_tick_ = n;
+  ASSERT_TRUE(ctl.wait_for_memory());
+  ASSERT_EQ(ctl.resume("flood", text, hash_of(text)).status(), fjm::RESUME_NEW_RUN);
+  std::this_thread::sleep_for(500ms);
+  const auto [rss0, hwm0] = rss_kb(memory.pid());
+  ASSERT_GT(rss0, 0);
+
+  // 200 tracking errors of 200 iterations, then 200 well-formed chunks of 200 other iterations.
+  for (int k = 1; k <= 200; ++k) {
+    fjm::TrackingSample s{};
+    s.tick = 10;
+    s.t = 0.001;
+    ASSERT_TRUE(ctl.write_tracking(fp::to_tracking_error("flood", k, s)));
+  }
+  const auto junk = make_lt(0, n);
+  for (int k = 201; k <= 400; ++k) {
+    auto c = fp::to_chunks("flood", junk)[0];
+    c.iteration(k);
+    ASSERT_TRUE(ctl.write_chunk(c));
+  }
+  // The real iteration 0 afterwards: its commit says the flood was handled (one chunk writer).
+  const auto lt = make_lt(0, n);
+  const std::size_t from = ctl.commits.size();
+  ctl.send_trace("flood", 0, 0, n, 100);
+  ASSERT_TRUE(ctl.write_summary(fp::to_summary("flood", make_figures(0), n + 1, 0.5)));
+  for (const auto& c : fp::to_chunks("flood", lt)) ASSERT_TRUE(ctl.write_chunk(c));
+  fjm::LearningCommitted c;
+  ASSERT_TRUE(ctl.wait_committed("flood", 0, &c, from, 60s));
+  EXPECT_TRUE(c.ok()) << c.message().to_string();
+  EXPECT_EQ(c.checksum(), fjm::checksum(lt));
+  std::this_thread::sleep_for(1s);
+  const auto [rss1, hwm1] = rss_kb(memory.pid());
+  std::printf("[ rss ] fjm-memory: %.1f MB after the resume; %.1f MB (peak %.1f MB) after 200 "
+              "tracking errors and 200 learning chunks of 400 iterations that never complete\n",
+              rss0 / 1024.0, rss1 / 1024.0, hwm1 / 1024.0);
+  EXPECT_LT(rss1, 64 * 1024) << "fjm-memory RSS " << rss1 << " kB";
+  EXPECT_LT(rss1 - rss0, 32 * 1024) << "fjm-memory grew by " << (rss1 - rss0) << " kB";
+  const int status = memory.stop(SIGTERM);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  const std::string log = memory.log_text();
+  EXPECT_NE(log.find("out of range"), std::string::npos);  // counted in the totals line
+}
+
+// One learning chunk of 80 MB (count 1, 10 million theta values): rejected, and the real
+// iteration commits. Prints fjm-memory's RSS after it.
+TEST_F(MemoryService, OversizedChunkIsRejected) {
+  memory.start("info");
+  Controller ctl;
+  ASSERT_TRUE(ctl.wait_for_memory());
+  ASSERT_EQ(ctl.resume("big", yaml, hash).status(), fjm::RESUME_NEW_RUN);
+  std::this_thread::sleep_for(500ms);
+  const auto [rss0, hwm0] = rss_kb(memory.pid());
+  auto c = fp::to_chunks("big", make_lt(0))[0];
+  c.count(1);
+  c.theta().assign(10'000'000, 0.5);
+  c.delta().assign(1, 0.5);
+  const bool written = ctl.write_chunk(c);  // (the writer may refuse it: then nothing is sent)
+  c = {};
+  const auto lt = make_lt(0);
+  const std::size_t from = ctl.commits.size();
+  ctl.send_iteration("big", lt);
+  fjm::LearningCommitted done;
+  ASSERT_TRUE(ctl.wait_committed("big", 0, &done, from, 60s));
+  EXPECT_TRUE(done.ok()) << done.message().to_string();
+  EXPECT_EQ(done.checksum(), fjm::checksum(lt));
+  std::this_thread::sleep_for(1s);
+  const auto [rss1, hwm1] = rss_kb(memory.pid());
+  std::printf("[ rss ] fjm-memory: %.1f MB after the resume; %.1f MB (peak %.1f MB) after one "
+              "80 MB learning chunk (%s; the memory %s)\n",
+              rss0 / 1024.0, rss1 / 1024.0, hwm1 / 1024.0,
+              written ? "written" : "the writer refused it",
+              memory.log_text().find("malformed") != std::string::npos ? "rejected it as malformed"
+                                                                        : "never saw it");
+  EXPECT_LT(rss1, 64 * 1024) << "fjm-memory RSS " << rss1 << " kB";
 }
