@@ -29,6 +29,9 @@
 
 #include "fjm.h"
 #include "fjmPubSubTypes.h"
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 #include "fjm/protocol.hpp"
 #include "fjm/scenario_io.hpp"
 #include "fjm/store.hpp"
@@ -722,20 +725,69 @@ TEST_F(MemoryService, FloodOfJunkSamplesKeepsTheMemoryBounded) {
   EXPECT_NE(log.find("out of range"), std::string::npos);  // counted in the totals line
 }
 
-// One learning chunk of 80 MB (count 1, 10 million theta values): rejected, and the real
-// iteration commits. Prints fjm-memory's RSS after it.
-TEST_F(MemoryService, OversizedChunkIsRejected) {
+// fjm::LearningChunk as an unbounded type (the IDL before its bounds, or a hostile writer): the
+// same name and encoding, its payload as large as the sample.
+class UnboundedChunkType : public eprosima::fastdds::dds::TopicDataType {
+ public:
+  UnboundedChunkType() {
+    setName("fjm::LearningChunk");
+    m_typeSize = 1024;
+    m_isGetKeyDefined = false;
+  }
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->max_size);
+    eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                               eprosima::fastcdr::Cdr::DDS_CDR);
+    payload->encapsulation =
+        ser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
+    ser.serialize_encapsulation();
+    try {
+      static_cast<fjm::LearningChunk*>(data)->serialize(ser);
+    } catch (eprosima::fastcdr::exception::NotEnoughMemoryException&) {
+      return false;
+    }
+    payload->length = static_cast<uint32_t>(ser.getSerializedDataLength());
+    return true;
+  }
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t*, void*) override { return false; }
+  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
+    return [data] {
+      return static_cast<uint32_t>(
+                 fjm::LearningChunk::getCdrSerializedSize(*static_cast<fjm::LearningChunk*>(data))) +
+             4u;
+    };
+  }
+  void* createData() override { return new fjm::LearningChunk(); }
+  void deleteData(void* data) override { delete static_cast<fjm::LearningChunk*>(data); }
+  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }
+  bool is_bounded() const override { return false; }
+};
+
+// Issue 10, defect 3: one learning chunk of 80 MB (count 1, 10 million theta values) left
+// fjm-memory at 294 MB (here: 19 -> 98 MB, peak 254 MB). With the bounded type its reader drops
+// a sample larger than the bound before it is reassembled; the real iteration still commits.
+TEST_F(MemoryService, OversizedChunkIsDroppedAndTheMemoryStaysSmall) {
   memory.start("info");
   Controller ctl;
   ASSERT_TRUE(ctl.wait_for_memory());
   ASSERT_EQ(ctl.resume("big", yaml, hash).status(), fjm::RESUME_NEW_RUN);
   std::this_thread::sleep_for(500ms);
   const auto [rss0, hwm0] = rss_kb(memory.pid());
-  auto c = fp::to_chunks("big", make_lt(0))[0];
+  fjm::LearningChunk c = fp::to_chunks("big", make_lt(0))[0];
   c.count(1);
   c.theta().assign(10'000'000, 0.5);
   c.delta().assign(1, 0.5);
-  const bool written = ctl.write_chunk(c);  // (the writer may refuse it: then nothing is sent)
+  // The project's own writer refuses it (bounded type) ...
+  EXPECT_FALSE(ctl.write_chunk(c));
+  {
+    // ... a writer of the unbounded type sends it.
+    ft::Participant hostile(test_domain(), FJM_PROFILE_FILE);
+    ft::Writer<fjm::LearningChunk, UnboundedChunkType> w(
+        hostile, fjm::TOPIC_LEARNING_CHUNK, ft::qos_for_topic(fjm::TOPIC_LEARNING_CHUNK));
+    ASSERT_TRUE(w.wait_for_matched(kWait));
+    ASSERT_TRUE(w.write(c));
+    w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(60, 0));
+  }
   c = {};
   const auto lt = make_lt(0);
   const std::size_t from = ctl.commits.size();
@@ -747,10 +799,8 @@ TEST_F(MemoryService, OversizedChunkIsRejected) {
   std::this_thread::sleep_for(1s);
   const auto [rss1, hwm1] = rss_kb(memory.pid());
   std::printf("[ rss ] fjm-memory: %.1f MB after the resume; %.1f MB (peak %.1f MB) after one "
-              "80 MB learning chunk (%s; the memory %s)\n",
-              rss0 / 1024.0, rss1 / 1024.0, hwm1 / 1024.0,
-              written ? "written" : "the writer refused it",
-              memory.log_text().find("malformed") != std::string::npos ? "rejected it as malformed"
-                                                                        : "never saw it");
+              "80 MB learning chunk\n",
+              rss0 / 1024.0, rss1 / 1024.0, hwm1 / 1024.0);
   EXPECT_LT(rss1, 64 * 1024) << "fjm-memory RSS " << rss1 << " kB";
+  EXPECT_LT(hwm1, 64 * 1024) << "fjm-memory peak RSS " << hwm1 << " kB";
 }
