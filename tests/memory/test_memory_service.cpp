@@ -524,16 +524,20 @@ TEST_F(MemoryService, OrderingUnknownRunsAndRestartedIterations) {
   EXPECT_EQ(count(db, "SELECT abort_tick FROM iterations WHERE run_id='r' AND iteration=3"), 400);
   EXPECT_EQ(count(db, "SELECT count(*) FROM traces WHERE run_id='r' AND iteration=3"), 11);
 
-  // A summary with a non-finite number: rejected, and the controller is told.
+  // A summary with a non-finite number: rejected and counted, nothing failed (issue 10: anyone
+  // on the domain can write one, and a failed iteration ends the controller's run); the real
+  // summary then commits the iteration.
   from = ctl.commits.size();
   auto bad = fp::to_summary("r", make_figures(4), kN + 1, 0.5);
   bad.J(std::numeric_limits<double>::infinity());
   ctl.send_iteration("r", make_lt(4), bad, true, 50);
+  EXPECT_FALSE(ctl.wait_committed("r", 4, &c, from, 1s));
+  ASSERT_TRUE(ctl.write_summary(fp::to_summary("r", make_figures(4), kN + 1, 0.5)));
   ASSERT_TRUE(ctl.wait_committed("r", 4, &c, from));
-  EXPECT_FALSE(c.ok());
-  EXPECT_NE(c.message().to_string().find("non-finite"), std::string::npos)
-      << c.message().to_string();
-  EXPECT_EQ(count(db, "SELECT count(*) FROM iterations WHERE run_id='r'"), 4);
+  EXPECT_TRUE(c.ok()) << c.message().to_string();
+  EXPECT_NE(memory.log_text().find("summary of iteration 4 has non-finite numbers (rejected)"),
+            std::string::npos);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM iterations WHERE run_id='r'"), 5);
 }
 
 TEST_F(MemoryService, NewRunArchivesThePreviousHistory) {
