@@ -808,3 +808,33 @@ TEST_F(MemoryService, OversizedChunkIsDroppedAndTheMemoryStaysSmall) {
   EXPECT_LT(rss1, 64 * 1024) << "fjm-memory RSS " << rss1 << " kB";
   EXPECT_LT(hwm1, 64 * 1024) << "fjm-memory peak RSS " << hwm1 << " kB";
 }
+
+// Issue 10, defect 2: one chunk whose count does not match its sequences, for the iteration the
+// controller is about to commit, was answered with LearningCommitted ok = false (the controller
+// then exits 5). Now it is rejected and counted, and the real iteration commits.
+TEST_F(MemoryService, MalformedChunkFailsNothing) {
+  memory.start("info");
+  Controller ctl;
+  ASSERT_TRUE(ctl.wait_for_memory());
+  ASSERT_EQ(ctl.resume("r", yaml, hash).status(), fjm::RESUME_NEW_RUN);
+  auto bad = fp::to_chunks("r", make_lt(0))[1];
+  bad.count(bad.count() - 3);
+  ASSERT_TRUE(ctl.write_chunk(bad));
+  auto overflow = bad;
+  overflow.first_tick(2147483647);  // defect 1: SIGSEGV before
+  overflow.count(1);
+  overflow.theta().resize(fjm::kRules);
+  overflow.delta().resize(1);
+  ASSERT_TRUE(ctl.write_chunk(overflow));
+  EXPECT_FALSE(ctl.wait_committed("r", 0, nullptr, 0, 1s));
+  const auto lt = make_lt(0);
+  ctl.send_iteration("r", lt);
+  fjm::LearningCommitted c;
+  ASSERT_TRUE(ctl.wait_committed("r", 0, &c, 0));
+  EXPECT_TRUE(c.ok()) << c.message().to_string();
+  EXPECT_EQ(c.checksum(), fjm::checksum(lt));
+  const int status = memory.stop(SIGTERM);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_NE(memory.log_text().find("2 malformed"), std::string::npos) << memory.log_text();
+}

@@ -634,6 +634,20 @@ TEST_F(MemoryNodeTest, UnknownRunIdsAreRememberedUpToTheCap) {
   EXPECT_EQ(node->pending(), 1u);
 }
 
+TEST_F(MemoryNodeTest, AnswersAreRememberedForAtMostMaxAnsweredRuns) {
+  MemoryNode::Options o;
+  o.max_answered = 2;
+  make_node(o);
+  ASSERT_EQ(resume("a", yaml, hash, 7).status(), RESUME_NEW_RUN);
+  EXPECT_EQ(resume("a", yaml, hash, 7).status(), RESUME_NEW_RUN);  // remembered: the same answer
+  for (int i = 0; i < 100; ++i)
+    EXPECT_EQ(resume("junk" + std::to_string(i), yaml, "0000000000000000", 8).status(),
+              RESUME_REFUSED);
+  // 'a' was forgotten: the repeat is handled as a request of its own (the run exists: RESUME).
+  EXPECT_EQ(resume("a", yaml, hash, 7).status(), RESUME_RESUME);
+  EXPECT_EQ(store.runs().size(), 1u);
+}
+
 TEST_F(MemoryNodeTest, HeldRepliesAreCapped) {
   MemoryNode::Options o;
   o.max_held = 4;
