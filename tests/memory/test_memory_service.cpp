@@ -9,6 +9,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +29,9 @@
 
 #include "fjm.h"
 #include "fjmPubSubTypes.h"
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 #include "fjm/protocol.hpp"
 #include "fjm/scenario_io.hpp"
 #include "fjm/store.hpp"
@@ -154,12 +158,17 @@ class MemoryProcess {
   MemoryProcess(const MemoryProcess&) = delete;
   MemoryProcess& operator=(const MemoryProcess&) = delete;
 
-  void start() {
+  void start(const std::string& log_level = "debug") {
     ASSERT_LT(pid_, 0) << "already running";
     const std::string domain = std::to_string(test_domain());
-    std::vector<std::string> args = {FJM_MEMORY_EXE, "--db",      db_,           "--domain",
-                                      domain,         "--profile", FJM_PROFILE_FILE,
-                                      "--log-level",  "debug"};
+    // FJM_TEST_MEMORY_EXE / FJM_TEST_PROFILE: another binary or profile (e.g. an older build,
+    // to measure a regression by hand).
+    const char* exe_env = std::getenv("FJM_TEST_MEMORY_EXE");
+    const char* profile_env = std::getenv("FJM_TEST_PROFILE");
+    const std::string exe = exe_env && *exe_env ? exe_env : FJM_MEMORY_EXE;
+    const std::string profile = profile_env && *profile_env ? profile_env : FJM_PROFILE_FILE;
+    std::vector<std::string> args = {exe,       "--db",    db_,         "--domain",  domain,
+                                      "--profile", profile, "--log-level", log_level};
     pid_ = fork();
     ASSERT_GE(pid_, 0);
     if (pid_ == 0) {
@@ -171,7 +180,7 @@ class MemoryProcess {
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
-      execv(FJM_MEMORY_EXE, argv.data());
+      execv(args[0].c_str(), argv.data());
       _exit(127);
     }
   }
@@ -200,6 +209,7 @@ class MemoryProcess {
     waitpid(pid_, &status, 0);
     pid_ = -1;
   }
+  pid_t pid() const { return pid_; }
   std::string log_text() const {
     std::ifstream in(log_);
     std::stringstream ss;
@@ -266,6 +276,10 @@ class Controller {
     return reply;
   }
 
+  bool write_chunk(const fjm::LearningChunk& c) { return chunk_.write(c); }
+  bool write_tracking(const fjm::TrackingError& e) { return tracking_.write(e); }
+  bool write_summary(const fjm::IterationSummary& s) { return summary_.write(s); }
+
   void send_trace(const std::string& run, int k, int first, int last, int every) {
     for (int i = first; every > 0 && i <= last; i += every) {
       fjm::TrackingSample s;
@@ -276,7 +290,7 @@ class Controller {
       s.lower = s.y_d - 0.07;
       s.upper = s.y_d + 0.07;
       s.u = s.u_sat = 1.0;
-      if (i == kN) s.u = s.u_sat = std::numeric_limits<double>::quiet_NaN();
+      if (i == last_tick_) s.u = s.u_sat = std::numeric_limits<double>::quiet_NaN();
       EXPECT_TRUE(tracking_.write(fp::to_tracking_error(run, k, s)));
     }
   }
@@ -323,7 +337,22 @@ class Controller {
   ft::Reader<fjm::LearningChunk, fjm::LearningChunkPubSubType> restore_;
   ft::Reader<fjm::LearningCommitted, fjm::LearningCommittedPubSubType> committed_;
   std::uint64_t request_id_ = 0;
+
+ public:
+  int last_tick_ = kN;  // the trace's last tick (n of the run)
 };
+
+// VmRSS and VmHWM (peak) of a process [kB] (/proc/PID/status); -1 if unreadable.
+std::pair<long, long> rss_kb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  long rss = -1, hwm = -1;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) rss = std::stol(line.substr(6));
+    if (line.rfind("VmHWM:", 0) == 0) hwm = std::stol(line.substr(6));
+  }
+  return {rss, hwm};
+}
 
 long long count(const std::string& db, const std::string& sql) {
   SQLite::Database d(db, SQLite::OPEN_READONLY);
@@ -495,16 +524,20 @@ TEST_F(MemoryService, OrderingUnknownRunsAndRestartedIterations) {
   EXPECT_EQ(count(db, "SELECT abort_tick FROM iterations WHERE run_id='r' AND iteration=3"), 400);
   EXPECT_EQ(count(db, "SELECT count(*) FROM traces WHERE run_id='r' AND iteration=3"), 11);
 
-  // A summary with a non-finite number: rejected, and the controller is told.
+  // A summary with a non-finite number: rejected and counted, nothing failed (issue 10: anyone
+  // on the domain can write one, and a failed iteration ends the controller's run); the real
+  // summary then commits the iteration.
   from = ctl.commits.size();
   auto bad = fp::to_summary("r", make_figures(4), kN + 1, 0.5);
   bad.J(std::numeric_limits<double>::infinity());
   ctl.send_iteration("r", make_lt(4), bad, true, 50);
+  EXPECT_FALSE(ctl.wait_committed("r", 4, &c, from, 1s));
+  ASSERT_TRUE(ctl.write_summary(fp::to_summary("r", make_figures(4), kN + 1, 0.5)));
   ASSERT_TRUE(ctl.wait_committed("r", 4, &c, from));
-  EXPECT_FALSE(c.ok());
-  EXPECT_NE(c.message().to_string().find("non-finite"), std::string::npos)
-      << c.message().to_string();
-  EXPECT_EQ(count(db, "SELECT count(*) FROM iterations WHERE run_id='r'"), 4);
+  EXPECT_TRUE(c.ok()) << c.message().to_string();
+  EXPECT_NE(memory.log_text().find("summary of iteration 4 has non-finite numbers (rejected)"),
+            std::string::npos);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM iterations WHERE run_id='r'"), 5);
 }
 
 TEST_F(MemoryService, NewRunArchivesThePreviousHistory) {
@@ -641,4 +674,167 @@ TEST_F(MemoryService, ResumeOfA30001TickIteration) {
   const auto at = log.find("restored iteration");
   if (at != std::string::npos)
     std::printf("[ timing ] memory: %s\n", log.substr(at, log.find('\n', at) - at).c_str());
+}
+
+// Issue 10, defect 3: junk samples of iterations that never complete were buffered for ever
+// (fjm-memory's RSS 21 MB -> 115 MB after 200 chunks of 200 iterations, 209 MB after 200 tracking
+// errors of 200 iterations, on a 10 001-tick run). Now at most a window of iterations is
+// buffered: the RSS stays bounded (goal < 64 MB), and the real iteration still commits.
+TEST_F(MemoryService, FloodOfJunkSamplesKeepsTheMemoryBounded) {
+  const std::string text = scenario_text(2.0, "{T: 1.0, dt: 0.0001, Ts: 0.9, iterations: 500}");
+  const int n = fjm::parse_scenario(text).timing.ticks();
+  ASSERT_EQ(n, 10000);
+  memory.start("info");
+  Controller ctl;
+  ctl.last_tick_ = n;
+  ASSERT_TRUE(ctl.wait_for_memory());
+  ASSERT_EQ(ctl.resume("flood", text, hash_of(text)).status(), fjm::RESUME_NEW_RUN);
+  std::this_thread::sleep_for(500ms);
+  const auto [rss0, hwm0] = rss_kb(memory.pid());
+  ASSERT_GT(rss0, 0);
+
+  // 200 tracking errors of 200 iterations, then 200 well-formed chunks of 200 other iterations.
+  for (int k = 1; k <= 200; ++k) {
+    fjm::TrackingSample s{};
+    s.tick = 10;
+    s.t = 0.001;
+    ASSERT_TRUE(ctl.write_tracking(fp::to_tracking_error("flood", k, s)));
+  }
+  const auto junk = make_lt(0, n);
+  for (int k = 201; k <= 400; ++k) {
+    auto c = fp::to_chunks("flood", junk)[0];
+    c.iteration(k);
+    ASSERT_TRUE(ctl.write_chunk(c));
+  }
+  // The real iteration 0 afterwards: its commit says the flood was handled (one chunk writer).
+  const auto lt = make_lt(0, n);
+  const std::size_t from = ctl.commits.size();
+  ctl.send_trace("flood", 0, 0, n, 100);
+  ASSERT_TRUE(ctl.write_summary(fp::to_summary("flood", make_figures(0), n + 1, 0.5)));
+  for (const auto& c : fp::to_chunks("flood", lt)) ASSERT_TRUE(ctl.write_chunk(c));
+  fjm::LearningCommitted c;
+  ASSERT_TRUE(ctl.wait_committed("flood", 0, &c, from, 60s));
+  EXPECT_TRUE(c.ok()) << c.message().to_string();
+  EXPECT_EQ(c.checksum(), fjm::checksum(lt));
+  std::this_thread::sleep_for(1s);
+  const auto [rss1, hwm1] = rss_kb(memory.pid());
+  std::printf("[ rss ] fjm-memory: %.1f MB after the resume; %.1f MB (peak %.1f MB) after 200 "
+              "tracking errors and 200 learning chunks of 400 iterations that never complete\n",
+              rss0 / 1024.0, rss1 / 1024.0, hwm1 / 1024.0);
+  EXPECT_LT(rss1, 64 * 1024) << "fjm-memory RSS " << rss1 << " kB";
+  EXPECT_LT(rss1 - rss0, 32 * 1024) << "fjm-memory grew by " << (rss1 - rss0) << " kB";
+  const int status = memory.stop(SIGTERM);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  const std::string log = memory.log_text();
+  EXPECT_NE(log.find("out of range"), std::string::npos);  // counted in the totals line
+}
+
+// fjm::LearningChunk as an unbounded type (the IDL before its bounds, or a hostile writer): the
+// same name and encoding, its payload as large as the sample.
+class UnboundedChunkType : public eprosima::fastdds::dds::TopicDataType {
+ public:
+  UnboundedChunkType() {
+    setName("fjm::LearningChunk");
+    m_typeSize = 1024;
+    m_isGetKeyDefined = false;
+  }
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->max_size);
+    eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                               eprosima::fastcdr::Cdr::DDS_CDR);
+    payload->encapsulation =
+        ser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
+    ser.serialize_encapsulation();
+    try {
+      static_cast<fjm::LearningChunk*>(data)->serialize(ser);
+    } catch (eprosima::fastcdr::exception::NotEnoughMemoryException&) {
+      return false;
+    }
+    payload->length = static_cast<uint32_t>(ser.getSerializedDataLength());
+    return true;
+  }
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t*, void*) override { return false; }
+  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
+    return [data] {
+      return static_cast<uint32_t>(
+                 fjm::LearningChunk::getCdrSerializedSize(*static_cast<fjm::LearningChunk*>(data))) +
+             4u;
+    };
+  }
+  void* createData() override { return new fjm::LearningChunk(); }
+  void deleteData(void* data) override { delete static_cast<fjm::LearningChunk*>(data); }
+  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }
+  bool is_bounded() const override { return false; }
+};
+
+// Issue 10, defect 3: one learning chunk of 80 MB (count 1, 10 million theta values) left
+// fjm-memory at 294 MB (here: 19 -> 98 MB, peak 254 MB). With the bounded type its reader drops
+// a sample larger than the bound before it is reassembled; the real iteration still commits.
+TEST_F(MemoryService, OversizedChunkIsDroppedAndTheMemoryStaysSmall) {
+  memory.start("info");
+  Controller ctl;
+  ASSERT_TRUE(ctl.wait_for_memory());
+  ASSERT_EQ(ctl.resume("big", yaml, hash).status(), fjm::RESUME_NEW_RUN);
+  std::this_thread::sleep_for(500ms);
+  const auto [rss0, hwm0] = rss_kb(memory.pid());
+  fjm::LearningChunk c = fp::to_chunks("big", make_lt(0))[0];
+  c.count(1);
+  c.theta().assign(10'000'000, 0.5);
+  c.delta().assign(1, 0.5);
+  // The project's own writer refuses it (bounded type) ...
+  EXPECT_FALSE(ctl.write_chunk(c));
+  {
+    // ... a writer of the unbounded type sends it.
+    ft::Participant hostile(test_domain(), FJM_PROFILE_FILE);
+    ft::Writer<fjm::LearningChunk, UnboundedChunkType> w(
+        hostile, fjm::TOPIC_LEARNING_CHUNK, ft::qos_for_topic(fjm::TOPIC_LEARNING_CHUNK));
+    ASSERT_TRUE(w.wait_for_matched(kWait));
+    ASSERT_TRUE(w.write(c));
+    w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(60, 0));
+  }
+  c = {};
+  const auto lt = make_lt(0);
+  const std::size_t from = ctl.commits.size();
+  ctl.send_iteration("big", lt);
+  fjm::LearningCommitted done;
+  ASSERT_TRUE(ctl.wait_committed("big", 0, &done, from, 60s));
+  EXPECT_TRUE(done.ok()) << done.message().to_string();
+  EXPECT_EQ(done.checksum(), fjm::checksum(lt));
+  std::this_thread::sleep_for(1s);
+  const auto [rss1, hwm1] = rss_kb(memory.pid());
+  std::printf("[ rss ] fjm-memory: %.1f MB after the resume; %.1f MB (peak %.1f MB) after one "
+              "80 MB learning chunk\n",
+              rss0 / 1024.0, rss1 / 1024.0, hwm1 / 1024.0);
+  EXPECT_LT(rss1, 64 * 1024) << "fjm-memory RSS " << rss1 << " kB";
+  EXPECT_LT(hwm1, 64 * 1024) << "fjm-memory peak RSS " << hwm1 << " kB";
+}
+
+// Issue 10, defect 2: one chunk whose count does not match its sequences, for the iteration the
+// controller is about to commit, was answered with LearningCommitted ok = false (the controller
+// then exits 5). Now it is rejected and counted, and the real iteration commits.
+TEST_F(MemoryService, MalformedChunkFailsNothing) {
+  memory.start("info");
+  Controller ctl;
+  ASSERT_TRUE(ctl.wait_for_memory());
+  ASSERT_EQ(ctl.resume("r", yaml, hash).status(), fjm::RESUME_NEW_RUN);
+  auto bad = fp::to_chunks("r", make_lt(0))[1];
+  bad.count(bad.count() - 3);
+  ASSERT_TRUE(ctl.write_chunk(bad));
+  auto overflow = bad;
+  overflow.first_tick(2147483647);  // defect 1: SIGSEGV before
+  overflow.count(1);
+  overflow.theta().resize(fjm::kRules);
+  overflow.delta().resize(1);
+  ASSERT_TRUE(ctl.write_chunk(overflow));
+  EXPECT_FALSE(ctl.wait_committed("r", 0, nullptr, 0, 1s));
+  const auto lt = make_lt(0);
+  ctl.send_iteration("r", lt);
+  fjm::LearningCommitted c;
+  ASSERT_TRUE(ctl.wait_committed("r", 0, &c, 0));
+  EXPECT_TRUE(c.ok()) << c.message().to_string();
+  EXPECT_EQ(c.checksum(), fjm::checksum(lt));
+  const int status = memory.stop(SIGTERM);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_NE(memory.log_text().find("2 malformed"), std::string::npos) << memory.log_text();
 }

@@ -185,16 +185,19 @@ TEST_F(TransportTest, LearningChunkSmallAndLarge) {
     ASSERT_TRUE(got) << topic;
     EXPECT_TRUE(*got == c) << topic;
   }
-  // 2000 ticks * 12 doubles = 192 kB: far above fastddsgen's 100-element estimate for
-  // unbounded sequences, and fragmented on the wire.
-  const fjm::LearningChunk big = make_chunk(2000);
+  // The bound of the IDL (CHUNK_TICKS = 500): 500 ticks * 12 doubles = 48 kB, fragmented on the
+  // wire; one tick more is refused by the writer (the type is bounded).
+  const fjm::LearningChunk big = make_chunk(500);
   ft::Participant c{test_domain()};
   ft::Participant d{test_domain()};
   auto got = round_trip<fjm::LearningChunk, fjm::LearningChunkPubSubType>(
       c, d, fjm::TOPIC_LEARNING_CHUNK, big);
   ASSERT_TRUE(got);
-  EXPECT_EQ(got->theta().size(), 22000u);
+  EXPECT_EQ(got->theta().size(), 5500u);
   EXPECT_TRUE(*got == big);
+  ft::Writer<fjm::LearningChunk, fjm::LearningChunkPubSubType> w(
+      c, fjm::TOPIC_LEARNING_CHUNK, ft::qos_for_topic(fjm::TOPIC_LEARNING_CHUNK));
+  EXPECT_FALSE(w.write(make_chunk(501)));
 }
 
 TEST_F(TransportTest, LearningCommitted) {
