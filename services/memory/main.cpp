@@ -36,8 +36,20 @@ std::unique_ptr<ft::Reader<T, PubSub>> queue_reader(ft::Participant& p, const st
                                                  [&worker](const T& s) { worker.push(s); });
 }
 
+// The store's open failures with the table's exit codes (a newer schema 8; damaged, not an
+// fjm-ailc database, cannot be opened or upgraded 7): refused before anything is written.
+fjm::LearningStore open_store(const std::string& path) {
+  try {
+    return fjm::LearningStore(path);
+  } catch (const fjm::StoreOpenError& e) {
+    throw fjm::ExitError(e.kind() == fjm::StoreOpenError::NewerSchema ? fjm::kExitNewerSchema
+                                                                     : fjm::kExitNotDatabase,
+                         e.what());
+  }
+}
+
 int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOptions& common) {
-  fjm::LearningStore store(db_path);
+  fjm::LearningStore store = open_store(db_path);
   store.set_auto_checkpoint(false);  // the node checkpoints after each confirmed commit instead
   if (const auto from = store.upgraded_from())
     spdlog::info("{}: upgraded from schema version {} to {}", store.path(), *from, store.schema_version());

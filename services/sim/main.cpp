@@ -98,6 +98,9 @@ int run(const Options& o) {
     if (tr || rec) cb = [&](const fjm::TrackingSample& s) { if (dec.offer(s)) keep(s); };
     const fjm::IterationFigures f = sim.run_iteration(k, cb);
     if (dec.held()) keep(*dec.held());
+    // A non-finite number ended the iteration: the run is invalid, nothing of it is committed
+    // or printed (the trace file keeps the ticks before it).
+    if (f.invalid()) throw fjm::ExitError(fjm::kExitError, fjm::nonfinite_message(f));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (rec) rec->commit(f, *sim.previous(), rows, wall);
     std::cout << (o.json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;

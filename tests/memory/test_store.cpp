@@ -873,3 +873,206 @@ TEST(StoreSchema, AReadOnlyVersion1FileIsNotUpgraded) {
   EXPECT_NE(msg.find("still version 1"), std::string::npos) << msg;
   EXPECT_EQ(read_bytes(path), bytes);
 }
+
+// --- issue 10, defect 6: the file is checked at open ------------------------------------------
+
+namespace {
+
+// A closed history of `iterations` iterations of n ticks (a few MB for n = 2000).
+void make_history(const std::string& path, int n, int iterations) {
+  fjm::LearningStore store(path);
+  store.create_run(make_run("r", n));
+  for (int k = 0; k < iterations; ++k)
+    store.commit_iteration("r", make_figures(k), make_lt(k, n), make_traces(n, 10), 0);
+}
+
+// Overwrites `blocks` runs of 64 pseudo-random bytes at pseudo-random offsets (seeded).
+void scribble(const std::string& path, unsigned seed, int blocks = 8) {
+  std::string bytes = read_bytes(path);
+  std::uint64_t x = 0x9e3779b97f4a7c15ull * (seed + 1);
+  auto next = [&] {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return x;
+  };
+  for (int b = 0; b < blocks; ++b) {
+    const std::size_t at = std::size_t(next() % (bytes.size() - 64));
+    for (int j = 0; j < 64; ++j) bytes[at + std::size_t(j)] = char(next() & 0xff);
+  }
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+std::string integrity_of(const std::string& path) {
+  try {
+    SQLite::Database db(path, SQLite::OPEN_READONLY);
+    return db.execAndGet("PRAGMA integrity_check").getString();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+}  // namespace
+
+// One damaged page in the learning table: refused at open (read-write and read-only), with the
+// quick_check's first finding, the file not written (not even the journal mode).
+TEST(StoreOpenCheck, RefusesADamagedFileAndDoesNotWriteIt) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  make_history(path, 2000, 3);
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("PRAGMA journal_mode=DELETE");  // the header then says rollback journal
+  }
+  // Page 8 (a leaf of learning, well inside the file): its cell pointers scribbled.
+  std::string bytes = read_bytes(path);
+  const std::size_t page = 4096;
+  ASSERT_GT(bytes.size(), 20 * page);
+  for (std::size_t j = 8; j < 200; ++j) bytes[7 * page + j] = char(0x5a ^ j);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  ASSERT_NE(integrity_of(path), "ok");
+  for (bool ro : {false, true}) {
+    SCOPED_TRACE(ro ? "read-only" : "read-write");
+    try {
+      fjm::LearningStore s(path, ro);
+      ADD_FAILURE() << "a damaged file was opened";
+    } catch (const fjm::StoreOpenError& e) {
+      EXPECT_EQ(e.kind(), fjm::StoreOpenError::NotDatabase);
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(path + ": damaged", 0), 0u) << m;
+      EXPECT_NE(m.find("was not written"), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;  // one line
+    }
+    EXPECT_EQ(read_bytes(path), bytes);  // untouched: no WAL switch, no write
+    EXPECT_FALSE(fs::exists(path + "-wal"));
+  }
+}
+
+// The probe of the issue: 8 x 64 random bytes overwritten, then the memory opens the file and
+// writes a run. Every seed: the open refuses the file (and leaves its bytes as they were), or the
+// file was not damaged where it matters and stays intact after a new run is written into it.
+TEST(StoreOpenCheck, RandomDamageIsRefusedOrHarmless) {
+  TempDir dir;
+  const std::string clean = dir.file("clean.db");
+  make_history(clean, 2000, 4);
+  const std::string clean_bytes = read_bytes(clean);
+  int refused = 0, opened = 0;
+  for (unsigned seed = 0; seed < 40; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const std::string path = dir.file("d" + std::to_string(seed) + ".db");
+    std::ofstream(path, std::ios::binary) << clean_bytes;
+    scribble(path, seed);
+    const std::string damaged = read_bytes(path);
+    bool ok = false;
+    try {
+      fjm::LearningStore s(path);
+      ok = true;
+      s.create_run(make_run("new", 50));
+      s.commit_iteration("new", make_figures(0), make_lt(0, 50), make_traces(50, 10), 0);
+    } catch (const fjm::StoreOpenError& e) {
+      ++refused;
+      if (refused <= 3) std::printf("%s\n", e.what());
+      EXPECT_EQ(read_bytes(path), damaged) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+      continue;
+    } catch (const std::exception& e) {
+      // Opened, then a query met damage that the quick check does not see (a record's content):
+      // the write failed, SQLite rolled it back.
+      ADD_FAILURE() << "opened, then failed: " << e.what();
+    }
+    if (ok) {
+      ++opened;
+      EXPECT_EQ(integrity_of(path), "ok");
+    }
+  }
+  std::printf("8 x 64 random bytes, 40 seeds: %d refused at open, %d opened (intact)\n", refused,
+              opened);
+  EXPECT_GT(refused, 0);
+}
+
+// A valid file in a directory the process cannot write (a WAL file needs FILE-wal and FILE-shm
+// next to it): said so, not "not an SQLite database". Run as an unprivileged user (root writes
+// anywhere): a child process drops to nobody.
+TEST(StoreOpenCheck, ValidFileInAReadOnlyDirectoryIsSaidSo) {
+  TempDir dir;
+  const std::string sub = dir.file("ro");
+  fs::create_directory(sub);
+  const std::string path = sub + "/m.db";
+  make_history(path, 100, 1);
+  const bool root = geteuid() == 0;
+  if (root) {
+    ASSERT_EQ(chown(dir.path().c_str(), 65534, 65534), 0);
+    ASSERT_EQ(chown(sub.c_str(), 65534, 65534), 0);
+    ASSERT_EQ(chown(path.c_str(), 65534, 65534), 0);
+  }
+  ASSERT_EQ(chmod(sub.c_str(), 0555), 0);
+  // The messages of a read-write and a read-only open, from a process that is not root.
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    close(fds[0]);
+    if (root && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(3);
+    std::string out;
+    for (bool ro : {false, true}) {
+      out += message_of([&] { fjm::LearningStore s(path, ro); });
+      out += "\n";
+    }
+    if (write(fds[1], out.data(), out.size()) != ssize_t(out.size())) _exit(4);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string got;
+  char buf[512];
+  for (ssize_t r; (r = read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, std::size_t(r));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  chmod(sub.c_str(), 0755);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  const std::string rw = got.substr(0, got.find('\n'));
+  const std::string ro = got.substr(got.find('\n') + 1);
+  EXPECT_EQ(rw.find("not an SQLite database"), std::string::npos) << rw;
+  EXPECT_EQ(rw.rfind(path + ": cannot open: the directory " + sub + " is not writable", 0), 0u) << rw;
+  EXPECT_NE(rw.find(path + "-wal"), std::string::npos) << rw;
+  // Read-only: SQLite's own text stays in the message (fjm-history then reads the file as
+  // immutable).
+  EXPECT_EQ(ro.find("not an SQLite database"), std::string::npos) << ro;
+  EXPECT_EQ(ro.rfind(path + ": cannot open: the directory " + sub + " is not writable", 0), 0u) << ro;
+  EXPECT_NE(ro.find("readonly database"), std::string::npos) << ro;
+  std::printf("read-write: %s\nread-only: %s\n", rw.c_str(), ro.c_str());
+}
+
+// A file of ours that lacks a table or a column of its version is refused at open.
+TEST(StoreOpenCheck, RefusesAMissingTableOrColumn) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  make_history(path, 100, 1);
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("ALTER TABLE traces DROP COLUMN u_sat");
+  }
+  EXPECT_EQ(message_of([&] { fjm::LearningStore s(path); }),
+            path + ": not an fjm-ailc database of schema version 2 (table traces has no column u_sat)");
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("DROP TABLE learning");
+  }
+  EXPECT_EQ(message_of([&] { fjm::LearningStore s(path, true); }),
+            path + ": not an fjm-ailc database of schema version 2 (no table learning)");
+}
+
+// Nothing of an invalid iteration (a non-finite number, issue 10 defect 7) is committed.
+TEST(StoreOpenCheck, RefusesToCommitAnInvalidIteration) {
+  TempDir dir;
+  fjm::LearningStore store(dir.file("m.db"));
+  store.create_run(make_run("r", 50));
+  fjm::IterationFigures f = make_figures(0);
+  f.nonfinite_tick = 7;
+  f.nonfinite_what = "theta_hat NaN";
+  EXPECT_NE(message_of([&] { store.commit_iteration("r", f, make_lt(0, 50), {}, 0); })
+                .find("iteration 0: non-finite numbers from tick 7 (theta_hat NaN): the run is invalid"),
+            std::string::npos);
+  EXPECT_EQ(store.counts("r").iterations + store.counts("r").learning, 0);
+}

@@ -764,5 +764,38 @@ TEST(ControllerNode, InterruptWhileWaitingExits130WithoutAbort) {
   EXPECT_TRUE(r.trial.sent_.empty());
 }
 
+// Issue 10, defect 7: a finite but huge state (q1' = 1e308, inside the wire's finite check)
+// makes the control NaN. The trial ends there: no NaN command to the plant, the plant is told
+// to abort, nothing of the iteration goes to the memory, and the run ends with kExitError and
+// the one line (no restart: the same numbers would come again).
+TEST(ControllerNode, NonFiniteNumbersEndTheRunWithExit1AndCommitNothing) {
+  Rig r;
+  r.start_new_run();
+  const TrialCommand t0 = r.begin();
+  ASSERT_TRUE(r.tick(0));
+  ASSERT_TRUE(r.tick(1));
+  PlantState s = r.state(2);
+  s.x()[1] = 1e308;
+  r.node.on_state(s, r.clock.now);
+  EXPECT_TRUE(r.cmd.sent_.empty());  // no NaN control sent
+  r.node.on_timer(r.clock.now);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitError);
+  EXPECT_EQ(r.node.message().rfind("iteration 0: non-finite numbers from tick 2 (", 0), 0u)
+      << r.node.message();
+  EXPECT_NE(r.node.message().find("): the run is invalid"), std::string::npos) << r.node.message();
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
+  EXPECT_EQ(t[0].attempt(), t0.attempt());
+  EXPECT_TRUE(r.summary.sent_.empty());
+  EXPECT_TRUE(r.chunks.sent_.empty());
+  EXPECT_TRUE(r.node.take_results().empty());
+  EXPECT_EQ(r.node.restarts(), 0);
+  r.node.on_timer(r.clock.advance(10000ms));  // no restart after the plant timeout either
+  EXPECT_TRUE(r.trial.take().empty());
+  EXPECT_EQ(r.node.restarts(), 0);
+}
+
 }  // namespace
 }  // namespace fjm::nodes

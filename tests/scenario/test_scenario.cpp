@@ -818,6 +818,16 @@ std::vector<ErrorCase> error_cases() {
                "plant.initial_drift.std[1]", "must be >= 0 (got -0.1)"});
   c.push_back({"TermsEmpty", replace_terms(b, "  terms: []\n"), "reference.terms",
                "at least one term"});
+  // Issue 10, defect 8: what a run cannot hold is refused at load, with the memory it needs.
+  c.push_back({"TicksBeyondMemory", edit(b, "  T: 6.0", "  T: 4e5"), "timing.T",
+               "T / dt = 2e+09 ticks per iteration needs 384 GB of learning memory; the limit is "
+               "1e+07 ticks (1.9 GB)"});
+  c.push_back({"TicksTooManyForTime", edit(b, "  dt: 0.0002", "  dt: 6e-8"), "timing.T",
+               "T / dt = 1e+08 ticks per iteration needs 19 GB of learning memory"});
+  c.push_back({"TicksOverflowInt", edit(b, "  T: 6.0", "  T: 1e300"), "timing.T",
+               "T / dt = 5e+303 ticks per iteration needs"});
+  c.push_back({"TicksInfinite", edit(edit(b, "  T: 6.0", "  T: 1e300"), "  dt: 0.0002", "  dt: 1e-300"),
+               "timing.T", "inf ticks per iteration needs more than any memory"});
   return c;
 }
 
@@ -858,7 +868,18 @@ TEST(ScenarioErrors, ValidateTooManyTicks) {
   fjm::Scenario s = fjm::parse_scenario(kBaseM1);
   s.timing.T = 1e9;
   s.timing.dt = 1e-3;
-  expect_validate_error(s, "timing.T", "too many");
+  expect_validate_error(s, "timing.T", "1e+12 ticks per iteration needs 192 TB of learning memory");
+}
+
+// Issue 10, defect 8: the limit itself (kMaxTicksPerIteration ticks) is accepted, one more is not.
+TEST(ScenarioErrors, ValidateTickLimitBoundary) {
+  fjm::Scenario s = fjm::parse_scenario(kBaseM1);
+  s.timing.dt = 1.0;
+  s.timing.T = fjm::kMaxTicksPerIteration;
+  EXPECT_NO_THROW(fjm::validate(s));
+  EXPECT_EQ(s.timing.ticks(), 10'000'000);
+  s.timing.T = fjm::kMaxTicksPerIteration + 1.0;
+  expect_validate_error(s, "timing.T", "the limit is 1e+07 ticks (1.9 GB)");
 }
 
 TEST(ScenarioErrors, ValidateNaNInTermAndModel) {

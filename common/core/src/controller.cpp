@@ -32,6 +32,49 @@ void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
     learn_.resize(n_);
 }
 
+std::string nonfinite_message(const IterationFigures& f) {
+  return "iteration " + std::to_string(f.iteration) + ": non-finite numbers from tick " +
+         std::to_string(f.nonfinite_tick) + " (" + f.nonfinite_what + "): the run is invalid";
+}
+
+namespace {
+
+// "NaN" / "inf" of the first non-finite value of v[0..count).
+const char* nonfinite_kind(const double* v, int count) {
+  for (int j = 0; j < count; ++j)
+    if (!std::isfinite(v[j])) return std::isnan(v[j]) ? "NaN" : "inf";
+  return nullptr;
+}
+
+}  // namespace
+
+// What was not finite, in the order a NaN propagates: the measured state, then the estimates
+// the control used, then the control itself, else the tracking error computed from the state.
+TickOutput Controller::nonfinite(int i, const State& x, double u, TickOutput& out) {
+  const Basis& th = law_->theta();
+  const double d = law_->delta();
+  const char* what = "tracking error NaN";
+  if (const char* k = nonfinite_kind(x.data(), int(x.size())))
+    what = *k == 'N' ? "state x NaN" : "state x inf";
+  else if (const char* k = nonfinite_kind(th.data(), kRules))
+    what = *k == 'N' ? "theta_hat NaN" : "theta_hat inf";
+  else if (const char* k = nonfinite_kind(&d, 1))
+    what = *k == 'N' ? "delta_hat NaN" : "delta_hat inf";
+  else if (const char* k = nonfinite_kind(&u, 1))
+    what = *k == 'N' ? "control u NaN" : "control u inf";
+  else if (std::isinf(out.sample.eps1))
+    what = "tracking error inf";
+  for (int j = i; j <= n_; ++j) record(j);
+  fig_.nonfinite_tick = i;
+  fig_.nonfinite_what = what;
+  fig_.delta_T = d;
+  fig_.theta_T = th;
+  done_ = true;
+  out.abort = false;
+  out.u = out.sample.u = out.sample.u_sat = std::numeric_limits<double>::quiet_NaN();
+  return out;
+}
+
 void Controller::record(int i) {
   const Basis& th = law_->theta();
   double* dst = learn_.theta_at(i);
@@ -64,6 +107,7 @@ TickOutput Controller::step(int i, const State& x) {
 
   const double a1 = std::fabs(eps1);
   if (a1 > fig_.J) fig_.J = a1;
+  // A non-finite state or tracking error reaches eps1 (the state through e, er and z3, z4).
   if (t >= Ts_ - 1e-12 && std::fabs(e[0]) > fig_.max_abs_e1_after_Ts)
     fig_.max_abs_e1_after_Ts = std::fabs(e[0]);
 
@@ -86,6 +130,9 @@ TickOutput Controller::step(int i, const State& x) {
     ts.lower = ts.upper = std::numeric_limits<double>::quiet_NaN();
   }
 
+  if (!std::isfinite(a1)) [[unlikely]]
+    return nonfinite(i, x, std::numeric_limits<double>::quiet_NaN(), out);
+
   // 2. constraint: a law that enforces it (M1) aborts at tick i (unless on_violation: monitor),
   // the estimates are held for ticks i..n.
   if (kc && a1 >= *kc) {
@@ -96,6 +143,15 @@ TickOutput Controller::step(int i, const State& x) {
       fig_.delta_T = law_->delta();
       fig_.theta_T = law_->theta();
       done_ = true;
+      // The held estimates were advanced from tick i - 1 and not used by a control yet.
+      if (!std::isfinite(fig_.delta_T) ||
+          nonfinite_kind(fig_.theta_T.data(), kRules)) [[unlikely]] {
+        fig_.nonfinite_tick = i;
+        fig_.nonfinite_what = std::isfinite(fig_.delta_T)
+                                  ? (nonfinite_kind(fig_.theta_T.data(), kRules)[0] == 'N'
+                                         ? "theta_hat NaN" : "theta_hat inf")
+                                  : (std::isnan(fig_.delta_T) ? "delta_hat NaN" : "delta_hat inf");
+      }
       out.abort = true;
       out.u = ts.u = ts.u_sat = std::numeric_limits<double>::quiet_NaN();
       return out;
@@ -104,6 +160,8 @@ TickOutput Controller::step(int i, const State& x) {
 
   // 3. control from the estimates at t_i; record learning sample i.
   const double u = law_->control(sig);
+  // The estimates at t_i (theta_hat, delta_hat) all reach u: a non-finite one makes u non-finite.
+  if (!std::isfinite(u)) [[unlikely]] return nonfinite(i, x, u, out);
   record(i);
   out.u = ts.u = u;
   ts.u_sat = sat_model_.sat(u);

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <ostream>
 #include <string>
@@ -29,6 +30,21 @@ std::string num(double v) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
+}
+
+// "384 GB", "1.9 GB", "5.8 MB" (decimal units) for the size messages.
+std::string bytes_text(double b) {
+  if (!std::isfinite(b)) return "more than any memory";
+  static const char* const units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
+  int u = 0;
+  while (b >= 1000 && u < 6) {
+    b /= 1000;
+    ++u;
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, b >= 1000 ? "%.3g %s" : b < 10 && u > 0 ? "%.1f %s" : "%.0f %s",
+                b, units[u]);
+  return buf;
 }
 
 // " + 2 s^2" / " - 1": one signed polynomial term for messages.
@@ -264,10 +280,18 @@ void check_reference(const ReferenceSpec& r) {
 void check_timing(const Timing& t) {
   check_fields(timing_fields(), "timing", t);
   const double n = t.T / t.dt;
-  // Keeps ticks() (an int, and n + 1 samples) representable.
-  if (!(n <= static_cast<double>(INT_MAX - 1)))
-    throw ScenarioError("timing.T", "T/dt = " + num(n) + " ticks is too many (at most " +
-                                        std::to_string(INT_MAX - 1) + ")");
+  // What a run can hold: two learning trajectories of n + 1 samples (kLearningBytesPerTick a
+  // tick); this also keeps ticks() (an int, and n + 1 samples) representable.
+  if (!(n <= static_cast<double>(kMaxTicksPerIteration))) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "T / dt = %.3g ticks per iteration needs %s of learning memory; the limit is "
+                  "%.3g ticks (%s)",
+                  n, bytes_text((n + 1) * kLearningBytesPerTick).c_str(),
+                  double(kMaxTicksPerIteration),
+                  bytes_text((kMaxTicksPerIteration + 1.0) * kLearningBytesPerTick).c_str());
+    throw ScenarioError("timing.T", buf);
+  }
   const double whole = std::round(n);
   if (std::fabs(n - whole) > 1e-9)
     throw ScenarioError("timing.T", "T/dt = " + num(n) + " is not a whole number of ticks");

@@ -12,7 +12,7 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
   for (int i = 0; i <= n; ++i) {
     const TickOutput out = ctrl_.step(i, plant_.state());
     if (on_tick) on_tick(out.sample);
-    if (out.abort) break;
+    if (out.abort || ctrl_.done()) break;  // an abort, or a non-finite number (invalid)
     if (i < n) plant_.step(out.u);
   }
   if (!prev_) prev_.emplace();

@@ -314,6 +314,13 @@ void ControllerNode::on_timer(TimePoint now) {
     case Phase::CommitPending: {
       t_commit_ = now;
       const IterationFigures& f = ctrl_.figures();
+      // A non-finite number ended the trial (Controller: figures().invalid()): the run is
+      // invalid. The plant is stopped, nothing of the iteration is sent to the memory, and the
+      // run ends (a restart would compute the same numbers again).
+      if (f.invalid()) {
+        send_trial(TRIAL_ABORT, k_, attempt_);
+        return fail(kExitError, nonfinite_message(f));
+      }
       ctrl_.swap_learning(prev_);  // prev_ = this iteration's samples (the next one's theta_prev)
       has_prev_ = true;
       summary_ = proto::to_summary(cfg_.run_id, f, n_, wall_);

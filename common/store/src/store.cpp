@@ -1,5 +1,6 @@
 #include "fjm/store.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cinttypes>
 #include <cmath>
@@ -8,6 +9,10 @@
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
+
+#include <unistd.h>
+#include <cerrno>
+#include <cstring>
 
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <sqlite3.h>
@@ -241,6 +246,9 @@ struct LearningStore::Impl {
     return st.executeStep();
   }
   void check_or_create();
+  [[noreturn]] void fail_read(const SQLite::Exception& e) const;
+  void quick_check();
+  void check_columns();
   void create_schema();
   void upgrade(int from);
   // Version-dependent column expressions: a version-1 file read as it is has no created_by and
@@ -366,31 +374,139 @@ void LearningStore::Impl::create_schema() {
   tx.commit();
 }
 
+namespace {
+
+// The directory of a file name ("." for a bare name).
+std::string directory_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+bool exists(const std::string& p) { return ::access(p.c_str(), F_OK) == 0; }
+
+}  // namespace
+
+// Why SQLite could not read the file, by its error code: the file is not SQLite, is damaged, or
+// cannot be read or written here (permissions, a read-only directory: a WAL-mode file needs
+// FILE-wal and FILE-shm next to it). SQLite's own message stays in the text.
+[[noreturn]] void LearningStore::Impl::fail_read(const SQLite::Exception& e) const {
+  const int code = e.getErrorCode() & 0xff;
+  const std::string sqlite = std::string(" (SQLite: ") + e.what() + ")";
+  if (code == SQLITE_NOTADB) fail_open(StoreOpenError::NotDatabase, "not an SQLite database" + sqlite);
+  if (code == SQLITE_CORRUPT)
+    fail_open(StoreOpenError::NotDatabase, "damaged SQLite file, refused and not written" + sqlite);
+  if (code == SQLITE_READONLY || code == SQLITE_CANTOPEN || code == SQLITE_PERM ||
+      code == SQLITE_AUTH || code == SQLITE_IOERR) {
+    const std::string dir = directory_of(path);
+    if (!read_only && ::access(path.c_str(), W_OK) != 0)
+      fail_open(StoreOpenError::CannotOpen,
+                "cannot open for writing: the file is read-only here (" + std::string(std::strerror(errno)) +
+                    "); this program writes into it" + sqlite);
+    if (::access(dir.c_str(), W_OK) != 0)
+      fail_open(StoreOpenError::CannotOpen,
+                "cannot open: the directory " + dir + " is not writable, and SQLite needs to create " +
+                    path + "-shm" + (read_only ? "" : " and " + path + "-wal") +
+                    " there (WAL journal); the file itself was not read" + sqlite);
+    fail_open(StoreOpenError::CannotOpen, std::string("cannot open") + sqlite);
+  }
+  fail_open(StoreOpenError::NotDatabase, "cannot be read as an SQLite database" + sqlite);
+}
+
+// PRAGMA quick_check (the b-tree structure, page use, record formats, NOT NULL: the checks of
+// integrity_check without the index-content cross check): a damaged file is refused before
+// anything writes into it.
+void LearningStore::Impl::quick_check() {
+  std::vector<std::string> problems;  // one per line of the answer (a row may hold several)
+  try {
+    SQLite::Statement st(db, "PRAGMA quick_check(20)");
+    while (st.executeStep()) {
+      const std::string text = st.getColumn(0).getString();
+      if (text == "ok") break;
+      std::size_t from = 0;
+      while (from <= text.size()) {
+        const std::size_t to = std::min(text.find('\n', from), text.size());
+        const std::string line = text.substr(from, to - from);
+        if (!line.empty() && line.rfind("*** in database", 0) != 0) problems.push_back(line);
+        from = to + 1;
+      }
+    }
+  } catch (const SQLite::Exception& e) {
+    fail_read(e);
+  }
+  if (!problems.empty())
+    fail_open(StoreOpenError::NotDatabase,
+              "damaged: PRAGMA quick_check found " +
+                  (problems.size() >= 20 ? std::string("20 or more") : std::to_string(problems.size())) +
+                  " problem" + (problems.size() > 1 ? "s" : "") + " (first: " + problems.front() +
+                  "); the file is refused and was not written (restore a backup, or try "
+                  "sqlite3 FILE .recover on a copy)");
+}
+
+// The tables and columns of this schema version (a new file's, without the columns that later
+// versions added): a file that lacks one is refused, not failed on at the first query.
+void LearningStore::Impl::check_columns() {
+  SQLite::Database ref(":memory:", SQLite::OPEN_READWRITE);
+  ref.exec(kSchemaFixed);
+  ref.exec(learning_table_sql());
+  ref.exec(traces_table_sql());
+  auto columns = [](SQLite::Database& d, const char* table) {
+    std::vector<std::string> out;
+    SQLite::Statement st(d, std::string("SELECT name FROM pragma_table_info('") + table + "')");
+    while (st.executeStep()) out.push_back(st.getColumn(0).getString());
+    return out;
+  };
+  for (const char* table : {"meta", "runs", "iterations", "learning", "traces"}) {
+    const auto have = columns(db, table);
+    if (have.empty())
+      fail_open(StoreOpenError::NotDatabase, std::string("not an fjm-ailc database of schema version ") +
+                                                 std::to_string(version) + " (no table " + table + ")");
+    for (const auto& c : columns(ref, table)) {
+      if (version < 2 && (c == "created_by" || c == "trace_rows")) continue;  // added by v2
+      bool found = false;
+      for (const auto& h : have) found = found || h == c;
+      if (!found)
+        fail_open(StoreOpenError::NotDatabase,
+                  std::string("not an fjm-ailc database of schema version ") + std::to_string(version) +
+                      " (table " + table + " has no column " + c + ")");
+    }
+  }
+}
+
 LearningStore::LearningStore(const std::string& path, bool read_only, Durability durability) {
   const int flags =
       read_only ? SQLite::OPEN_READONLY : (SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+  // A missing file in a directory this process cannot write: say so (SQLite's "unable to open
+  // database file" does not).
+  if (!read_only && !exists(path) && ::access(directory_of(path).c_str(), W_OK) != 0)
+    throw StoreOpenError(StoreOpenError::CannotOpen,
+                         path + ": cannot create: the directory " + directory_of(path) +
+                             " is not writable (" + std::strerror(errno) + ")");
   try {
     impl_ = std::make_unique<Impl>(path, read_only, flags);
   } catch (const SQLite::Exception& e) {
     throw StoreOpenError(StoreOpenError::CannotOpen, path + ": cannot open: " + e.what());
   }
   try {
-    if (!read_only) {
+    // The first read: the header and the schema. A file SQLite cannot read is refused here.
+    int tables = -1;
+    bool ours = false;
+    try {
+      tables = impl_->db.execAndGet("SELECT count(*) FROM sqlite_master").getInt();
+      ours = impl_->has_table("meta");
+    } catch (const SQLite::Exception& e) {
+      impl_->fail_read(e);
+    }
+    // Every existing file is checked before anything (journal_mode included) writes into it.
+    if (tables > 0) impl_->quick_check();
+    if (!read_only && (tables == 0 || ours)) {
       // journal_mode is persistent in the file; set only once the file is known to be ours or
       // new (a refused file must stay untouched).
-      int tables = -1;
-      bool ours = false;
-      try {
-        tables = impl_->db.execAndGet("SELECT count(*) FROM sqlite_master").getInt();
-        ours = impl_->has_table("meta");
-      } catch (const SQLite::Exception&) {
-      }
-      if (tables == 0 || ours) {
-        const std::string mode = impl_->db.execAndGet("PRAGMA journal_mode=WAL").getString();
-        if (mode != "wal") impl_->fail_open(StoreOpenError::CannotOpen, "cannot switch to WAL journal mode (got '" + mode + "')");
-      }
+      const std::string mode = impl_->db.execAndGet("PRAGMA journal_mode=WAL").getString();
+      if (mode != "wal") impl_->fail_open(StoreOpenError::CannotOpen, "cannot switch to WAL journal mode (got '" + mode + "')");
     }
     impl_->check_or_create();
+    impl_->check_columns();
     if (read_only) {
       impl_->db.exec("PRAGMA query_only=1");
     } else {
@@ -398,7 +514,7 @@ LearningStore::LearningStore(const std::string& path, bool read_only, Durability
                                                     : "PRAGMA synchronous=NORMAL");
     }
   } catch (const SQLite::Exception& e) {
-    throw StoreOpenError(StoreOpenError::NotDatabase, path + ": " + e.what());
+    impl_->fail_read(e);
   }
 }
 
@@ -539,6 +655,7 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
   const int k = f.iteration;
   const std::string what = "commit of iteration " + std::to_string(k) + " of run '" + run_id + "'";
   if (k < 0) throw std::invalid_argument(what + ": negative iteration");
+  if (f.invalid()) throw std::invalid_argument(what + ": " + nonfinite_message(f));
   if (lt.iteration != k)
     throw std::invalid_argument(what + ": learning trajectory is of iteration " +
                                 std::to_string(lt.iteration));

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <utility>
 
 #include "fjm/error_trajectory.hpp"
@@ -25,7 +26,17 @@ struct IterationFigures {
   int abort_tick = -1;  // -1: not aborted
   double delta_T = 0;
   Basis theta_T{};
+  // Not a golden field: the first tick whose state, tracking error, estimates or control was not
+  // finite (-1: every number of the iteration was finite). Such an iteration ended at that tick;
+  // it is invalid, and so is the run: nothing of it may be committed (see nonfinite_message).
+  int nonfinite_tick = -1;
+  const char* nonfinite_what = "";  // e.g. "theta_hat NaN", "state x inf" (static text)
+  bool invalid() const { return nonfinite_tick >= 0; }
 };
+
+// "iteration 3: non-finite numbers from tick 17 (theta_hat NaN): the run is invalid" for an
+// invalid iteration (f.invalid()); the one line fjm-sim and fjm-controller end the run with.
+std::string nonfinite_message(const IterationFigures& f);
 
 struct TickOutput {
   bool abort;  // M1 violation: no control; the plant stops
@@ -43,7 +54,8 @@ class Controller {
   void begin_iteration(int k, const LearningTrajectory* prev);
   // Tick i with the measured state x(t_i). Ticks must come in order 0..n; throws otherwise.
   TickOutput step(int tick, const State& x);
-  // True after tick n or an abort.
+  // True after tick n, an abort, or a non-finite number (figures().invalid(): the iteration
+  // ended at that tick, out.abort is false, no control to apply).
   bool done() const { return done_; }
   int next_tick() const { return next_tick_; }
   int iteration() const { return k_; }
@@ -58,6 +70,8 @@ class Controller {
 
  private:
   void record(int i);
+  // The cold path of step(): tick i had a non-finite number; ends the iteration (estimates held).
+  TickOutput nonfinite(int i, const State& x, double u, TickOutput& out);
 
   Scenario sc_;
   int n_;

@@ -67,6 +67,13 @@ struct Timing {
   int ticks() const;
 };
 
+// The most ticks per iteration a scenario may have (validate(): timing.T). A run keeps two
+// learning trajectories of n + 1 samples of 12 doubles each (the iteration's and the previous
+// one's: kLearningBytesPerTick bytes a tick), so 1e7 ticks need 1.9 GB; beyond, the run cannot
+// be held (T = 4e5 s at dt = 2e-4 would need 384 GB), or runs for minutes per iteration.
+inline constexpr int kMaxTicksPerIteration = 10'000'000;
+inline constexpr double kLearningBytesPerTick = 2.0 * 12 * sizeof(double);
+
 // The control law of a scenario, by its registered name (controller.method: "M1"). A plain value
 // (the name is copied, at most 15 characters); which names exist is the law registry's business
 // (fjm/laws.hpp: registered_laws(), find_law()). M1, M2 and M3 name the built-in laws.
@@ -149,7 +156,8 @@ class ScenarioError : public std::runtime_error {
 // in its file): non-finite numbers, dt <= 0, T/dt not whole, Ts outside (0, T), iterations < 1,
 // u_min >= u_max, kc <= 0 (or missing for a law that enforces the constraint, M1), an
 // unregistered method, zeta/alpha outside (0,1), eta/beta <= 0, c1 <= 0, lambda not Hurwitz,
-// iota <= 0, plant/model parameters <= 0. Keys the law does not use are not checked.
+// iota <= 0, plant/model parameters <= 0, more than kMaxTicksPerIteration ticks (T / dt).
+// Keys the law does not use are not checked.
 void validate(const Scenario& s);
 
 }  // namespace fjm
