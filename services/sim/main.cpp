@@ -77,7 +77,9 @@ int run(const Options& o) {
     if (first > 0 && !o.quiet)
       std::fprintf(stderr, "fjm-sim: run '%s' resumed after iteration %d\n", o.run_id.c_str(), first - 1);
   }
-  if (!o.json && first < last) std::cout << fjm::table_header() << "\n" << std::flush;
+  // The table's header comes with its first row: an invalid first iteration prints nothing on
+  // stdout, only its one line on stderr.
+  bool header = o.json;
   fjm::TraceDecimator dec(o.trace_every > 0 ? o.trace_every : (rec ? 10 : 1));
   std::vector<fjm::TraceRow> rows;
   std::string line;
@@ -103,6 +105,8 @@ int run(const Options& o) {
     if (f.invalid()) throw fjm::ExitError(fjm::kExitError, fjm::nonfinite_message(f));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (rec) rec->commit(f, *sim.previous(), rows, wall);
+    if (!header) std::cout << fjm::table_header() << "\n";
+    header = true;
     std::cout << (o.json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;
     if (!o.quiet)
       std::fprintf(stderr, "fjm-sim: iteration %d/%d done in %.2f s (%d ticks)\n", k + 1, last,

@@ -6,6 +6,14 @@ set_tests_properties(history.sim_db PROPERTIES
   LABELS "history"
   TIMEOUT 300
   ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>;FJM_HISTORY=$<TARGET_FILE:fjm-history>")
+# Issue 10, defects 6-8: bad scenarios and damaged files refused with the table's exit codes.
+set(_bad_input_env "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>;FJM_HISTORY=$<TARGET_FILE:fjm-history>")
+if(FJM_BUILD_SERVICES)
+  list(APPEND _bad_input_env "FJM_MEMORY=${CMAKE_BINARY_DIR}/services/memory/fjm-memory")
+endif()
+add_test(NAME sim.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh)
+set_tests_properties(sim.bad_input PROPERTIES LABELS "history" TIMEOUT 300
+                     ENVIRONMENT "${_bad_input_env}")
 # The store's tests (tests/memory/test_store.cpp) need no DDS either; with the services that
 # directory is added by tests/CMakeLists.txt.
 if(NOT FJM_BUILD_SERVICES)
