@@ -115,3 +115,22 @@ TEST(NonFinite, NaNDeltaIsNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+// Learning gains of 1.7e308 (finite, valid for the loader) within every plausible state: the
+// estimates overflow to inf after a few ticks, the control is not finite.
+TEST(NonFinite, HugeLearningGainsOverflowTheEstimates) {
+  fjm::Scenario sc = short_m1();
+  sc.controller.eta = 1.7e308;
+  sc.controller.beta = 1.7e308;
+  fjm::Simulator sim(sc);
+  const fjm::IterationFigures f = sim.run_iteration(0);
+  ASSERT_TRUE(f.invalid());
+  EXPECT_GT(f.nonfinite_tick, 0);
+  std::printf("%s\n", fjm::nonfinite_message(f).c_str());
+  const std::string what = f.nonfinite_what;
+  EXPECT_TRUE(what.rfind("theta_hat", 0) == 0 || what.rfind("delta_hat", 0) == 0) << what;
+}
+
+}  // namespace

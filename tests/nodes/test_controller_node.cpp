@@ -764,19 +764,21 @@ TEST(ControllerNode, InterruptWhileWaitingExits130WithoutAbort) {
   EXPECT_TRUE(r.trial.sent_.empty());
 }
 
-// Issue 10, defect 7: a finite but huge state (q1' = 1e308, inside the wire's finite check)
-// makes the control NaN. The trial ends there: no NaN command to the plant, the plant is told
-// to abort, nothing of the iteration goes to the memory, and the run ends with kExitError and
-// the one line (no restart: the same numbers would come again).
+// Issue 10, defect 7: learning gains of 1.7e308 (finite, valid for the loader; every plant state
+// plausible) overflow the estimates at tick 2, the control is not finite. The trial ends there:
+// no such command to the plant, the plant is told to abort, nothing of the iteration goes to the
+// memory, and the run ends with kExitError and the one line (no restart: the same numbers would
+// come again).
 TEST(ControllerNode, NonFiniteNumbersEndTheRunWithExit1AndCommitNothing) {
-  Rig r;
+  Scenario sc = small_scenario();
+  sc.controller.eta = 1.7e308;
+  sc.controller.beta = 1.7e308;
+  Rig r(sc);
   r.start_new_run();
   const TrialCommand t0 = r.begin();
   ASSERT_TRUE(r.tick(0));
   ASSERT_TRUE(r.tick(1));
-  PlantState s = r.state(2);
-  s.x()[1] = 1e308;
-  r.node.on_state(s, r.clock.now);
+  EXPECT_FALSE(r.tick(2));  // no command for tick 2
   EXPECT_TRUE(r.cmd.sent_.empty());  // no NaN control sent
   r.node.on_timer(r.clock.now);
   EXPECT_TRUE(r.node.finished());

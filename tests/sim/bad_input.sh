@@ -39,6 +39,10 @@ for c in "1 1e308" "2 1e308" "0 2e9"; do
     || fail "initial_state[$1] = $2: an invalid iteration was committed"
   rm -f "$T/nf.db"
 done
+# Learning gains of 1.7e308 (every state plausible): the estimates overflow.
+sed -e 's/^  eta: .*/  eta: 1.7e308/' -e 's/^  beta: .*/  beta: 1.7e308/' "$SHORT" >"$T/gain.yaml"
+expect 1 "fjm-sim: error: iteration 0: non-finite numbers from tick 2 (theta_hat inf): the run is invalid" \
+  "$SIM" "$T/gain.yaml" -q
 echo "ok: non-finite runs exit 1 with one line, nothing committed"
 
 # --- 8: what cannot be run is refused at load -------------------------------------------------
