@@ -142,6 +142,13 @@ class LearningStore {
   // "PATH: schema version 3 is newer than this fjm-ailc (1)", "PATH: cannot open: ...", ...
   // A refused file is not modified. An older version is upgraded (read-write) or read as it is
   // (read-only): see "Versions" above.
+  // Checks at open, before anything (journal mode included) is written: PRAGMA quick_check
+  // ("PATH: damaged: PRAGMA quick_check found 9 problems (first: ...); the file is refused and
+  // was not written ..."; about 0.1 s of CPU for a 35 MB history), the meta rows, and every
+  // table and column of the file's schema version ("... (table traces has no column u_sat)").
+  // SQLite's read errors by their code: not SQLite / damaged (NotDatabase), a read-only file or
+  // directory ("cannot open: the directory D is not writable, and SQLite needs to create
+  // PATH-shm and PATH-wal there (WAL journal) ...": CannotOpen, SQLite's text kept).
   explicit LearningStore(const std::string& path, bool read_only = false,
                          Durability durability = Durability::Full);
   ~LearningStore();
