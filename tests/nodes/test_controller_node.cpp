@@ -1092,5 +1092,40 @@ TEST(ControllerNode, InterruptWhileWaitingExits130WithoutAbort) {
   EXPECT_TRUE(r.trial.sent_.empty());
 }
 
+// Issue 10, defect 7: learning gains of 1.7e308 (finite, valid for the loader; every plant state
+// plausible) overflow the estimates at tick 2, the control is not finite. The trial ends there:
+// no such command to the plant, the plant is told to abort, nothing of the iteration goes to the
+// memory, and the run ends with kExitError and the one line (no restart: the same numbers would
+// come again).
+TEST(ControllerNode, NonFiniteNumbersEndTheRunWithExit1AndCommitNothing) {
+  Scenario sc = small_scenario();
+  sc.controller.eta = 1.7e308;
+  sc.controller.beta = 1.7e308;
+  Rig r(sc);
+  r.start_new_run();
+  const TrialCommand t0 = r.begin();
+  ASSERT_TRUE(r.tick(0));
+  ASSERT_TRUE(r.tick(1));
+  EXPECT_FALSE(r.tick(2));  // no command for tick 2
+  EXPECT_TRUE(r.cmd.sent_.empty());  // no NaN control sent
+  r.node.on_timer(r.clock.now);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitError);
+  EXPECT_EQ(r.node.message().rfind("iteration 0: non-finite numbers from tick 2 (", 0), 0u)
+      << r.node.message();
+  EXPECT_NE(r.node.message().find("): the run is invalid"), std::string::npos) << r.node.message();
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
+  EXPECT_EQ(t[0].attempt(), t0.attempt());
+  EXPECT_TRUE(r.summary.sent_.empty());
+  EXPECT_TRUE(r.chunks.sent_.empty());
+  EXPECT_TRUE(r.node.take_results().empty());
+  EXPECT_EQ(r.node.restarts(), 0);
+  r.node.on_timer(r.clock.advance(10000ms));  // no restart after the plant timeout either
+  EXPECT_TRUE(r.trial.take().empty());
+  EXPECT_EQ(r.node.restarts(), 0);
+}
+
 }  // namespace
 }  // namespace fjm::nodes
