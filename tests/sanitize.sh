@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# ASan + UBSan build of the default suite and its ctest run (issue 10), without the container
+# and network-namespace tests (they need root / podman, and run the Release binaries).
+#
+#   bash tests/sanitize.sh [ctest arguments]     e.g. bash tests/sanitize.sh -L nodes
+#   env: FJM_SAN_BUILD_DIR (default build-asan), FJM_SAN_CC / FJM_SAN_CXX (default gcc / g++),
+#        FJM_JOBS (default 2)
+#
+# Every library and test is built with -fsanitize=address,undefined -fno-sanitize-recover=undefined
+# (RelWithDebInfo, no -ffast-math, no -march=native: the numbers are those of the Release build,
+# so the golden and bit-identity tests keep their meaning). A sanitizer report makes the test
+# fail (halt_on_error; UBSan aborts). LeakSanitizer is on.
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${FJM_SAN_BUILD_DIR:-$top/build-asan}
+jobs=${FJM_JOBS:-2}
+flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+launcher=()
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+fi
+t0=$(date +%s)
+CC=${FJM_SAN_CC:-gcc} CXX=${FJM_SAN_CXX:-g++} cmake -S "$top" -B "$build" \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFJM_BUILD_BENCH=OFF \
+  -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}" >/dev/null
+cmake --build "$build" -j"$jobs"
+t1=$(date +%s)
+echo "tests/sanitize.sh: build $((t1 - t0)) s"
+export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+if [ -f "$top/tests/lsan.supp" ] && [ -z "${LSAN_OPTIONS:-}" ]; then
+  export LSAN_OPTIONS="suppressions=$top/tests/lsan.supp:print_suppressions=0"
+fi
+cd "$build"
+set +e
+if [ $# -eq 0 ]; then
+  ctest --output-on-failure -j"$jobs" --timeout 1800 -LE "container|netns"
+else
+  ctest --output-on-failure -j"$jobs" --timeout 1800 "$@"
+fi
+rc=$?
+set -e
+t2=$(date +%s)
+echo "tests/sanitize.sh: ctest $((t2 - t1)) s (exit $rc)"
+exit $rc
