@@ -9,7 +9,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdint>
 #include <cstdio>
 #include <deque>
@@ -39,7 +41,11 @@ using Bus = std::deque<std::function<void()>>;
 
 // What one node receives, as a fuzz input.
 struct Stream {
-  std::vector<std::uint8_t> bytes{0};  // setup byte 0
+  struct Rec {
+    std::uint8_t kind, advance;
+    std::vector<std::uint8_t> payload;
+  };
+  std::vector<Rec> recs;
   TimePoint last{};
   bool started = false;
   template <class T>
@@ -48,7 +54,20 @@ struct Stream {
     if (adv > 255) adv = 255;
     started = true;
     last = now;
-    fz::append_record(bytes, kind, 0, std::uint8_t(adv), fz::encode(sample));
+    recs.push_back({kind, std::uint8_t(adv), fz::encode(sample)});
+  }
+  // The fuzz input: setup byte, then the records (all, or those of the kinds in `kinds`; at
+  // most `max` of them), each with fix bits `fix`.
+  std::vector<std::uint8_t> input(std::uint8_t setup = 0, std::vector<int> kinds = {},
+                                  std::size_t max = SIZE_MAX, std::uint8_t fix = 0) const {
+    std::vector<std::uint8_t> out{setup};
+    std::size_t n = 0;
+    for (const auto& r : recs) {
+      if (!kinds.empty() && std::find(kinds.begin(), kinds.end(), r.kind) == kinds.end()) continue;
+      if (n++ >= max) break;
+      fz::append_record(out, r.kind, fix, r.advance, r.payload);
+    }
+    return out;
   }
 };
 
@@ -199,11 +218,19 @@ int main(int argc, char** argv) {
                    second.controller->message().c_str());
       return 1;
     }
-    write(out + "/memory_node/new_run_2_iterations", first.mem.bytes);
-    write(out + "/memory_node/resume", second.mem.bytes);
-    write(out + "/controller_node/new_run_2_iterations", first.ctrl.bytes);
-    write(out + "/controller_node/resume_restore", second.ctrl.bytes);
-    write(out + "/plant_node/trials_2_iterations", first.plant.bytes);
+    const std::uint8_t fix = fz::kFixRun | fz::kFixProgress;
+    write(out + "/memory_node/new_run_2_iterations", first.mem.input());
+    // Setup bit 0: the run exists already; the samples of iterations 0 and 1 without the request.
+    write(out + "/memory_node/known_run_2_iterations", first.mem.input(1, {1, 2, 3}));
+    write(out + "/memory_node/one_summary", first.mem.input(1, {1}, 1, fix));
+    write(out + "/memory_node/one_chunk", first.mem.input(1, {2}, 1, fix));
+    write(out + "/memory_node/one_tracking", first.mem.input(1, {3}, 1, fix));
+    write(out + "/memory_node/resume", second.mem.input());
+    write(out + "/controller_node/new_run_2_iterations", first.ctrl.input());
+    write(out + "/controller_node/new_run_first_ticks", first.ctrl.input(0, {}, 12, fix));
+    write(out + "/controller_node/resume_restore", second.ctrl.input());
+    write(out + "/plant_node/trials_2_iterations", first.plant.input());
+    write(out + "/plant_node/first_ticks", first.plant.input(0, {}, 12, fix));
     store.checkpoint();
   }
   write(out + "/store/fuzz_run.db", read(db));

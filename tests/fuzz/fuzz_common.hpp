@@ -18,7 +18,11 @@
 // (common/transport/src/reader.cpp), so the node never sees that sample either.
 #pragma once
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -140,6 +144,17 @@ inline bool strict() {
     return v && *v && std::strcmp(v, "0") != 0;
   }();
   return on;
+}
+
+// A fresh directory for the SQLite files of one fuzz process: in /dev/shm when there is one
+// (no disk syncs: the store's commits would otherwise dominate), else in $TMPDIR or /tmp.
+inline std::string temp_dir(const char* prefix) {
+  struct stat st {};
+  std::string base = (stat("/dev/shm", &st) == 0 && S_ISDIR(st.st_mode)) ? "/dev/shm" : "";
+  if (base.empty()) base = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
+  std::string tmpl = base + "/" + prefix + "-XXXXXX";
+  if (!mkdtemp(tmpl.data())) std::abort();
+  return tmpl;
 }
 
 inline void require(bool ok, const char* what) {

@@ -51,9 +51,7 @@ void read_some(fjm::LearningStore& store) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  char tmpl[] = "/tmp/fjm-fuzz-store-XXXXXX";
-  if (!mkdtemp(tmpl)) std::abort();
-  g_dir = tmpl;
+  g_dir = fjm::fuzz::temp_dir("fjm-fuzz-store");
   return 0;
 }
 

@@ -77,8 +77,9 @@ for t in $TARGETS; do
   if [ "${FJM_FUZZ_REPLAY:-0}" = 1 ]; then
     args=(-runs=0)
   else
-    args=(-max_total_time="$SECONDS_PER_TARGET")
+    args=(-max_total_time="$SECONDS_PER_TARGET" -use_value_profile=1)
   fi
+  if [ "$t" = fuzz_scenario ]; then args+=(-dict="$FUZZ/scenario.dict"); fi
   set +e
   "$BUILD/tests/fuzz/$t" "${args[@]}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$art/" "$work" "$seeds" >"$log" 2>&1
