@@ -69,7 +69,7 @@ for t in $TARGETS; do
   log=$BUILD/fuzz-$t.log
   # Committed crash reproducers must not crash any more.
   if [ -d "$FUZZ/crashes/$t" ] && [ -n "$(ls -A "$FUZZ/crashes/$t" 2>/dev/null)" ]; then
-    if ! "$BUILD/tests/fuzz/$t" -runs=1 "$FUZZ/crashes/$t"/* >"$BUILD/fuzz-$t-crashes.log" 2>&1; then
+    if ! "$BUILD/tests/fuzz/$t" -runs=1 -timeout=10 "$FUZZ/crashes/$t"/* >"$BUILD/fuzz-$t-crashes.log" 2>&1; then
       echo "run_fuzz: $t: a committed reproducer still crashes (see $BUILD/fuzz-$t-crashes.log)"
       status=1
     fi
