@@ -40,6 +40,7 @@ endif()
 
 # Replays (ctest --test-dir <fuzz build>/tests/fuzz): every committed seed and every committed
 # crash reproducer (tests/fuzz/crashes/<target>/) once; a reproducer that still crashes fails.
+# Reproducers named strict-* are replayed with FJM_FUZZ_STRICT=1 (the extra oracles).
 enable_testing()
 set(FJM_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 set(FJM_FUZZ_CRASHES ${CMAKE_CURRENT_SOURCE_DIR}/crashes)
@@ -55,5 +56,8 @@ foreach(what scenario store memory_node controller_node plant_node)
     get_filename_component(name ${file} NAME)
     add_test(NAME fuzz.${what}.crash.${name} COMMAND ${target} -runs=1 -timeout=10 ${file})
     set_tests_properties(fuzz.${what}.crash.${name} PROPERTIES LABELS fuzz TIMEOUT 300)
+    if(name MATCHES "^strict-")  # needs the strict oracles to fail
+      set_tests_properties(fuzz.${what}.crash.${name} PROPERTIES ENVIRONMENT FJM_FUZZ_STRICT=1)
+    endif()
   endforeach()
 endforeach()

@@ -68,12 +68,19 @@ for t in $TARGETS; do
   mkdir -p "$work" "$art"
   log=$BUILD/fuzz-$t.log
   # Committed crash reproducers must not crash any more.
-  if [ -d "$FUZZ/crashes/$t" ] && [ -n "$(ls -A "$FUZZ/crashes/$t" 2>/dev/null)" ]; then
-    if ! "$BUILD/tests/fuzz/$t" -runs=1 -timeout=10 "$FUZZ/crashes/$t"/* >"$BUILD/fuzz-$t-crashes.log" 2>&1; then
-      echo "run_fuzz: $t: a committed reproducer still crashes (see $BUILD/fuzz-$t-crashes.log)"
+  # (strict-*: with FJM_FUZZ_STRICT=1, the extra oracles.)
+  for f in "$FUZZ/crashes/$t"/*; do
+    [ -f "$f" ] || continue
+    strict=${FJM_FUZZ_STRICT:-0}
+    case $(basename "$f") in strict-*) strict=1 ;; esac
+    if ! FJM_FUZZ_STRICT=$strict "$BUILD/tests/fuzz/$t" -runs=1 -timeout=10 "$f" \
+        >"$BUILD/fuzz-$t-crashes.log" 2>&1; then
+      echo "run_fuzz: $t: committed reproducer $(basename "$f") still fails"
+      grep -m1 -E 'ERROR: (AddressSanitizer|UndefinedBehaviorSanitizer|libFuzzer)|runtime error|fuzz oracle failed' \
+        "$BUILD/fuzz-$t-crashes.log" | sed 's/^/    /' || true
       status=1
     fi
-  fi
+  done
   if [ "${FJM_FUZZ_REPLAY:-0}" = 1 ]; then
     args=(-runs=0)
   else
