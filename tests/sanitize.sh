@@ -4,7 +4,9 @@
 #
 #   bash tests/sanitize.sh [ctest arguments]     e.g. bash tests/sanitize.sh -L nodes
 #   env: FJM_SAN_BUILD_DIR (default build-asan), FJM_SAN_CC / FJM_SAN_CXX (default gcc / g++),
-#        FJM_JOBS (default 2)
+#        FJM_JOBS (default 2), FJM_SAN_TARGETS (build only these targets, e.g. the unit tests
+#        "test_core test_scenario test_protocol test_store test_nodes"; then pass the matching
+#        ctest arguments, e.g. -L "core|scenario|protocol|nodes|memory" -LE dds)
 #
 # Every library and test is built with -fsanitize=address,undefined -fno-sanitize-recover=undefined
 # (RelWithDebInfo, no -ffast-math, no -march=native: the numbers are those of the Release build,
@@ -25,14 +27,16 @@ CC=${FJM_SAN_CC:-gcc} CXX=${FJM_SAN_CXX:-g++} cmake -S "$top" -B "$build" \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}" >/dev/null
-cmake --build "$build" -j"$jobs"
+if [ -n "${FJM_SAN_TARGETS:-}" ]; then
+  # shellcheck disable=SC2086
+  cmake --build "$build" -j"$jobs" --target $FJM_SAN_TARGETS
+else
+  cmake --build "$build" -j"$jobs"
+fi
 t1=$(date +%s)
 echo "tests/sanitize.sh: build $((t1 - t0)) s"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
-if [ -f "$top/tests/lsan.supp" ] && [ -z "${LSAN_OPTIONS:-}" ]; then
-  export LSAN_OPTIONS="suppressions=$top/tests/lsan.supp:print_suppressions=0"
-fi
 cd "$build"
 set +e
 if [ $# -eq 0 ]; then
