@@ -35,7 +35,9 @@ else
 fi
 t1=$(date +%s)
 echo "tests/sanitize.sh: build $((t1 - t0)) s"
-export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0}
+# new_delete_type_mismatch=0: Debian's libfastrtps 2.9 itself deletes an RTPSWriter member with the
+# wrong size (RTPSWriter::~RTPSWriter, 88 vs 56 bytes), in every test that deletes a DataWriter.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:new_delete_type_mismatch=0:detect_stack_use_after_return=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 cd "$build"
 set +e
