@@ -742,6 +742,12 @@ std::vector<ErrorCase> error_cases() {
   c.push_back({"EmptyDocument", "", "<string>", "empty document"});
   c.push_back({"NotAMapping", "- 1\n- 2\n", "<string>", "expected a mapping"});
   c.push_back({"TwoDocuments", b + "---\n" + b, "<string>", "single YAML document"});
+  c.push_back({"TwoDocumentsAfterAnEnd", b + "...\n" + b, "<string>", "single YAML document"});
+  c.push_back({"TwoDocumentsWithLeadingMarker", "---\n" + b + "--- # again\n" + b, "<string>",
+               "single YAML document"});
+  // yaml-cpp 0.7's LoadAll never returned on these bytes (memory growing without bound:
+  // jbeder/yaml-cpp#1040, found by tests/fuzz); the loader must answer at once.
+  c.push_back({"YamlCppLoadAllHang", "\n,i\n,i", "<string>", "expected a mapping"});
 
   // --- values (validate)
   const std::string finite = "must be a finite number";

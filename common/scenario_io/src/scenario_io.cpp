@@ -486,11 +486,57 @@ std::uint64_t fnv1a64(const std::string& text) {
 
 }  // namespace
 
+// How many YAML documents the text holds, from its document markers: a line starting with "---"
+// or "..." followed by a blank or the end of the line (a marker at column 0 is never inside a
+// scalar). Only whether it is more than one matters.
+int count_documents(const std::string& text) {
+  int docs = 0;
+  bool in_doc = false;  // content seen since the last marker that opened or closed a document
+  bool ended = true;    // before the first document, or after "..."
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t eol = text.find('\n', pos);
+    if (eol == std::string::npos) eol = text.size();
+    const std::string line = text.substr(pos, eol - pos);
+    pos = eol + 1;
+    auto marker = [&](const char* m) {
+      return line.compare(0, 3, m) == 0 &&
+             (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r');
+    };
+    if (marker("---")) {
+      if (in_doc || !ended) ++docs;  // the document before it ends here
+      in_doc = false;
+      ended = false;
+      const std::size_t rest = line.find_first_not_of(" \t\r", 3);
+      if (rest != std::string::npos && line[rest] != '#') in_doc = true;
+      continue;
+    }
+    if (marker("...")) {
+      if (in_doc || !ended) ++docs;
+      in_doc = false;
+      ended = true;
+      continue;
+    }
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#' || line[first] == '%') continue;
+    in_doc = true;
+  }
+  if (in_doc) ++docs;
+  return docs;
+}
+
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name) {
   const std::string& src = source_name.empty() ? std::string("<string>") : source_name;
   std::vector<YAML::Node> docs;
   try {
-    docs = YAML::LoadAll(yaml_text);
+    // Not YAML::LoadAll: in yaml-cpp 0.7 it can loop forever, growing without bound, on a few
+    // malformed bytes ("\n,i\n,i": jbeder/yaml-cpp#1040, found by tests/fuzz), and this text
+    // may come from the wire (a resume request). Load reads the first document; the markers say
+    // whether there are more.
+    const int n = count_documents(yaml_text);
+    if (n > 1)
+      throw ScenarioError(src, "expected a single YAML document, got " + std::to_string(n));
+    docs.push_back(YAML::Load(yaml_text));
   } catch (const YAML::Exception& e) {
     const std::string where = e.mark.is_null() ? std::string()
                                                : " at line " + std::to_string(e.mark.line + 1) +
@@ -498,8 +544,6 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
     throw ScenarioError(src, "YAML syntax error" + where + ": " + e.msg);
   }
   if (docs.empty()) throw ScenarioError(src, "expected a mapping of scenario keys, got an empty document");
-  if (docs.size() > 1)
-    throw ScenarioError(src, "expected a single YAML document, got " + std::to_string(docs.size()));
 
   Scenario s;
   try {
