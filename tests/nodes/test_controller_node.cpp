@@ -14,39 +14,18 @@
 #include "fjm/plant.hpp"
 #include "fjm/protocol.hpp"
 #include "fjm/scenario_io.hpp"
+#include "log_capture.hpp"
 
 namespace fjm::nodes {
 namespace {
 
 using namespace std::chrono_literals;
+using fjm::testing::LogCapture;
 using testing::FakeLink;
 using testing::FakeOutbox;
 using testing::ManualClock;
 using Phase = ControllerNode::Phase;
 
-// The node's log lines while it lives (the default logger is restored afterwards).
-class LogCapture {
- public:
-  LogCapture() : prev_(spdlog::default_logger()) {
-    auto logger = std::make_shared<spdlog::logger>(
-        "capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(out_));
-    logger->set_pattern("%v");
-    logger->set_level(spdlog::level::info);
-    spdlog::set_default_logger(logger);
-  }
-  ~LogCapture() { spdlog::set_default_logger(prev_); }
-  std::string text() const { return out_.str(); }
-  int count(const std::string& what) const {
-    int c = 0;
-    const std::string t = text();
-    for (auto p = t.find(what); p != std::string::npos; p = t.find(what, p + 1)) ++c;
-    return c;
-  }
-
- private:
-  std::ostringstream out_;
-  std::shared_ptr<spdlog::logger> prev_;
-};
 
 // The short M1 scenario cut to 50 ticks per trial (fast), started on the reference (no initial
 // error: the constraint band is not left in so short a Ts).

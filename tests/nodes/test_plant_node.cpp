@@ -13,6 +13,7 @@
 #include "fjm/nodes/testing.hpp"
 #include "fjm/protocol.hpp"
 #include "fjm/scenario_io.hpp"
+#include "log_capture.hpp"
 
 namespace fjm::nodes {
 namespace {
@@ -164,29 +165,7 @@ TEST(PlantNode, FiltersAndCountsEveryIgnoredSample) {
             "aborted by timeout, 0 by lost liveliness");
 }
 
-// The node's log lines while it lives (the default logger is restored afterwards).
-class PlantLog {
- public:
-  PlantLog() : prev_(spdlog::default_logger()) {
-    auto logger = std::make_shared<spdlog::logger>(
-        "capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(out_));
-    logger->set_pattern("%v");
-    logger->set_level(spdlog::level::info);
-    spdlog::set_default_logger(logger);
-  }
-  ~PlantLog() { spdlog::set_default_logger(prev_); }
-  std::string text() const { return out_.str(); }
-  int count(const std::string& what) const {
-    int c = 0;
-    const std::string t = text();
-    for (auto p = t.find(what); p != std::string::npos; p = t.find(what, p + 1)) ++c;
-    return c;
-  }
-
- private:
-  std::ostringstream out_;
-  std::shared_ptr<spdlog::logger> prev_;
-};
+using PlantLog = fjm::testing::LogCapture;
 
 // Issue 10, defect 9: a plant of another run id says at once which start it ignores.
 TEST(PlantNode, StartOfAnotherRunIsLoggedAtOnceOncePerRun) {
