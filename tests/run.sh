@@ -6,12 +6,16 @@
 #   bash tests/run.sh -L core                 # only the numerical core
 # A full run (no arguments, as in CI) then builds again without DDS (-DFJM_BUILD_SERVICES=OFF,
 # into ${FJM_CORE_BUILD_DIR:-build-core}) and runs that build's tests: fjm-sim, fjm-history and
-# the libraries under them must build and pass with no Fast DDS at all.
+# the libraries under them must build and pass with no Fast DDS at all. Last, the libFuzzer targets
+# (clang-14, ASan + UBSan, in build-fuzz) replay the committed corpora and crash reproducers
+# (deterministic: no exploration here; `bash tests/fuzz/run_fuzz.sh 60` explores).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,
-# fastdds-tools (fast-discovery-server): the netns test.
-bash "$top/deploy/install-deps.sh" podman buildah runc debootstrap docker-compose iproute2 nftables fastdds-tools
+# fastdds-tools (fast-discovery-server): the netns test; clang-14, libclang-rt-14-dev (libFuzzer,
+# sanitizer runtimes): the fuzz targets' replay.
+bash "$top/deploy/install-deps.sh" podman buildah runc debootstrap docker-compose iproute2 nftables fastdds-tools \
+  clang-14 libclang-rt-14-dev
 bash "$top/deploy/build.sh"
 build=${FJM_BUILD_DIR:-$top/build}
 cd "$build"
@@ -35,4 +39,6 @@ if [ $# -eq 0 ]; then
   done
   cd "$core_build"
   ctest --output-on-failure -j2 --timeout 900 -LE container
+  echo "tests/run.sh: fuzz targets: replaying the committed corpora and crash reproducers"
+  FJM_FUZZ_REPLAY=1 bash "$top/tests/fuzz/run_fuzz.sh"
 fi
