@@ -101,7 +101,11 @@ for t in $TARGETS; do
     grep -m1 -E 'ERROR: (AddressSanitizer|UndefinedBehaviorSanitizer|libFuzzer)|runtime error|fuzz oracle failed' "$log" || true
     echo "  log: $log"
   else
-    echo "run_fuzz: $t: ${execs:-?} executions in ${SECONDS_PER_TARGET} s, corpus $(ls "$work" | wc -l) files, no crash"
+    if [ "${FJM_FUZZ_REPLAY:-0}" = 1 ]; then
+      echo "run_fuzz: $t: ${execs:-?} committed inputs replayed, no crash"
+    else
+      echo "run_fuzz: $t: ${execs:-?} executions in ${SECONDS_PER_TARGET} s, corpus $(ls "$work" | wc -l) files, no crash"
+    fi
   fi
 done
 t2=$(date +%s)
