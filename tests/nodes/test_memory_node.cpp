@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "scenario_text.hpp"
 #include "temp_dir.hpp"
 
 #include "fjm.h"
@@ -46,24 +47,9 @@ constexpr int kChunkTicks = 40;  // 3 chunks per iteration
 
 std::string scenario_text(double c1,
                           const char* timing = "{T: 0.1, dt: 0.001, Ts: 0.09, iterations: 5}") {
-  std::ostringstream y;
-  y << "name: node-test\n"
-       "plant: {M: 2.0, L: 1.0, K: 10.0, I: 0.5, J: 2.0, g: 9.8, u_min: -8.0, u_max: 20.0,\n"
-       "        initial_state: [0.5, -0.02, 1.45, -0.05]}\n"
-       "reference:\n"
-       "  terms:\n"
-       "    - {amplitude: 0.5, frequency: 1.0}\n"
-       "timing: "
-    << timing
-    << "\n"
-       "controller: {method: M1, c1: "
-    << c1
-    << ", lambda: [1.0, 2.0, 2.0], iota: 12.0, zeta: 0.9, eta: 10.0,\n"
-       "             alpha: 0.9, beta: 2.0, kc: 0.07}\n";
-  return scenario_to_yaml(parse_scenario(y.str()));
+  return fjm::testing::m1_scenario_text("node-test", c1, timing);
 }
-
-std::string hash_of(const std::string& yaml) { return scenario_hash_hex(parse_scenario(yaml)); }
+using fjm::testing::hash_of;
 
 LearningTrajectory make_lt(int k, int n = kN) {
   LearningTrajectory lt;
