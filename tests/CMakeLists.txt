@@ -1,4 +1,12 @@
 find_package(GTest REQUIRED)
+# The tests that run on a fixed DDS domain take it from this base: services base..base+9,
+# security base+10..base+19, soak base+20..base+29, history base+30 (Fast DDS allows ids up to
+# 232). Two checkouts can run their suites at once on one host with different bases
+# (e.g. -DFJM_TEST_DOMAIN_BASE=140); the other tests pick their domain from their pid.
+set(FJM_TEST_DOMAIN_BASE 200 CACHE STRING "first DDS domain id of the fixed-domain tests")
+if(FJM_TEST_DOMAIN_BASE GREATER 202 OR FJM_TEST_DOMAIN_BASE LESS 0)
+  message(FATAL_ERROR "FJM_TEST_DOMAIN_BASE must be 0..202 (got ${FJM_TEST_DOMAIN_BASE})")
+endif()
 include(GoogleTest)
 add_subdirectory(core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/CMakeLists.txt)

@@ -1,8 +1,9 @@
 # fjm-history against a database made by a real distributed run (three processes over DDS on
-# this host, domain 230): JSON identity, CSV export, figures, bad databases, read-only.
+# this host, domain FJM_TEST_DOMAIN_BASE + 30, 230 by default): JSON identity, CSV export, figures, bad databases, read-only.
 find_program(SQLITE3 sqlite3 REQUIRED)
+math(EXPR history_domain "${FJM_TEST_DOMAIN_BASE} + 30")
 add_test(NAME history.distributed_db COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/history_db.sh)
 set_tests_properties(history.distributed_db PROPERTIES
   LABELS "history;dds"
   TIMEOUT 300
-  ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=230;FJM_HISTORY=$<TARGET_FILE:fjm-history>")
+  ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${history_domain};FJM_HISTORY=$<TARGET_FILE:fjm-history>")

@@ -2,9 +2,9 @@
 find_program(SQLITE3 sqlite3 REQUIRED)
 set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart scenario_mismatch foreign_run
     run_id_mismatch implausible_state)
-# Domains 200..209. The others: memory service tests 20..59, monitor 60..99, transport
-# 100..199 (from their pid), history 230: tests running in parallel never share a domain.
-set(domain 200)
+# Domains FJM_TEST_DOMAIN_BASE + 0..9 (200..209 by default). The others: memory service tests 20..59, monitor 60..99, transport
+# 100..199 (from their pid), history base + 30: tests running in parallel never share a domain.
+set(domain ${FJM_TEST_DOMAIN_BASE})
 foreach(t ${FJM_SERVICE_TESTS})
   add_test(NAME services.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
   set_tests_properties(services.${t} PROPERTIES
