@@ -10,6 +10,7 @@ add_library(fjm_core STATIC
   src/laws.cpp
   src/controller.cpp
   src/drift.cpp
+  src/sensor.cpp
   src/simulator.cpp
   src/report.cpp
 )

@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
             },
             [&](ControllerNode& n) {
               if (!header && n.resumed()) {
-                if (!json && n.first() < n.last()) std::cout << fjm::table_header() << "\n" << std::flush;
+                if (!json && n.first() < n.last()) std::cout << fjm::table_header(sc.plant.measurement.has_value()) << "\n" << std::flush;
                 header = true;
               }
               for (const auto& f : n.take_results())

@@ -53,7 +53,9 @@ int run(const Options& o) {
   if (!o.trace_path.empty()) {
     trace.reset(std::fopen(o.trace_path.c_str(), "w"));
     if (!trace) throw fjm::ExitError(fjm::kExitUsage, "--trace: cannot open '" + o.trace_path + "'");
-    std::fprintf(trace.get(), "%s\n", fjm::tracking_csv_header().c_str());
+    // With plant.measurement the samples' x1 is the measured one; x1_true is added at the end.
+    std::fprintf(trace.get(), "%s%s\n", fjm::tracking_csv_header().c_str(),
+                 sc.plant.measurement ? ",x1_true" : "");
   }
 
   fjm::Simulator sim(sc);
@@ -80,32 +82,46 @@ int run(const Options& o) {
   // The table's header comes with its first row: an invalid first iteration prints nothing on
   // stdout, only its one line on stderr.
   bool header = o.json;
+  const bool measuring = sc.plant.measurement.has_value();
   fjm::TraceDecimator dec(o.trace_every > 0 ? o.trace_every : (rec ? 10 : 1));
   std::vector<fjm::TraceRow> rows;
   std::string line;
   for (int k = first; k < last; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
     const bool tr = trace && (traced.empty() || traced.count(k));
-    auto keep = [&](const fjm::TrackingSample& s) {
+    auto keep = [&](const fjm::TrackingSample& s, double x1_true) {
       if (rec) rows.push_back(s);
       if (tr) {
         line.clear();
         fjm::append_tracking_csv(line, k, s);
+        if (measuring) {
+          line.pop_back();  // the '\n'
+          (line += ',') += fjm::csv_double(x1_true);
+          line += '\n';
+        }
         std::fputs(line.c_str(), trace.get());
       }
     };
     rows.clear();
     dec.begin();
+    double held_x1_true = 0;  // the true x1 of the sample the decimator holds
     fjm::Simulator::TickCallback cb;
-    if (tr || rec) cb = [&](const fjm::TrackingSample& s) { if (dec.offer(s)) keep(s); };
+    if (tr || rec)
+      cb = [&](const fjm::TrackingSample& s) {
+        const double x1_true = sim.true_state()[0];
+        if (dec.offer(s))
+          keep(s, x1_true);
+        else
+          held_x1_true = x1_true;
+      };
     const fjm::IterationFigures f = sim.run_iteration(k, cb);
-    if (dec.held()) keep(*dec.held());
+    if (dec.held()) keep(*dec.held(), held_x1_true);
     // A non-finite number ended the iteration: the run is invalid, nothing of it is committed
     // or printed (the trace file keeps the ticks before it).
     if (f.invalid()) throw fjm::ExitError(fjm::kExitError, fjm::nonfinite_message(f));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (rec) rec->commit(f, *sim.previous(), rows, wall);
-    if (!header) std::cout << fjm::table_header() << "\n";
+    if (!header) std::cout << fjm::table_header(measuring) << "\n";
     header = true;
     std::cout << (o.json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;
     if (!o.quiet)
@@ -133,7 +149,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--trace", o.trace_path,
                  "Write the tracking samples as CSV: " + fjm::tracking_csv_header() +
-                     " (the format of fjm-history export --what trace)");
+                     " (the format of fjm-history export --what trace); with plant.measurement x1 "
+                     "is the measured link angle and a last column x1_true the true one");
   app.add_option("--trace-iterations", o.trace_iters, "Iterations to trace, e.g. 0,6 (default: all)")
       ->delimiter(',')
       ->check(CLI::Range(0, 1000000000));

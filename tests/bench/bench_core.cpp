@@ -3,7 +3,10 @@
 //   fjm-bench-core --benchmark_format=json
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "fjm/fuzzy.hpp"
+#include "fjm/sensor.hpp"
 #include "fjm/simulator.hpp"
 
 namespace {
@@ -46,6 +49,47 @@ void BM_Tick(benchmark::State& state, fjm::Method m) {
 BENCHMARK_CAPTURE(BM_Tick, M1, fjm::Method::M1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Tick, M2, fjm::Method::M2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Tick, M3, fjm::Method::M3)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// M1 with plant.measurement (20-bit angles, velocity noise 1e-4 rad/s): the sensor model's cost
+// is the difference to BM_Tick/M1 (the same run, same binary).
+void BM_TickSensors(benchmark::State& state, fjm::VelocitySource v) {
+  fjm::Scenario s = paper(fjm::Method::M1);
+  fjm::Measurement m;
+  m.angle_resolution = 2.0 * M_PI / 1048576.0;
+  m.noise_std = {0.0, 1e-4, 0.0, 1e-4};
+  m.seed = 1;
+  m.velocity = v;
+  s.plant.measurement = m;
+  fjm::Simulator sim(s);
+  int k = 0;
+  const int ticks = s.timing.ticks() + 1;
+  for (auto _ : state) {
+    auto f = sim.run_iteration(k++ % 7);
+    benchmark::DoNotOptimize(f);
+  }
+  state.counters["ns_per_tick"] = benchmark::Counter(
+      ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_CAPTURE(BM_TickSensors, M1_measured, fjm::VelocitySource::Measured)
+    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_TickSensors, M1_difference, fjm::VelocitySource::Difference)
+    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The sensor model alone: one measure() (quantise 2 angles, 2 Box-Muller pairs).
+void BM_Sensor(benchmark::State& state) {
+  fjm::Measurement m;
+  m.angle_resolution = 2.0 * M_PI / 1048576.0;
+  m.noise_std = {1e-6, 1e-4, 1e-6, 1e-4};
+  fjm::Sensor sensor(m, 2e-4);
+  fjm::State x{0.5, -0.02, 1.45, -0.05};
+  int i = 0;
+  for (auto _ : state) {
+    auto y = sensor.measure(0, i++, x);
+    benchmark::DoNotOptimize(y);
+    x[0] += 1e-9;
+  }
+}
+BENCHMARK(BM_Sensor);
 
 void BM_Basis(benchmark::State& state, bool fast) {
   const fjm::FuzzyBasis b;

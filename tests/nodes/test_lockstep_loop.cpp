@@ -1,12 +1,16 @@
 // PlantNode and ControllerNode connected through an in-memory bus (every published sample is
 // delivered to the other node, in order) with a minimal fake learning memory: the per-iteration
 // figures equal fjm::Simulator's bit for bit (compared as figures_to_json lines), for the short
-// M1 scenario, for a run with M1 aborts, and for a run resumed from the memory. No DDS, no process.
+// M1 scenario, for a run with M1 aborts, and for a run resumed from the memory, also with
+// plant.measurement (the plant node measures, the controller never uses the true state but for
+// the true-state figures). No DDS, no process.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <deque>
 #include <functional>
 #include <map>
+#include <string>
 
 #include "fjm/nodes/controller_node.hpp"
 #include "fjm/nodes/plant_node.hpp"
@@ -14,6 +18,7 @@
 #include "fjm/protocol.hpp"
 #include "fjm/report.hpp"
 #include "fjm/scenario_io.hpp"
+#include "fjm/sensor.hpp"
 #include "fjm/simulator.hpp"
 
 namespace fjm::nodes {
@@ -97,7 +102,13 @@ struct FakeMemory {
 struct Loop {
   explicit Loop(const Scenario& s, int iterations = 0)
       : sc(s),
-        state(bus, [this](const PlantState& x) { ctrl->on_state(x, clock.now); }),
+        state(bus,
+              [this](const PlantState& x) {
+                if (!tamper) return ctrl->on_state(x, clock.now);
+                PlantState y = x;
+                tamper(y);
+                ctrl->on_state(y, clock.now);
+              }),
         trial(bus, [this](const TrialCommand& c) { plant.on_trial(c, clock.now); }),
         command(bus, [this](const ControlCommand& c) { plant.on_command(c, clock.now); }),
         tracking(bus, {}),
@@ -152,6 +163,7 @@ struct Loop {
   }
 
   Scenario sc;
+  std::function<void(PlantState&)> tamper;  // applied to every state before the controller gets it
   ManualClock clock;
   Bus bus;
   AlwaysMatched link;
@@ -230,6 +242,111 @@ TEST(LockstepLoop, ResumedRunEqualsTheSimulatorBitForBit) {
   EXPECT_EQ(second.ctrl->first(), 2);
   lines.insert(lines.end(), rest.begin(), rest.end());
   EXPECT_EQ(lines, simulate(sc));
+}
+
+// --- plant.measurement (issue 9): the plant node measures, the controller steps on what it gets.
+
+Scenario short_m1_sensors(VelocitySource v) {
+  Scenario sc = short_m1();
+  Measurement m;
+  m.angle_resolution = 2.0 * M_PI / 1048576.0;  // 20-bit angles
+  m.noise_std = {0.0, 1e-4, 0.0, 1e-4};
+  m.seed = 11;
+  m.velocity = v;
+  sc.plant.measurement = m;
+  return sc;
+}
+
+TEST(LockstepLoop, MeasurementEqualsTheSimulatorBitForBit) {
+  for (const VelocitySource v : {VelocitySource::Measured, VelocitySource::Difference}) {
+    const Scenario sc = short_m1_sensors(v);
+    const auto want = simulate(sc);
+    ASSERT_EQ(want.size(), 3u);
+    for (const auto& l : want) ASSERT_NE(l.find("\"J_true\""), std::string::npos) << l;
+    EXPECT_NE(want, simulate(short_m1()));
+    FakeMemory memory;
+    Loop loop(sc);
+    loop.connect(memory);
+    EXPECT_EQ(loop.run(), want);
+    EXPECT_EQ(loop.ctrl->exit_code(), 0) << loop.ctrl->message();
+    EXPECT_EQ(loop.ctrl->state_filter().total(), 0);
+  }
+}
+
+TEST(LockstepLoop, MeasurementResumedRunEqualsTheSimulatorBitForBit) {
+  const Scenario sc = short_m1_sensors(VelocitySource::Difference);
+  FakeMemory memory;
+  std::vector<std::string> lines;
+  {
+    Loop first(sc, 1);
+    first.connect(memory);
+    lines = first.run();
+    ASSERT_EQ(lines.size(), 1u);
+  }
+  Loop second(sc);
+  second.connect(memory);
+  const auto rest = second.run();
+  EXPECT_EQ(second.ctrl->first(), 1);
+  lines.insert(lines.end(), rest.begin(), rest.end());
+  EXPECT_EQ(lines, simulate(sc));
+}
+
+// The controller never uses the true state for the control: with x_true replaced on the wire the
+// commands, the learning and every golden figure are the same; only the true-state figures move.
+TEST(LockstepLoop, MeasurementControllerIgnoresTheTrueStateButForItsFigures) {
+  const Scenario sc = short_m1_sensors(VelocitySource::Measured);
+  FakeMemory m1, m2;
+  Loop honest(sc, 1), tampered(sc, 1);
+  honest.connect(m1);
+  tampered.connect(m2);
+  tampered.tamper = [](PlantState& s) { s.x_true({s.x()[0] + 0.5, 0.0, 0.0, 0.0}); };
+  const auto a = honest.run();
+  const auto b = tampered.run();
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(honest.command.published_, tampered.command.published_);
+  ASSERT_EQ(m1.stored.size(), 1u);
+  ASSERT_EQ(m2.stored.size(), 1u);
+  EXPECT_EQ(fjm::checksum(m1.stored.at(0)), fjm::checksum(m2.stored.at(0)));
+  // Same golden prefix (up to J_true), different J_true (0.5 off: the band is 0.07).
+  const auto cut = [](const std::string& l) { return l.substr(0, l.find(", \"J_true\"")); };
+  EXPECT_EQ(cut(a[0]), cut(b[0]));
+  EXPECT_NE(a[0], b[0]);
+  const double jt = std::stod(b[0].substr(b[0].find("\"J_true\": ") + 10));
+  EXPECT_GT(jt, 0.43) << b[0];
+  EXPECT_LT(jt, 0.57) << b[0];
+}
+
+TEST(PlantNodeMeasurement, PublishesTheMeasuredStateAndTheTrueOne) {
+  const Scenario sc = short_m1_sensors(VelocitySource::Difference);
+  FakeMemory memory;
+  Loop loop(sc, 1);
+  loop.connect(memory);
+  std::vector<PlantState> seen;
+  loop.tamper = [&](PlantState& s) { seen.push_back(s); };
+  loop.run();
+  ASSERT_EQ(seen.size(), std::size_t(sc.timing.ticks()) + 1);
+  // The same sensor on the same true states: x is the measurement of x_true, bit for bit.
+  Sensor sensor(sc.plant.measurement, sc.timing.dt);
+  int differs = 0;
+  for (const PlantState& s : seen) {
+    const State truth{s.x_true()[0], s.x_true()[1], s.x_true()[2], s.x_true()[3]};
+    const State y = sensor.measure(s.iteration(), s.tick(), truth);
+    for (int j = 0; j < 4; ++j) ASSERT_EQ(s.x()[j], y[j]) << "tick " << s.tick() << " component " << j;
+    differs += s.x()[0] != s.x_true()[0];
+  }
+  EXPECT_GT(differs, sc.timing.ticks() / 2);
+  // Without measurement x_true is x.
+  Loop plain(short_m1(), 1);
+  FakeMemory m2;
+  plain.connect(m2);
+  int checked = 0;
+  plain.tamper = [&](PlantState& s) {
+    ++checked;
+    for (int j = 0; j < 4; ++j) EXPECT_EQ(s.x()[j], s.x_true()[j]);
+  };
+  plain.run();
+  EXPECT_GT(checked, 0);
 }
 
 }  // namespace

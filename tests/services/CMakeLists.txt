@@ -13,3 +13,13 @@ foreach(t ${FJM_SERVICE_TESTS})
     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain}")
   math(EXPR domain "${domain} + 1")
 endforeach()
+# The same identity and resume tests with plant.measurement on (20-bit angles, velocity noise):
+# the plant service measures, the controller steps on the measured state.
+foreach(t lockstep_identity resume_after_kill)
+  add_test(NAME services.${t}_sensors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
+  set_tests_properties(services.${t}_sensors PROPERTIES
+    LABELS "services;dds"
+    TIMEOUT 300
+    ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain};FJM_TEST_SCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_sensors.yaml")
+  math(EXPR domain "${domain} + 1")
+endforeach()

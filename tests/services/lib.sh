@@ -13,7 +13,9 @@ SIM=$FJM_BIN/sim/fjm-sim
 MEMORY=$FJM_BIN/memory/fjm-memory
 PLANT=$FJM_BIN/plant/fjm-plant
 CONTROLLER=$FJM_BIN/controller/fjm-controller
-SHORT=$FJM_SRC/deploy/scenarios/short_m1_T1.yaml
+# FJM_TEST_SCENARIO: the same test on another 3-iteration T = 1 s scenario (CMake runs
+# lockstep_identity and resume_after_kill again with plant.measurement on).
+SHORT=${FJM_TEST_SCENARIO:-$FJM_SRC/deploy/scenarios/short_m1_T1.yaml}
 
 cleanup() {
   local rc=$?

@@ -178,4 +178,16 @@ TickOutput Controller::step(int i, const State& x) {
   return out;
 }
 
+// Simulation only: the true-state figures (plant.measurement). Not part of the tick order above.
+void Controller::observe_truth(const TrackingSample& s, const State& x_true) {
+  TrueStateFigures& f = fig_.truth ? *fig_.truth : fig_.truth.emplace();
+  const double e1 = x_true[0] - s.y_d;
+  const double a = std::fabs(e1 - s.e_r);
+  if (a > f.J_true) f.J_true = a;
+  if (s.t >= Ts_ - 1e-12 && std::fabs(e1) > f.max_abs_e1_true_after_Ts)
+    f.max_abs_e1_true_after_Ts = std::fabs(e1);
+  const double d = std::fabs(s.x1 - x_true[0]);
+  if (d > f.max_abs_x1_error) f.max_abs_x1_error = d;
+}
+
 }  // namespace fjm

@@ -57,15 +57,25 @@ std::string figures_to_json(const IterationFigures& f) {
   }
   s += "]";
   if (f.abort_tick >= 0) s += ", \"abort_tick\": " + std::to_string(f.abort_tick);
+  if (f.truth) {  // plant.measurement only: the golden lines never have these
+    s += ", \"J_true\": " + format_double(f.truth->J_true);
+    s += ", \"max_abs_e1_true_after_Ts\": " + format_double(f.truth->max_abs_e1_true_after_Ts);
+    s += ", \"max_abs_x1_error\": " + format_double(f.truth->max_abs_x1_error);
+  }
   s += "}";
   return s;
 }
 
-std::string table_header() {
-  char buf[160];
+std::string table_header(bool truth) {
+  char buf[200];
   std::snprintf(buf, sizeof buf, "%4s  %14s  %14s  %-14s  %12s", "k", "J", "max|e1| t>=Ts",
                 "violated", "delta_hat(T)");
-  return buf;
+  std::string h = buf;
+  if (truth) {
+    std::snprintf(buf, sizeof buf, "  %14s  %14s", "J_true", "max|x1-x1true|");
+    h += buf;
+  }
+  return h;
 }
 
 std::string table_row(const IterationFigures& f) {
@@ -77,7 +87,12 @@ std::string table_row(const IterationFigures& f) {
   char buf[160];
   std::snprintf(buf, sizeof buf, "%4d  %14.6e  %14.6e  %-14s  %12.6f", f.iteration, f.J,
                 f.max_abs_e1_after_Ts, viol, f.delta_T);
-  return buf;
+  std::string row = buf;
+  if (f.truth) {
+    std::snprintf(buf, sizeof buf, "  %14.6e  %14.6e", f.truth->J_true, f.truth->max_abs_x1_error);
+    row += buf;
+  }
+  return row;
 }
 
 }  // namespace fjm

@@ -121,6 +121,23 @@ const std::vector<Field<InitialDrift>>& drift_fields() {
   return f;
 }
 
+// --- plant.measurement ---------------------------------------------------------------------
+const std::vector<Field<Measurement>>& measurement_fields() {
+  using M = Measurement;
+  static const std::vector<Field<M>> f = {
+      {"angle_resolution", &M::angle_resolution, false, 0.0, Check::NonNegative},
+      {"noise_std", &M::noise_std, false, 0.0, Check::NonNegative},  // absent: [0, 0, 0, 0]
+      {"seed", &M::seed, false, 0.0, Check::None},                   // absent: 0
+  };
+  return f;
+}
+
+const std::vector<const char*>& measurement_velocity_choices() {
+  static const std::vector<const char*> c = {"measured", "difference"};  // VelocitySource's order
+  return c;
+}
+// --- end of measurement ----------------------------------------------------------------------
+
 const std::vector<Field<ReferenceSpec>>& reference_fields() {
   static const std::vector<Field<ReferenceSpec>> f = {
       {"offset", &ReferenceSpec::offset, false, 0.0, Check::Finite},
@@ -265,6 +282,7 @@ void check_plant(const PlantParams& p) {
   check_fields(flexible_joint_fields(), "plant", static_cast<const FlexibleJointParams&>(p));
   check_fields(plant_fields(), "plant", p);
   if (p.initial_drift) check_fields(drift_fields(), "plant.initial_drift", *p.initial_drift);
+  if (p.measurement) check_fields(measurement_fields(), "plant.measurement", *p.measurement);
   if (!(p.u_min < p.u_max))
     throw ScenarioError("plant.u_min", "must be < u_max (got u_min = " + num(p.u_min) +
                                            ", u_max = " + num(p.u_max) + ")");

@@ -3,14 +3,19 @@
 namespace fjm {
 
 Simulator::Simulator(const Scenario& s)
-    : sc_(s), ctrl_(s), plant_(s.plant, s.timing.dt) {}
+    : sc_(s), ctrl_(s), plant_(s.plant, s.timing.dt), sensor_(s.plant.measurement, s.timing.dt) {}
 
 IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
   plant_.reset(initial_state_for_iteration(sc_.plant, k));
   ctrl_.begin_iteration(k, prev_ ? &*prev_ : nullptr);
   const int n = ctrl_.n();
+  const bool measuring = sensor_.active();
+  State measured{};
   for (int i = 0; i <= n; ++i) {
-    const TickOutput out = ctrl_.step(i, plant_.state());
+    const State& x = plant_.state();  // the true state
+    if (measuring) measured = sensor_.measure(k, i, x);
+    const TickOutput out = ctrl_.step(i, measuring ? measured : x);
+    if (measuring) ctrl_.observe_truth(out.sample, x);
     if (on_tick) on_tick(out.sample);
     if (out.abort || ctrl_.done()) break;  // an abort, or a non-finite number (invalid)
     if (i < n) plant_.step(out.u);

@@ -271,6 +271,9 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
     return;
   }
   const TickOutput out = ctrl_.step(i, x);
+  // plant.measurement (simulation only): the plant's true state, for the true-state figures.
+  if (sc_.plant.measurement)
+    ctrl_.observe_truth(out.sample, State{s.x_true()[0], s.x_true()[1], s.x_true()[2], s.x_true()[3]});
   last_progress_ = now;
   if (out.abort) {
     send_trial(TRIAL_ABORT, ctrl_.iteration(), attempt_);

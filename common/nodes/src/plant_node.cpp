@@ -17,7 +17,8 @@ PlantNode::PlantNode(const Scenario& sc, PlantConfig cfg, Outbox<PlantState>& st
       out_(state),
       n_(sc.timing.ticks()),
       dt_(sc.timing.dt),
-      plant_(sc.plant, sc.timing.dt) {}
+      plant_(sc.plant, sc.timing.dt),
+      sensor_(sc.plant.measurement, sc.timing.dt) {}
 
 void PlantNode::start(TimePoint) {
   spdlog::info("plant ready: run '{}', {} ticks of {} s per trial, {} mode, command timeout {} ms",
@@ -148,8 +149,16 @@ void PlantNode::publish(double applied, TimePoint now) {
   s.attempt(attempt_);
   s.tick(tick_);
   s.t(tick_ * dt_);
-  const auto& x = plant_.state();
-  s.x({x[0], x[1], x[2], x[3]});
+  const auto& x = plant_.state();  // the true state
+  // plant.measurement: the controller receives the measured state (fjm/sensor.hpp); the true one
+  // goes only into x_true (simulation only: for the true-state figures).
+  if (sensor_.active()) {
+    const State y = sensor_.measure(k_, tick_, x);
+    s.x({y[0], y[1], y[2], y[3]});
+  } else {
+    s.x({x[0], x[1], x[2], x[3]});
+  }
+  s.x_true({x[0], x[1], x[2], x[3]});
   s.applied_torque(applied);
   last_publish_ = now;
   if (!out_.publish(s)) spdlog::error("state of tick {} could not be written", tick_);

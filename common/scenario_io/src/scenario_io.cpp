@@ -220,8 +220,12 @@ void read_fields(const Map& m, const std::vector<Field<T>>& fields, T& out,
   }
 }
 
+int parse_choice(const YAML::Node& n, const std::string& key, const char* what,
+                 const std::vector<const char*>& names);
+
 PlantParams parse_plant(const YAML::Node& node) {
-  const Map m(node, "plant", keys_of({"initial_drift"}, flexible_joint_fields(), plant_fields()));
+  const Map m(node, "plant",
+              keys_of({"initial_drift", "measurement"}, flexible_joint_fields(), plant_fields()));
   PlantParams p;
   read_fields(m, flexible_joint_fields(), static_cast<FlexibleJointParams&>(p));
   read_fields(m, plant_fields(), p);
@@ -230,6 +234,21 @@ PlantParams parse_plant(const YAML::Node& node) {
     InitialDrift drift;
     read_fields(d, drift_fields(), drift);
     p.initial_drift = drift;
+  }
+  // --- plant.measurement (every key optional; an empty block {} means exact measurement) ---
+  if (m.has("measurement")) {
+    const YAML::Node node_m = m.required("measurement");
+    Measurement meas;
+    if (!node_m.IsNull()) {
+      const Map d(node_m, m.key("measurement"),
+                  keys_of({kMeasurementVelocityKey}, measurement_fields()));
+      read_fields(d, measurement_fields(), meas);
+      if (d.has(kMeasurementVelocityKey))
+        meas.velocity = static_cast<VelocitySource>(
+            parse_choice(d.required(kMeasurementVelocityKey), d.key(kMeasurementVelocityKey),
+                         kMeasurementVelocityKey, measurement_velocity_choices()));
+    }
+    p.measurement = meas;
   }
   return p;
 }
@@ -428,6 +447,13 @@ std::string dump_body(const Scenario& s) {
   if (p.initial_drift) {
     o << "  initial_drift:\n";
     write_fields(o, drift_fields(), *p.initial_drift, "    ");
+  }
+  if (p.measurement) {  // absent: nothing written (the dump and hash of older scenarios stay)
+    o << "  measurement:\n";
+    write_fields(o, measurement_fields(), *p.measurement, "    ");
+    o << "    " << kMeasurementVelocityKey << ": "
+      << measurement_velocity_choices().at(static_cast<std::size_t>(p.measurement->velocity))
+      << "\n";
   }
   o << "model:\n";
   write_fields(o, flexible_joint_fields(), s.model, "  ");

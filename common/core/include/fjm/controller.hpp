@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -17,7 +18,16 @@
 
 namespace fjm {
 
-// Per-iteration figures, exactly the golden fields.
+// The true-state figures of an iteration with plant.measurement (simulation only: they need the
+// true state, which a real robot does not have; Controller::observe_truth). eps1_true =
+// x1_true - y_d - e_r with the controller's y_d and e_r (its e_r is built from the measured state).
+struct TrueStateFigures {
+  double J_true = 0;                    // max |eps1_true| over the ticks the controller stepped
+  double max_abs_e1_true_after_Ts = 0;  // max |x1_true - y_d| for t >= Ts
+  double max_abs_x1_error = 0;          // max |x1 (measured) - x1_true|
+};
+
+// Per-iteration figures, exactly the golden fields (and, with plant.measurement, `truth`).
 struct IterationFigures {
   int iteration = 0;
   double J = 0;
@@ -32,6 +42,9 @@ struct IterationFigures {
   int nonfinite_tick = -1;
   const char* nonfinite_what = "";  // e.g. "theta_hat NaN", "state x inf" (static text)
   bool invalid() const { return nonfinite_tick >= 0; }
+  // Set by Controller::observe_truth (scenarios with plant.measurement); absent otherwise, and
+  // then the JSON line and the table row are exactly the golden ones.
+  std::optional<TrueStateFigures> truth;
 };
 
 // "iteration 3: non-finite numbers from tick 17 (theta_hat NaN): the run is invalid" for an
@@ -54,6 +67,10 @@ class Controller {
   void begin_iteration(int k, const LearningTrajectory* prev);
   // Tick i with the measured state x(t_i). Ticks must come in order 0..n; throws otherwise.
   TickOutput step(int tick, const State& x);
+  // Simulation only (plant.measurement): the true state of the tick just stepped, `s` being
+  // that step's sample. Updates figures().truth and nothing else: the control, the estimates and
+  // every golden figure come from the measured state alone.
+  void observe_truth(const TrackingSample& s, const State& x_true);
   // True after tick n, an abort, or a non-finite number (figures().invalid(): the iteration
   // ended at that tick, out.abort is false, no control to apply).
   bool done() const { return done_; }

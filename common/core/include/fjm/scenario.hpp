@@ -36,10 +36,26 @@ struct FlexibleJointParams {
   double MgL_over_I() const { return M * g * L / I; }
 };
 
+// --- Measurement (plant.measurement, optional; fjm/sensor.hpp) ---------------------------------
+// What the controller receives instead of the true state: q1, q2 quantised to multiples of
+// angle_resolution (round to nearest, halfway values away from zero; 0: not quantised), the
+// velocities either as the plant's (Measured) or as backward differences of the quantised angles
+// over dt (Difference), and every component with N(0, noise_std_j^2) noise drawn from
+// (seed, k, tick) alone. The plant integrates the true state.
+enum class VelocitySource { Measured, Difference };
+struct Measurement {
+  double angle_resolution = 0;         // R [rad] >= 0 (0: exact angles)
+  std::array<double, 4> noise_std{};   // >= 0, per component [q1, q1', q2, q2']
+  std::uint64_t seed = 0;
+  VelocitySource velocity = VelocitySource::Measured;
+};
+// --- end of measurement ------------------------------------------------------------------------
+
 struct PlantParams : FlexibleJointParams {
   double u_min = 0, u_max = 0;
   State initial_state{};
   std::optional<InitialDrift> initial_drift;
+  std::optional<Measurement> measurement;  // absent: the controller sees the true state
 };
 
 // The controller's nominal model (transform (10)); each value defaults to the plant's.

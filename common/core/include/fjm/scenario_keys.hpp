@@ -69,6 +69,13 @@ const std::vector<Field<FlexibleJointParams>>& flexible_joint_fields();
 const std::vector<Field<PlantParams>>& plant_fields();
 // plant.initial_drift block (std, seed).
 const std::vector<Field<InitialDrift>>& drift_fields();
+// --- plant.measurement block (angle_resolution, noise_std, seed: all optional, defaults 0) and
+// its choice key velocity (measured | difference, default measured). -------------------------
+const std::vector<Field<Measurement>>& measurement_fields();
+inline constexpr const char* kMeasurementVelocityKey = "velocity";
+// VelocitySource's names in order (the first is the default).
+const std::vector<const char*>& measurement_velocity_choices();
+// --- end of measurement ------------------------------------------------------------------------
 // reference's keys before the terms sequence (offset).
 const std::vector<Field<ReferenceSpec>>& reference_fields();
 // the keys of one reference.terms[j].

@@ -1,5 +1,7 @@
-// In-process simulation: the same Controller and PlantSimulator objects the services use,
-// driven in the same order (state -> controller step -> plant step).
+// In-process simulation: the same Controller, PlantSimulator and Sensor objects the services use,
+// driven in the same order (true state -> sensor -> controller step -> plant step). With
+// plant.measurement the controller steps on the measured state and sees the true one only
+// through Controller::observe_truth (the true-state figures).
 #pragma once
 
 #include <functional>
@@ -7,6 +9,7 @@
 
 #include "fjm/controller.hpp"
 #include "fjm/plant.hpp"
+#include "fjm/sensor.hpp"
 
 namespace fjm {
 
@@ -22,11 +25,15 @@ class Simulator {
   void set_previous(LearningTrajectory prev) { prev_ = std::move(prev); }
   const std::optional<LearningTrajectory>& previous() const { return prev_; }
   const Scenario& scenario() const { return sc_; }
+  // The plant's true state; inside on_tick: that of the tick the sample belongs to (with
+  // plant.measurement the sample's x1 is the measured one).
+  const State& true_state() const { return plant_.state(); }
 
  private:
   Scenario sc_;
   Controller ctrl_;
   PlantSimulator plant_;
+  Sensor sensor_;
   std::optional<LearningTrajectory> prev_;
 };
 

@@ -10,6 +10,11 @@
 //     initial_drift:                  optional (default: no drift)
 //       std: [4 numbers]              required in the block
 //       seed: unsigned 64-bit integer required in the block
+//     measurement:                    optional (default: the controller sees the true state)
+//       angle_resolution: number      optional, default 0 (no quantisation), >= 0
+//       noise_std: [4 numbers]        optional, default [0, 0, 0, 0], each >= 0
+//       seed: unsigned 64-bit integer optional, default 0
+//       velocity: measured | difference   optional, default measured
 //   model:                            optional; M, L, K, I, J, g each optional (default: plant's)
 //   reference:                        required
 //     offset: number                  optional, default 0
@@ -66,7 +71,7 @@ Scenario load_scenario_file(const std::string& path);
 // section the keys' rank), every key explicit (defaults included), doubles
 // with 17 significant digits, so that parse_scenario(scenario_to_yaml(s)) == s field by field for
 // any scenario that parse_scenario produced. Omitted only when they carry no value: kc when
-// absent, plant.initial_drift when absent, the keys the law does not declare (alpha/beta for
+// absent, plant.initial_drift and plant.measurement when absent, the keys the law does not declare (alpha/beta for
 // M3). For a law that does not enforce the constraint (M2/M3) on_violation is always written as
 // 'monitor' (they never abort).
 std::string scenario_to_yaml(const Scenario& s);

@@ -5,7 +5,8 @@
 // ignored with an error) resets to initial_state_for_iteration(k) (with the seeded drift) and
 // publishes state(0); every ControlCommand of the current tick (same run, finite, the active
 // iteration and attempt, the expected tick) advances one RK4 tick and publishes state(i+1), up to
-// state(n). ABORT / STOP end the trial. on_timer aborts the trial when no command came within
+// state(n) (with plant.measurement the published x is the sensor's measurement of the true state,
+// x_true the true state: fjm/sensor.hpp). ABORT / STOP end the trial. on_timer aborts the trial when no command came within
 // command_timeout after the last published state; on_controller_lost (the controller's command
 // writer lost liveliness) aborts it too. The plant then waits for a new START.
 // Realtime: on_period (one per dt of the owner's wall-clock timer) advances the plant with the
@@ -23,6 +24,7 @@
 #include "fjm/nodes/sample_filter.hpp"
 #include "fjm/plant.hpp"
 #include "fjm/scenario.hpp"
+#include "fjm/sensor.hpp"
 
 namespace fjm::nodes {
 
@@ -53,7 +55,7 @@ class PlantNode {
   int iteration() const { return k_; }
   std::uint32_t attempt() const { return attempt_; }
   int tick() const { return tick_; }
-  const State& state() const { return plant_.state(); }
+  const State& state() const { return plant_.state(); }  // the true state
   const SampleFilter& filter() const { return filter_; }
   long timeouts() const { return timeouts_; }
   long liveliness_aborts() const { return liveliness_aborts_; }
@@ -78,6 +80,7 @@ class PlantNode {
   int n_;
   double dt_;
   PlantSimulator plant_;
+  Sensor sensor_;  // plant.measurement: the published x is measured, x_true the true state
   SampleFilter filter_;
   bool active_ = false;
   int k_ = -1;
