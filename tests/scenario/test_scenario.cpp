@@ -311,7 +311,7 @@ TEST(ScenarioFiles, PaperM2AndM3Values) {
 
 TEST(ScenarioFiles, EveryDeployScenarioLoads) {
   const auto files = yaml_files(kScenarioDir);
-  EXPECT_EQ(files.size(), 9u);
+  EXPECT_EQ(files.size(), 10u);
   for (const auto& f : files) {
     SCOPED_TRACE(f);
     EXPECT_NO_THROW(fjm::load_scenario_file(f));
@@ -524,6 +524,7 @@ struct Pinned {
 TEST(ScenarioDump, PinnedHashesOfEveryRepositoryScenario) {
   const std::vector<Pinned> pinned = {
       {"deploy/scenarios/paper_m1_kc0.07.yaml", "669957bb6cbafc28", "5b91acff0cac09ef"},
+      {"deploy/scenarios/paper_m1_kc0.07_sensors.yaml", "f68d6b1dfbc98b1d", "f1083c377fcbfb02"},
       {"deploy/scenarios/paper_m1_kc0.2.yaml", "c96e0a7d215e58cf", "e99fafe2a3e5937b"},
       {"deploy/scenarios/paper_m1_kc0.4.yaml", "aa44e516aca85494", "a35800c174a55c42"},
       {"deploy/scenarios/paper_m1_kc0.6.yaml", "c1c4b15b68080a56", "239807faa222d706"},
