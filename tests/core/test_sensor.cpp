@@ -168,10 +168,13 @@ TEST(MeasurementNoise, SameCoordinatesSameValueWhateverCameBefore) {
   }
   for (int i = 0; i < 1000; ++i)
     EXPECT_EQ(bits(forward[std::size_t(i)]), bits(backward[std::size_t(999 - i)])) << i;
-  // The pair: cos for the angle (even component), sin for the velocity.
-  const fjm::NormalPair p = fjm::measurement_normals(9, 4, 17, 1);
-  EXPECT_EQ(bits(p.first), bits(fjm::measurement_normal(9, 4, 17, 2)));
-  EXPECT_EQ(bits(p.second), bits(fjm::measurement_normal(9, 4, 17, 3)));
+  // The pairs: 0 = the angles (q1, q2), 1 = the velocities (q1', q2').
+  const fjm::NormalPair a = fjm::measurement_normals(9, 4, 17, 0);
+  const fjm::NormalPair v = fjm::measurement_normals(9, 4, 17, 1);
+  EXPECT_EQ(bits(a.first), bits(fjm::measurement_normal(9, 4, 17, 0)));
+  EXPECT_EQ(bits(a.second), bits(fjm::measurement_normal(9, 4, 17, 2)));
+  EXPECT_EQ(bits(v.first), bits(fjm::measurement_normal(9, 4, 17, 1)));
+  EXPECT_EQ(bits(v.second), bits(fjm::measurement_normal(9, 4, 17, 3)));
 }
 
 TEST(MeasurementNoise, EveryCoordinateChangesTheDraw) {
@@ -181,7 +184,7 @@ TEST(MeasurementNoise, EveryCoordinateChangesTheDraw) {
     same_seed += z == fjm::measurement_normal(2, 2, i, 0);
     same_k += z == fjm::measurement_normal(1, 3, i, 0);
     same_tick += z == fjm::measurement_normal(1, 2, i + 1, 0);
-    same_pair += z == fjm::measurement_normal(1, 2, i, 2);
+    same_pair += z == fjm::measurement_normal(1, 2, i, 1);
   }
   EXPECT_EQ(same_seed, 0);
   EXPECT_EQ(same_k, 0);

@@ -37,16 +37,17 @@ NormalPair measurement_normals(std::uint64_t seed, int k, int tick, int pair) {
 }
 
 double measurement_normal(std::uint64_t seed, int k, int tick, int component) {
-  const NormalPair p = measurement_normals(seed, k, tick, component >= 2 ? 1 : 0);
-  return component % 2 == 0 ? p.first : p.second;
+  // Pair 0: the angles (components 0 and 2), pair 1: the velocities (1 and 3).
+  const NormalPair p = measurement_normals(seed, k, tick, component & 1);
+  return component < 2 ? p.first : p.second;
 }
 
 Sensor::Sensor(const std::optional<Measurement>& m, double dt) : active_(m.has_value()), dt_(dt) {
   if (!m) return;
   m_ = *m;
   difference_ = m_.velocity == VelocitySource::Difference;
-  noise_[0] = m_.noise_std[0] != 0 || m_.noise_std[1] != 0;
-  noise_[1] = m_.noise_std[2] != 0 || m_.noise_std[3] != 0;
+  noise_[0] = m_.noise_std[0] != 0 || m_.noise_std[2] != 0;  // the angles' pair
+  noise_[1] = m_.noise_std[1] != 0 || m_.noise_std[3] != 0;  // the velocities' pair
 }
 
 State Sensor::measure(int k, int tick, const State& x) {
@@ -67,12 +68,14 @@ State Sensor::measure(int k, int tick, const State& x) {
     last_k_ = k;
     last_tick_ = tick;
   }
-  // A pair whose two std are 0 draws nothing (a draw depends on its coordinates alone).
+  // Pair p serves components p (q1 or q1') and p + 2 (q2 or q2'); a pair whose two std are 0
+  // draws nothing (a draw depends on its coordinates alone). Encoders: velocity noise only costs
+  // one Box-Muller a tick.
   for (int p = 0; p < 2; ++p) {
     if (!noise_[p]) continue;
     const NormalPair z = measurement_normals(m_.seed, k, tick, p);
-    y[2 * p] += m_.noise_std[std::size_t(2 * p)] * z.first;
-    y[2 * p + 1] += m_.noise_std[std::size_t(2 * p + 1)] * z.second;
+    y[std::size_t(p)] += m_.noise_std[std::size_t(p)] * z.first;
+    y[std::size_t(p + 2)] += m_.noise_std[std::size_t(p + 2)] * z.second;
   }
   return y;
 }

@@ -11,8 +11,9 @@
 // q_j(0) - dt q_j'(0) (as if the motion had continued before the trial): the difference then has
 // the same quantisation error at tick 0 as at every other tick.
 // N_j(seed, k, i) are N(0, 1) draws from a counter-based generator: a SplitMix64-style hash of
-// (seed, k, i, pair) gives two uniforms, Box-Muller gives two independent normals (cos for
-// q1 / q2, sin for q1' / q2'), so a draw depends on (seed, k, tick, component) alone: never on
+// (seed, k, i, pair) gives two uniforms, Box-Muller gives two independent normals (pair 0: the
+// angles, cos for q1 and sin for q2; pair 1: the velocities, cos for q1', sin for q2'; a pair
+// whose two std are 0 is not drawn), so a draw depends on (seed, k, tick, component) alone: never on
 // how many draws came before. Distributed, in-process and resumed runs therefore reproduce it bit
 // for bit (the same binary and libm: log, sqrt, cos and sin; no std::normal_distribution, whose
 // output is implementation-defined).
@@ -28,8 +29,8 @@ namespace fjm {
 // Q_R(q) = R round(q / R); R = 0 returns q unchanged.
 double quantise(double q, double R);
 
-// Two independent N(0, 1) draws of (seed, k, tick, pair): pair 0 is for [q1, q1'], pair 1 for
-// [q2, q2'] (first = the angle's, second = the velocity's).
+// Two independent N(0, 1) draws of (seed, k, tick, pair): pair 0 is for the angles [q1, q2],
+// pair 1 for the velocities [q1', q2'] (first = link's, second = motor's).
 struct NormalPair {
   double first, second;
 };
