@@ -82,6 +82,7 @@ fjm::PlantState make_state() {
   s.t(1.234);
   s.x({0.1, -0.2, 0.30000000000000004, -4e-300});
   s.applied_torque(-2.5);
+  s.x_true({0.1000001, -0.2, 0.3, 5e-310});  // the simulated plant's true state
   return s;
 }
 
@@ -123,6 +124,8 @@ TEST_F(TransportTest, PlantState) {
   EXPECT_TRUE(*got == s);
   EXPECT_EQ(got->x()[2], 0.30000000000000004);  // bit-exact doubles
   EXPECT_EQ(got->x()[3], -4e-300);
+  EXPECT_EQ(got->x_true()[0], 0.1000001);
+  EXPECT_EQ(got->x_true()[3], 5e-310);
 }
 
 TEST_F(TransportTest, ControlCommand) {
