@@ -14,6 +14,10 @@ endif()
 add_test(NAME sim.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh)
 set_tests_properties(sim.bad_input PROPERTIES LABELS "history" TIMEOUT 300
                      ENVIRONMENT "${_bad_input_env}")
+# plant.measurement: fjm-sim --trace's x1_true column, the true-state figures (issue 9).
+add_test(NAME sim.trace_sensors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/trace_sensors.sh)
+set_tests_properties(sim.trace_sensors PROPERTIES LABELS "history" TIMEOUT 120
+                     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")
 # The store's tests (tests/memory/test_store.cpp) need no DDS either; with the services that
 # directory is added by tests/CMakeLists.txt.
 if(NOT FJM_BUILD_SERVICES)
