@@ -12,4 +12,8 @@ cmp "$T/sim.jsonl" "$T/ctl.jsonl" || { diff "$T/sim.jsonl" "$T/ctl.jsonl" | head
 n=$(sql "$T/h.db" "SELECT COUNT(*) FROM learning WHERE run_id = 'ident'")
 [ "$n" -eq $((3 * 5001)) ] || fail "learning rows: $n"
 [ "$(sql "$T/h.db" 'PRAGMA integrity_check')" = ok ] || fail "integrity_check"
+# With plant.measurement (FJM_TEST_SCENARIO=short_m1_T1_sensors.yaml) the lines carry the true-state figures.
+if grep -q "^  measurement:" "$SHORT"; then
+  [ "$(grep -c '"J_true": ' "$T/sim.jsonl")" -eq 3 ] || fail "no true-state figures with plant.measurement"
+fi
 echo "ok: distributed JSON lines == fjm-sim --json ($(wc -l <"$T/ctl.jsonl") iterations), $n learning rows"

@@ -31,4 +31,8 @@ cols="iteration, tick, t, delta_hat, theta_1, theta_2, theta_3, theta_4, theta_5
 d=$(sql "$T/h.db" "SELECT COUNT(*) FROM (SELECT $cols FROM learning WHERE run_id = 'killed' EXCEPT SELECT $cols FROM learning WHERE run_id = 'ref')")
 n=$(sql "$T/h.db" "SELECT COUNT(*) FROM learning WHERE run_id = 'killed'")
 [ "$d" = 0 ] && [ "$n" = $((3 * 5001)) ] || fail "stored trajectories differ ($d of $n rows)"
+# With plant.measurement (FJM_TEST_SCENARIO=short_m1_T1_sensors.yaml) the lines carry the true-state figures.
+if grep -q "^  measurement:" "$SHORT"; then
+  [ "$(grep -c '"J_true": ' "$T/sim.jsonl")" -eq 3 ] || fail "no true-state figures with plant.measurement"
+fi
 echo "ok: resumed at iteration 1; JSON lines and all $n stored learning samples equal the uninterrupted run"
