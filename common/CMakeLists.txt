@@ -7,6 +7,8 @@
 #   fjm_scenario_io  YAML scenario files <-> fjm::Scenario (yaml-cpp), canonical dump and hash.
 #   fjm_store        the learning history's SQLite file (SQLiteCpp). No DDS.
 #   fjm_history      fjm-history's queries, CSV export and gnuplot figures (fjm_store). No DDS.
+#   fjm_sweep        fjm-sweep's cases over any scenario key, the parallel in-process runner, its
+#                    CSV, summary and figure (fjm_core, fjm_scenario_io). No DDS.
 #   fjm_protocol     core structs <-> IDL wire types, learning chunks, sample checks (DDS types,
 #                    no DDS entities).               [FJM_BUILD_SERVICES]
 #   fjm_nodes        the service logic (plant, controller, memory nodes) fed by events through
@@ -19,6 +21,7 @@ add_subdirectory(core)
 add_subdirectory(scenario_io)
 add_subdirectory(store)
 add_subdirectory(history)
+add_subdirectory(sweep)
 if(FJM_BUILD_SERVICES)
   add_subdirectory(protocol)
   add_subdirectory(nodes)

@@ -3,6 +3,7 @@ find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 add_subdirectory(sim)
 add_subdirectory(history)
+add_subdirectory(sweep)
 
 if(FJM_BUILD_SERVICES)
   add_subdirectory(memory)

@@ -10,10 +10,6 @@
 // Each figure is written as .svg and .png by one gnuplot script (.gp, kept) from CSV files
 // (kept): RUN_trace_kK.csv (the `export --what trace` format) and RUN_iterations.csv.
 // Re-plot with `cd DIR && gnuplot RUN_tracking.gp`.
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cctype>
@@ -27,6 +23,7 @@
 #include <set>
 #include <sstream>
 
+#include "fjm/gnuplot.hpp"
 #include "fjm/scenario_io.hpp"
 #include "fjm/history.hpp"
 
@@ -98,40 +95,6 @@ std::string file_base(const std::string& run_id) {
     b += (std::isalnum(static_cast<unsigned char>(c)) || std::strchr("._@-", c)) ? c : '_';
   if (b.empty() || b[0] == '.') b = "_" + b;
   return b;
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-bool executable(const std::string& p) {
-  struct stat sb {};
-  return ::stat(p.c_str(), &sb) == 0 && S_ISREG(sb.st_mode) && ::access(p.c_str(), X_OK) == 0;
-}
-
-// $FJM_GNUPLOT, else gnuplot on $PATH.
-std::string find_gnuplot() {
-  if (const char* env = std::getenv("FJM_GNUPLOT"); env && *env) {
-    if (executable(env)) return env;
-    throw ExitError(kExitGnuplot, std::string("gnuplot not found: apt-get install gnuplot-nox (FJM_GNUPLOT=") +
-                              env + " is not an executable)");
-  }
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "");
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    if (dir.empty()) dir = ".";
-    const std::string p = dir + "/gnuplot";
-    if (executable(p)) return p;
-  }
-  throw ExitError(kExitGnuplot, "gnuplot not found: apt-get install gnuplot-nox");
 }
 
 struct RunData {
@@ -411,35 +374,6 @@ void write_text(const std::string& path, const std::string& text, const std::str
   f.close();
 }
 
-void run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::string& base) {
-  const std::string log = base + ".gnuplot.log";
-  const std::string cmd = "cd " + shell_quote(dir) + " && " + shell_quote(gnuplot) + " " +
-                          shell_quote(base + ".gp") + " >" + shell_quote(log) + " 2>&1";
-  const int st = std::system(cmd.c_str());
-  const fs::path logp = fs::path(dir) / log;
-  if (st == -1 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-    std::string first_err, last;
-    std::ifstream in(logp);
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty()) continue;
-      last = line;
-      if (first_err.empty() && line.find("rror") != std::string::npos) first_err = line;
-    }
-    const std::string what = first_err.empty() ? last : first_err;
-    throw ExitError(kExitGnuplot, "gnuplot failed on " + (fs::path(dir) / (base + ".gp")).string() +
-                              " (" + (WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st))
-                                                    : std::string("killed")) +
-                              ")" + (what.empty() ? "" : ": " + what) + "; see " + logp.string());
-  }
-  std::error_code ec;
-  fs::remove(logp, ec);
-  for (const char* ext : {".svg", ".png"}) {
-    const fs::path out = fs::path(dir) / (base + ext);
-    if (!fs::exists(out, ec) || fs::file_size(out, ec) == 0)
-      throw ExitError(kExitGnuplot, "gnuplot wrote no " + out.string());
-  }
-}
-
 }  // namespace
 
 std::vector<std::string> plot(LearningStore& st, const std::vector<std::string>& run_ids,
@@ -493,7 +427,7 @@ std::vector<std::string> plot(LearningStore& st, const std::vector<std::string>&
   auto out = [&](const std::string& name) { return (fs::path(o.out_dir) / name).string(); };
   auto figure = [&](const std::string& base, const std::string& body) {
     write_text(out(base + ".gp"), script(base, o, body), db);
-    run_gnuplot(gnuplot, o.out_dir, base);
+    run_gnuplot(gnuplot, o.out_dir, base + ".gp", {base + ".svg", base + ".png"});
     written.push_back(out(base + ".svg"));
     written.push_back(out(base + ".png"));
   };
