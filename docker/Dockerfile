@@ -1,4 +1,4 @@
-# One image for every fjm-ailc service (plant, controller, memory, monitor, sim, history).
+# One image for every fjm-ailc service (plant, controller, memory, monitor, sim, sweep, history).
 #
 #   docker build -f docker/Dockerfile -t fjm-ailc .          # from the repository root
 #   docker run --rm fjm-ailc --help                           # lists the services

@@ -1,12 +1,12 @@
 #!/bin/sh
 # Entry point of the fjm-ailc image: the first argument selects the service.
-#   plant|controller|memory|monitor|sim|history [ARGS...]   -> exec fjm-<name> ARGS...
+#   plant|controller|memory|monitor|sim|sweep|history [ARGS...]   -> exec fjm-<name> ARGS...
 #   --help | -h | help                                       -> this list
 #   any other executable (sqlite3, sh, fjm-..., ...)          -> exec'd as given
 set -eu
 
 prefix=${FJM_PREFIX:-/opt/fjm-ailc}
-services="plant controller memory monitor sim history"
+services="plant controller memory monitor sim sweep history"
 
 usage() {
   cat <<EOF
@@ -22,6 +22,7 @@ EOF
       memory) d="the learning memory, SQLite history (--db /data/fjm-memory.db)" ;;
       monitor) d="tracking-error monitor (Cyclone DDS)" ;;
       sim) d="in-process simulator (fjm-sim SCENARIO --json)" ;;
+      sweep) d="grid / Monte Carlo study over scenario keys, in process (fjm-sweep BASE --vary plant.M=1.8:2.2:9)" ;;
       history) d="lists runs/iterations of a history file, exports CSV" ;;
     esac
     if [ -x "$prefix/bin/fjm-$s" ]; then mark=""; else mark="  [not in this image]"; fi
@@ -46,7 +47,7 @@ case $cmd in
     usage
     exit 0
     ;;
-  plant | controller | memory | monitor | sim | history)
+  plant | controller | memory | monitor | sim | sweep | history)
     bin=$prefix/bin/fjm-$cmd
     if [ ! -x "$bin" ]; then
       echo "fjm-entrypoint: service '$cmd' ($bin) is not in this image" >&2
