@@ -133,15 +133,15 @@ int run(const Options& o) {
     }
   };
   if (!o.quiet)
-    std::fprintf(stderr, "fjm-sweep: %zu cases of %s on %d jobs\n", plan.cases.size(),
-                 o.scenario_path.c_str(), jobs);
+    std::fprintf(stderr, "fjm-sweep: %zu cases of %s on %d job%s\n", plan.cases.size(),
+                 o.scenario_path.c_str(), jobs, jobs == 1 ? "" : "s");
   sw::Progress progress;
   const std::vector<sw::CaseResult> results =
       sw::run_cases(plan, jobs, o.iterations, progress, report);
   if (!o.quiet) {
     if (tty) std::fprintf(stderr, "\r\033[K");
-    std::fprintf(stderr, "fjm-sweep: %zu cases (%ld iterations) in %.2f s on %d jobs\n",
-                 plan.cases.size(), progress.iterations_total, elapsed(), jobs);
+    std::fprintf(stderr, "fjm-sweep: %zu cases (%ld iterations) in %.2f s on %d job%s\n",
+                 plan.cases.size(), progress.iterations_total, elapsed(), jobs, jobs == 1 ? "" : "s");
   }
 
   if (csv) {
@@ -177,13 +177,17 @@ int main(int argc, char** argv) {
       "case, writes a CSV per case and iteration (--csv) and a figure (--plot, gnuplot).\n"
       "Keys are dotted paths of the scenario file (plant.M, model.K, controller.kc,\n"
       "controller.lambda[1], plant.initial_state[0], reference.terms[0].amplitude, ...):\n"
-      "--list-keys lists every one of the base with its value."};
+      "--list-keys lists every one of the base with its value. A case is the base's canonical\n"
+      "dump (every key explicit) with its values set: varying plant.* leaves the controller's\n"
+      "model (model.*) at the base's values, a model-error study; --vary plant.M,model.M=...\n"
+      "moves both."};
   Options o;
   app.add_option("scenario", o.scenario_path, "Base scenario YAML file")->required();
   app.add_option("--vary", o.vary,
                  "KEY=START:STOP:COUNT (COUNT values, ends included), KEY=-10%:+10%:COUNT "
-                 "(relative to the base value), KEY=V1,V2,... or KEY=-5%,0%,+5%; repeat for a "
-                 "grid (cartesian product, the last --vary fastest)")
+                 "(relative to the base value), KEY=V1,V2,... or KEY=-5%,0%,+5%; KEY,KEY,...=SPEC "
+                 "moves several keys together; repeat for a grid (cartesian product, the last "
+                 "--vary fastest)")
       ->allow_extra_args(false)
       ->take_all();
   app.add_option("--random", o.random, "N Monte Carlo cases (with --spread)")
