@@ -2,9 +2,11 @@
 // Monte Carlo cases (--random / --spread) around a base scenario, each case run in process as
 // fjm-sim runs it, in parallel (--jobs); a CSV per case and iteration, a summary table, a figure.
 // The work is in fjm_sweep (common/sweep); this file parses the flags and wires it.
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -33,6 +35,13 @@ struct Options {
 };
 
 using File = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
+
+// SIGINT / SIGTERM: no new case starts, running cases stop after their current iteration, the
+// outputs hold what finished, exit 130.
+std::atomic<bool>* g_stop = nullptr;
+extern "C" void on_signal(int) {
+  if (g_stop) g_stop->store(true);
+}
 
 File open_out(const std::string& path, const char* flag) {
   File f(std::fopen(path.c_str(), "w"), &std::fclose);
@@ -132,12 +141,22 @@ int run(const Options& o) {
       std::fprintf(stderr, "fjm-sweep: %s\n", sw::progress_line(p, t, 0).c_str());
     }
   };
+  sw::Progress progress;
+  g_stop = &progress.stop;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
   if (!o.quiet)
     std::fprintf(stderr, "fjm-sweep: %zu cases of %s on %d job%s\n", plan.cases.size(),
                  o.scenario_path.c_str(), jobs, jobs == 1 ? "" : "s");
-  sw::Progress progress;
   const std::vector<sw::CaseResult> results =
       sw::run_cases(plan, jobs, o.iterations, progress, report);
+  const bool interrupted = progress.stop.load();
+  sa.sa_handler = SIG_DFL;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
   if (!o.quiet) {
     if (tty) std::fprintf(stderr, "\r\033[K");
     std::fprintf(stderr, "fjm-sweep: %zu cases (%ld iterations) in %.2f s on %d job%s\n",
@@ -149,7 +168,16 @@ int run(const Options& o) {
     close_out(csv, o.csv, "--csv");
   }
   std::cout << sw::summary_table(plan, results) << std::flush;
-  if (!o.plot.empty()) sw::plot(gnuplot, o.plot, plan, results, o.width, o.height);
+  if (!o.plot.empty() && !interrupted) sw::plot(gnuplot, o.plot, plan, results, o.width, o.height);
+  if (interrupted) {
+    int done = 0;
+    for (const auto& r : results) done += !r.interrupted;
+    throw fjm::ExitError(fjm::kExitInterrupted,
+                         "interrupted: " + std::to_string(done) + " of " +
+                             std::to_string(results.size()) +
+                             " cases finished (the summary" + (o.csv.empty() ? "" : " and the CSV") +
+                             " hold every iteration that ran)");
+  }
 
   // Aborts are results; a non-finite run (as fjm-sim: exit 1) is an error, after every output.
   std::string bad;

@@ -141,6 +141,24 @@ grep -q 'invalid@k0' "$T/nf.out" || fail "non-finite case: not in the summary"
 grep -q '^total: 2 cases, .* 1 invalid' "$T/nf.out" || fail "non-finite case: total line"
 echo "ok: a non-finite case is reported (CSV, summary) and exits 1"
 
+# --- SIGINT: the outputs hold what ran, exit 130 ----------------------------------------------------
+"$FJM_SWEEP" "$FJM_SRC/deploy/scenarios/paper_m1_kc0.07.yaml" --vary controller.kc=0.06:0.08:4 --iterations 200 \
+  --jobs 2 --csv "$T/int.csv" >"$T/int.out" 2>"$T/int.err" &
+pid=$!
+wait_log "$T/int.err" "4 cases of" 30
+sleep 0.3
+kill -INT $pid
+set +e
+wait $pid
+rc=$?
+set -e
+[ $rc -eq 130 ] || fail "SIGINT: exit $rc, expected 130 ($(cat "$T/int.err"))"
+grep -q "fjm-sweep: error: interrupted: 0 of 4 cases finished" "$T/int.err" || fail "SIGINT: $(cat "$T/int.err")"
+grep -q "interrupted@k\|not run" "$T/int.out" && grep -q "4 interrupted" "$T/int.out" || fail "SIGINT: summary $(cat "$T/int.out")"
+rows=$(($(wc -l <"$T/int.csv") - 1))
+[ $rows -ge 0 ] && [ $rows -lt 800 ] || fail "SIGINT: $rows CSV rows"
+echo "ok: SIGINT ends the sweep with the iterations that ran in the CSV and summary (exit 130, $rows rows)"
+
 # --- the figure ---------------------------------------------------------------------------------
 set +e
 FJM_GNUPLOT=/nonexistent/gnuplot "$FJM_SWEEP" "$T/base.yaml" --vary plant.M=1.99:2.01:3 --plot "$T/x.png" \

@@ -378,3 +378,27 @@ TEST(SweepOutput, ProgressLine) {
   p.cases_done = 4;
   EXPECT_EQ(sw::progress_line(p, 8.0, 0), "100%  4/4 cases  8.0 s, done");
 }
+
+TEST(SweepRun, StopEndsCasesBetweenIterations) {
+  const sw::ScenarioTemplate t(short_scenario(true));
+  const sw::Plan p = sw::grid_plan(t, {sw::parse_vary("controller.kc=0.05,0.07,0.09", t)});
+  sw::Progress before;
+  before.stop = true;  // set before anything runs: no case starts
+  for (const sw::CaseResult& r : sw::run_cases(p, 2, 3, before)) {
+    EXPECT_TRUE(r.interrupted);
+    EXPECT_TRUE(r.figures.empty());
+  }
+  // Set after the first iteration of a case: that case ends with one iteration.
+  std::atomic<bool> stop{false};
+  int calls = 0;
+  const sw::CaseResult r = sw::run_case(p.cases[0].scenario, 3, [&] {
+    if (++calls == 1) stop = true;
+  }, &stop);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.figures.size(), 1u);
+  std::atomic<bool> never{false};
+  const sw::CaseResult full = sw::run_case(p.cases[0].scenario, 3, {}, &never);
+  EXPECT_FALSE(full.interrupted);
+  EXPECT_EQ(full.figures.size(), 3u);
+  EXPECT_EQ(full.json[0], r.json[0]);
+}

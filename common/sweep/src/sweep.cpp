@@ -455,13 +455,18 @@ Plan random_plan(const ScenarioTemplate& t, const std::vector<Spread>& spreads, 
   return p;
 }
 
-CaseResult run_case(const Scenario& s, int iterations, const std::function<void()>& on_iteration) {
+CaseResult run_case(const Scenario& s, int iterations, const std::function<void()>& on_iteration,
+                    const std::atomic<bool>* stop) {
   CaseResult r;
   const auto t0 = std::chrono::steady_clock::now();
   try {
     Simulator sim(s);
     const int last = iterations > 0 ? iterations : s.timing.iterations;
     for (int k = 0; k < last; ++k) {
+      if (stop && stop->load()) {
+        r.interrupted = true;
+        break;
+      }
       const IterationFigures f = sim.run_iteration(k);
       r.figures.push_back(f);
       r.json.push_back(figures_to_json(f));
@@ -496,13 +501,18 @@ std::vector<CaseResult> run_cases(const Plan& plan, int jobs, int iterations, Pr
   const int workers = std::max(1, std::min(jobs, n));
   auto work = [&] {
     for (int i; (i = next.fetch_add(1)) < n;) {
+      if (progress.stop.load()) {
+        results[std::size_t(i)].interrupted = true;
+        continue;
+      }
       const Scenario& s = plan.cases[std::size_t(i)].scenario;
       const long planned = iterations > 0 ? iterations : s.timing.iterations;
       long counted = 0;
       results[std::size_t(i)] = run_case(s, iterations, [&] {
         ++counted;
         progress.iterations_done.fetch_add(1);
-      });
+      }, &progress.stop);
+      if (results[std::size_t(i)].interrupted) continue;
       progress.iterations_done.fetch_add(planned - counted);  // an invalid case ends early
       progress.cases_done.fetch_add(1);
       cv.notify_all();

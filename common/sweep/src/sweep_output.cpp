@@ -153,7 +153,7 @@ std::string fmt(const char* f, double v) {
 // Per case: what the summary and the figure show.
 struct CaseSummary {
   int iterations = 0, aborted = 0, first_abort = -1;
-  bool last_aborted = false, invalid = false;
+  bool last_aborted = false, invalid = false, interrupted = false;
   double J_last = std::numeric_limits<double>::quiet_NaN();
   double J_min = std::numeric_limits<double>::quiet_NaN();
 };
@@ -162,6 +162,7 @@ CaseSummary summarize(const CaseResult& r) {
   CaseSummary s;
   s.iterations = int(r.figures.size());
   s.invalid = r.invalid;
+  s.interrupted = r.interrupted;
   for (const IterationFigures& f : r.figures) {
     if (f.abort_tick >= 0) {
       ++s.aborted;
@@ -270,7 +271,7 @@ std::string summary_table(const Plan& plan, const std::vector<CaseResult>& resul
   for (const char* c : {"iters", "aborted", "first_abort", "J_last", "J_min", "status"})
     cols.push_back(c);
   std::vector<std::vector<std::string>> rows;
-  int with_aborts = 0, last_aborted = 0, invalid = 0;
+  int with_aborts = 0, last_aborted = 0, invalid = 0, interrupted = 0;
   int best = -1, worst = -1;
   double best_J = 0, worst_J = 0;
   for (std::size_t c = 0; c < results.size(); ++c) {
@@ -285,12 +286,15 @@ std::string summary_table(const Plan& plan, const std::vector<CaseResult>& resul
     r.push_back(fmt("%.4e", s.J_last));
     r.push_back(fmt("%.4e", s.J_min));
     r.push_back(s.invalid ? "invalid@k" + std::to_string(s.iterations - 1)
-                          : s.last_aborted ? "aborted" : "ok");
+                : s.interrupted ? (s.iterations ? "interrupted@k" + std::to_string(s.iterations)
+                                                : std::string("not run"))
+                : s.last_aborted ? "aborted" : "ok");
     rows.push_back(std::move(r));
     with_aborts += s.aborted > 0;
     last_aborted += s.last_aborted;
     invalid += s.invalid;
-    if (!s.invalid && std::isfinite(s.J_last)) {
+    interrupted += s.interrupted;
+    if (!s.invalid && !s.interrupted && std::isfinite(s.J_last)) {
       if (best < 0 || s.J_last < best_J) best = int(c), best_J = s.J_last;
       if (worst < 0 || s.J_last > worst_J) worst = int(c), worst_J = s.J_last;
     }
@@ -312,6 +316,7 @@ std::string summary_table(const Plan& plan, const std::vector<CaseResult>& resul
   for (const auto& r : rows) emit(r);
   o << "total: " << results.size() << " cases, " << with_aborts << " with aborted iterations ("
     << last_aborted << " aborted in the last iteration), " << invalid << " invalid";
+  if (interrupted) o << ", " << interrupted << " interrupted";
   if (best >= 0)
     o << "; J_last from " << fmt("%.4e", best_J) << " (case " << plan.cases[std::size_t(best)].id
       << ") to " << fmt("%.4e", worst_J) << " (case " << plan.cases[std::size_t(worst)].id << ")";
@@ -359,7 +364,7 @@ void plot(const std::string& gnuplot, const std::string& png, const Plan& plan,
   const auto hy = heat ? halves(ky_index) : std::map<double, std::pair<double, double>>{};
   for (std::size_t c = 0; c < results.size(); ++c) {
     const CaseSummary s = summarize(results[c]);
-    const double J = std::isfinite(s.J_last) && s.J_last > 0 && !s.invalid
+    const double J = std::isfinite(s.J_last) && s.J_last > 0 && !s.invalid && !s.interrupted
                          ? s.J_last : std::numeric_limits<double>::quiet_NaN();
     if (std::isfinite(J)) jmin = std::min(jmin, J), jmax = std::max(jmax, J);
     d << plan.cases[c].id;

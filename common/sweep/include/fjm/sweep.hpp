@@ -128,20 +128,26 @@ struct CaseResult {
   std::vector<IterationFigures> figures;  // iterations 0.. (the last one invalid if invalid)
   std::vector<std::string> json;          // figures_to_json of each (fjm-sim --json's lines)
   bool invalid = false;                   // a non-finite number ended the run (as fjm-sim)
+  bool interrupted = false;               // Progress::stop ended it early (or before it began)
   std::string error;                      // nonfinite_message, or an exception's message
   double wall_s = 0;
 };
 
 // What a case's run reports (fjm-sim's loop without its output): iterations 0..last-1, last =
 // iterations > 0 ? iterations : timing.iterations; stops at an invalid iteration.
+// With `stop`, checked before each iteration: set, the case ends there (interrupted).
 CaseResult run_case(const Scenario& s, int iterations,
-                    const std::function<void()>& on_iteration = {});
+                    const std::function<void()>& on_iteration = {},
+                    const std::atomic<bool>* stop = nullptr);
 
 struct Progress {
   std::atomic<long> iterations_done{0};
   std::atomic<int> cases_done{0};
   long iterations_total = 0;
   int cases_total = 0;
+  // Set (e.g. from a SIGINT handler: lock-free) to stop: no case starts, running cases end
+  // after their current iteration.
+  std::atomic<bool> stop{false};
 };
 
 // Runs every case on `jobs` threads (>= 1); calls report() from the calling thread about every
