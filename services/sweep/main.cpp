@@ -255,7 +255,9 @@ int main(int argc, char** argv) {
                  "Numbers in the CSV are the shortest decimals that read back as the same double\n"
                  "(fjm-sim --json's digits). Exit 0 when every case ran (aborted iterations are\n"
                  "results); 1 when a case stopped on a non-finite number (every output written);\n"
-                 "2 for a bad key, range or case (before anything runs); 11 gnuplot missing.\n\n") +
+                 "2 for a bad key, range or case (before anything runs); 11 gnuplot missing;\n"
+                 "130 on SIGINT / SIGTERM (running cases stop after their iteration, the summary\n"
+                 "and the CSV hold every iteration that ran, no figure).\n\n") +
              app.get_footer());
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
     return std::string("fjm-sweep: error: ") + e.what() + " (see --help)\n";
