@@ -402,3 +402,31 @@ TEST(SweepRun, StopEndsCasesBetweenIterations) {
   EXPECT_EQ(full.figures.size(), 3u);
   EXPECT_EQ(full.json[0], r.json[0]);
 }
+
+TEST(SweepKeys, AnOptionalKeyTheBaseLeavesOutTakesAbsoluteValues) {
+  // M2 monitors kc only when given: without it, the dump has no controller.kc.
+  std::string text = read_file(std::string(FJM_SCENARIO_DIR) + "/paper_m2_eta10.yaml");
+  const std::size_t at = text.find("  kc: 0.07");
+  ASSERT_NE(at, std::string::npos);
+  text.erase(at, text.find('\n', at) + 1 - at);
+  const fjm::Scenario base = fjm::parse_scenario(text, "m2.yaml");
+  ASSERT_FALSE(base.controller.kc);
+  const sw::ScenarioTemplate t(base);
+  const sw::KeyInfo k = t.resolve("controller.kc");
+  EXPECT_FALSE(k.in_base);
+  EXPECT_FALSE(k.integer);
+  EXPECT_TRUE(std::isnan(k.base));
+  const sw::Plan p = sw::grid_plan(t, {sw::parse_vary("controller.kc=0.05,0.1", t)});
+  EXPECT_EQ(*p.cases[0].scenario.controller.kc, 0.05);
+  EXPECT_EQ(*p.cases[1].scenario.controller.kc, 0.1);
+  EXPECT_EQ(error_of([&] { sw::parse_vary("controller.kc=-10%:10%:3", t); }),
+            "--vary controller.kc=-10%:10%:3: a relative range needs a nonzero base value "
+            "(controller.kc is not in the base): give absolute values");
+  EXPECT_EQ(error_of([&] { sw::parse_spread("controller.kc=10%", t); }),
+            "--spread controller.kc=10%: controller.kc is not in the base scenario: a spread needs its base value");
+  // Keys still refused: unknown, not used by the method, one that needs its section's others.
+  EXPECT_EQ(error_of([&] { t.resolve("controller.kcc"); }),
+            "controller.kcc: unknown scenario key (fjm-sweep BASE --list-keys lists them)");
+  EXPECT_EQ(error_of([&] { t.resolve("plant.initial_drift.std[0]"); }),
+            "plant.initial_drift: not in the base scenario (write it in the base file to vary it)");
+}

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -217,20 +218,39 @@ KeyInfo ScenarioTemplate::resolve(const std::string& key) const {
     const YAML::Node child = static_cast<const YAML::Node&>(cur)[s.name];
     if (!child) {
       // Not in the base's dump: a key the schema does not know, one the method does not use,
-      // or an optional one the base leaves out. parse_scenario tells which.
-      YAML::Node probe = YAML::Clone(root);
+      // an optional one the base leaves out (settable on its own), or one that needs more keys
+      // of its section. parse_scenario tells which: the base with the key set to a probe value.
       std::string reason = "not in the base scenario (write it in the base file to vary it)";
+      auto probe = [&](const char* value) -> std::optional<ScenarioError> {
+        YAML::Node tree = YAML::Clone(root);
+        set_path(tree, segs, 0, value);
+        try {
+          parse_scenario(YAML::Dump(tree), "<probe>");
+        } catch (const ScenarioError& e) {
+          return e;
+        }
+        return std::nullopt;
+      };
+      const bool indexed = std::any_of(segs.begin(), segs.end(),
+                                       [](const Segment& g) { return !g.index.empty(); });
+      std::optional<ScenarioError> e;
       try {
-        set_path(probe, segs, 0, "1");
-        parse_scenario(YAML::Dump(probe), "<probe>");
-      } catch (const ScenarioError& e) {
-        const std::string w = e.what();
-        const bool prefix = key.compare(0, e.key().size(), e.key()) == 0;
-        if (prefix && w.size() >= 12 && w.compare(w.size() - 11, 11, "unknown key") == 0)
-          reason = "unknown scenario key (fjm-sweep BASE --list-keys lists them)";
-        else if (prefix && w.find("not used by method") != std::string::npos)
-          reason = w.substr(e.key().size() + 2);
+        e = probe("1");
       } catch (const std::exception&) {
+        throw SweepError(here + ": " + reason);
+      }
+      const std::string w = e ? std::string(e->what()) : std::string();
+      const bool prefix = e && key.compare(0, e->key().size(), e->key()) == 0;
+      if (prefix && w.size() >= 11 && w.compare(w.size() - 11, 11, "unknown key") == 0)
+        reason = "unknown scenario key (fjm-sweep BASE --list-keys lists them)";
+      else if (prefix && w.find("not used by method") != std::string::npos)
+        reason = w.substr(e->key().size() + 2);
+      else if (!indexed && (!e || (e->key() == key && w.find("missing required key") == std::string::npos))) {
+        // Accepted on its own (or refused for its value only): absolute values can be given.
+        const std::optional<ScenarioError> half = probe("0.5");
+        const bool integer = half && half->key() == key &&
+                             std::string(half->what()).find("integer") != std::string::npos;
+        return KeyInfo{key, std::numeric_limits<double>::quiet_NaN(), integer, false};
       }
       throw SweepError(here + ": " + reason);
     }
@@ -337,9 +357,10 @@ Axis parse_vary(const std::string& arg, const ScenarioTemplate& t) {
   }
   const bool relative = vals.front().relative;
   for (const KeyInfo& k : a.keys)
-    if (relative && (!std::isfinite(k.base) || k.base == 0))
+    if (relative && (!k.in_base || k.base == 0))
       throw SweepError(where + ": a relative range needs a nonzero base value (" + k.key + " is " +
-                       value_text(k.base, k.integer) + "): give absolute values");
+                       (k.in_base ? value_text(k.base, k.integer) : std::string("not in the base")) +
+                       "): give absolute values");
   for (const Value& v : vals) {
     std::vector<double> step;
     for (const KeyInfo& k : a.keys) {
@@ -375,6 +396,8 @@ std::vector<Spread> parse_spread(const std::string& arg, const ScenarioTemplate&
     }
     if (s.key.integer)
       throw SweepError(where + ": " + k + " is an integer key: a uniform spread draws real numbers");
+    if (!s.key.in_base)
+      throw SweepError(where + ": " + k + " is not in the base scenario: a spread needs its base value");
     if (w.relative && s.key.base == 0)
       throw SweepError(where + ": " + k + " is 0 in the base: a relative spread gives 0; give an "
                                "absolute width");

@@ -40,6 +40,9 @@ struct KeyInfo {
   std::string key;     // dotted path, e.g. "controller.lambda[1]"
   double base = 0;     // its value in the base scenario
   bool integer = false;  // an integer key (timing.iterations, plant.initial_drift.seed)
+  // False for an optional key the base leaves out of its dump (e.g. controller.kc of an M2
+  // scenario without one): base is NaN, only absolute values can be given.
+  bool in_base = true;
 };
 
 class ScenarioTemplate {
@@ -55,7 +58,8 @@ class ScenarioTemplate {
   // The key's base value; throws SweepError "KEY: unknown scenario key", "KEY: not a number
   // (controller.method is 'M1')", "KEY: a list of 4 numbers: name one, e.g. KEY[0]", "KEY: index
   // out of range (4 elements)", "KEY: a section, not a number", "KEY: not in the base scenario
-  // (add it to the base file to vary it)", "KEY: malformed key".
+  // (add it to the base file to vary it)", "KEY: malformed key". A key the base leaves out
+  // that parse_scenario accepts on its own (an optional one) resolves with in_base false.
   KeyInfo resolve(const std::string& key) const;
   // The base with `values` set (keys resolved before), parsed and validated: throws
   // ScenarioError for a value the scenario refuses and SweepError for a non-integer value of
