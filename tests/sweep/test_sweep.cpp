@@ -359,7 +359,7 @@ TEST(SweepOutput, CsvHasEveryFigureIncludingOnesAScenarioOptionAdds) {
             "1,2.1,0,0.1,1,9,0.0,5.0,aborted,0.0,0.25\n");
   const std::string table = sw::summary_table(p, r);
   EXPECT_EQ(table,
-            "case  plant.M  iters  aborted  first_abort      J_last       J_min  status\n"
+            "case  plant.M  iters  aborted  first_abort      J_last       J_min  last_iteration\n"
             "   0  1.9          2        0            -  1.0000e-01  1.0000e-01  ok\n"
             "   1  2.1          1        1            0  1.0000e-01  1.0000e-01  aborted\n"
             "total: 2 cases, 1 with aborted iterations (1 aborted in the last iteration), 0 invalid; "

@@ -268,7 +268,7 @@ void write_csv(std::FILE* f, const Plan& plan, const std::vector<CaseResult>& re
 std::string summary_table(const Plan& plan, const std::vector<CaseResult>& results) {
   std::vector<std::string> cols = {"case"};
   for (const KeyInfo& k : plan.keys) cols.push_back(k.key);
-  for (const char* c : {"iters", "aborted", "first_abort", "J_last", "J_min", "status"})
+  for (const char* c : {"iters", "aborted", "first_abort", "J_last", "J_min", "last_iteration"})
     cols.push_back(c);
   std::vector<std::vector<std::string>> rows;
   int with_aborts = 0, last_aborted = 0, invalid = 0, interrupted = 0;

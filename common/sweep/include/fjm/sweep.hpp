@@ -177,7 +177,10 @@ std::vector<std::pair<std::string, std::string>> flat_json_fields(const std::str
 // round-trip form (fjm-sim --json's digits), status ok | aborted | invalid.
 void write_csv(std::FILE* f, const Plan& plan, const std::vector<CaseResult>& results);
 
-// The summary table (one line per case, then the total line).
+// The summary table: per case its values (%.6g), iterations run, aborted iterations, the first
+// aborted k, J of the last iteration, the least J, and the last iteration's outcome (ok,
+// aborted, invalid@kK, interrupted@kK, not run); then the total line (cases, cases with aborted
+// iterations, invalid, interrupted, the range of the last J).
 std::string summary_table(const Plan& plan, const std::vector<CaseResult>& results);
 
 // The figure: `png` (its data file and script next to it: STEM.dat, STEM.gp). A heat map of the
