@@ -78,6 +78,25 @@ grep -q '^  M: 2.01 ' "$T/m201.yaml" || fail "could not edit plant.M"
 cmp -s "$T/c2.jsonl" "$T/m201.jsonl" || fail "the written case 2 runs differently from the base with plant.M = 2.01"
 echo "ok: --write-scenarios"
 
+# --- the figures a scenario option adds (plant.measurement: J_true, ...) are columns too ---------
+SENS=$FJM_SRC/tests/services/short_m1_T1_sensors.yaml
+"$FJM_SWEEP" "$SENS" --vary 'plant.measurement.noise_std[1]=0.0,2e-4' --iterations 2 -q --csv "$T/sens.csv" >/dev/null
+sed 's/^    noise_std: .*/    noise_std: [0.0, 2e-4, 0.0, 1.0e-4]/' "$SENS" >"$T/sens1.yaml"
+grep -q 'noise_std: \[0.0, 2e-4,' "$T/sens1.yaml" || fail "could not edit noise_std"
+"$FJM_SIM" "$T/sens1.yaml" --json --iterations 2 -q >"$T/sens1.jsonl"
+python3 - "$T/sens.csv" "$T/sens1.jsonl" <<'PY2'
+import csv, json, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["case"] == "1"]
+sim = [json.loads(l) for l in open(sys.argv[2])]
+assert "J_true" in rows[0], list(rows[0])
+extra = [k for k in sim[0] if k not in ("iteration", "J", "violated", "delta_T", "theta_T", "abort_tick")]
+for r, j in zip(rows, sim):
+    for k in extra:
+        assert r[k] == repr(j[k]), (k, r[k], j[k])
+    assert r["J"] == repr(j["J"])
+print("ok: the per-iteration figures of plant.measurement (%s) are CSV columns equal to fjm-sim's" % ", ".join(extra))
+PY2
+
 # --- Monte Carlo: seeded, independent of --jobs ---------------------------------------------
 mc() { "$FJM_SWEEP" "$T/base.yaml" --random 5 --spread plant.M,plant.K=1% --spread plant.initial_state[0]=0.01 \
          --iterations 2 -q "$@"; }
