@@ -4,10 +4,13 @@
 #     numbers on that case's scenario, written independently of fjm-sweep (the base file with
 #     the two lines edited): J, violated, abort_tick, delta_T, |theta_T|, max |e1| after Ts,
 #     compared as text (both print the shortest round-trip decimal);
+#   - the figures a scenario option adds to fjm-sim --json (plant.measurement: J_true, ...) are
+#     CSV columns with fjm-sim's digits;
 #   - Monte Carlo: the same seed gives the same CSV byte for byte with --jobs 1 and 3, another
 #     seed other cases;
 #   - bad keys, ranges, cases: exit 2 with one line on stderr, nothing on stdout, no CSV;
 #   - a non-finite case: exit 1 after every output, status 'invalid' in the CSV;
+#   - SIGINT: exit 130, the summary and CSV hold the iterations that ran;
 #   - --plot: a PNG when gnuplot exists; FJM_GNUPLOT not an executable: exit 11 before running.
 set -euo pipefail
 : "${FJM_SRC:?}" "${FJM_SIM:?}" "${FJM_SWEEP:?}"
