@@ -8,6 +8,7 @@ add_library(fjm_core STATIC
   src/fuzzy.cpp
   src/learning_trajectory.cpp
   src/laws.cpp
+  src/q_filter.cpp
   src/controller.cpp
   src/drift.cpp
   src/simulator.cpp

@@ -169,9 +169,13 @@ TEST_P(EveryLaw, ScenarioRoundTripAndRun) {
   const std::string text = fjm::scenario_to_yaml(s);
   EXPECT_NE(text.find(std::string("  method: ") + law().name + "\n"), std::string::npos) << text;
   for (const fjm::ControllerKey* k : fjm::controller_keys(law()))
-    if (k->kind != fjm::KeyKind::Method) {
+    if (k->kind != fjm::KeyKind::Method && k->dump_default) {
       EXPECT_NE(text.find(std::string("\n  ") + k->key + ": "), std::string::npos)
           << k->key << " not dumped:\n" << text;
+    } else if (k->kind != fjm::KeyKind::Method) {
+      // An option beyond the paper at its default is not written (existing hashes stay).
+      EXPECT_EQ(text.find(std::string("\n  ") + k->key + ": "), std::string::npos)
+          << k->key << " dumped at its default:\n" << text;
     }
   const fjm::Scenario back = fjm::parse_scenario(text);
   EXPECT_EQ(fjm::scenario_to_yaml(back), text);

@@ -19,7 +19,7 @@ Controller::Controller(const Scenario& s)
       law_(make_law(s.controller)) {}
 
 void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
-  law_->begin_iteration(prev, n_);
+  law_->begin_iteration(prev, n_, dt_);
   ref_steps_ = ReferenceStepper(Reference(sc_.reference, k), dt_);
   k_ = k;
   next_tick_ = 0;

@@ -2,6 +2,7 @@
 #include "fjm/laws.hpp"
 
 #include <algorithm>
+#include "fjm/q_filter.hpp"
 #include <cstring>
 #include <stdexcept>
 
@@ -17,7 +18,16 @@ namespace fjm {
 FJM_BUILTIN_LAWS(FJM_DECLARE_LAW)
 #undef FJM_DECLARE_LAW
 
-void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n) {
+void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n, double dt) {
+  const bool direct = p_.learning_form == LearningForm::Direct && learns_theta();
+  if (direct) {
+    if (!(dt > 0))
+      throw std::invalid_argument("begin_iteration: learning_form direct needs the time step dt");
+    // theta_k(t) = Q[theta_{k-1}](t) + D_k(t), D_k(0) = 0: no alignment to theta_{k-1}(T); the
+    // estimate at tick 0 is the filtered previous trajectory at tick 0.
+    qprev_.assign((std::size_t(n) + 1) * kRules, 0.0);
+    D_.fill(0.0);
+  }
   if (prev) {
     if (prev->n != n || prev->samples() != std::size_t(n) + 1 ||
         prev->theta.size() != (std::size_t(n) + 1) * kRules)
@@ -29,10 +39,46 @@ void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n) {
     const bool theta = learns_theta();
     for (int l = 0; l < kRules; ++l) theta_[l] = theta ? th[l] : 0.0;
     delta_ = prev->delta[std::size_t(n)];
+    if (direct) {
+      zero_phase_lowpass(prev->theta.data(), qprev_.data(), std::size_t(n) + 1, kRules,
+                         dt, p_.q_filter_tau);
+      for (int l = 0; l < kRules; ++l) theta_[l] = qprev_[std::size_t(l)];
+    }
   } else {
     prev_ = nullptr;
     theta_.fill(0.0);
     delta_ = 0.0;
+  }
+}
+
+void ControlLaw::advance_theta_options(int i, double g, const Basis& phi, double dt) {
+  const double z = p_.zeta, sigma = p_.theta_leakage;
+  if (p_.learning_form == LearningForm::Direct) {
+    // (1 - zeta) D' = -zeta D + g phi - sigma theta;  theta(t_{i+1}) = Q[theta_prev](t_{i+1}) + D
+    const double* q = qprev_.data() + (std::size_t(i) + 1) * kRules;
+    for (int l = 0; l < kRules; ++l) {
+      const double d = (-z * D_[l] + g * phi[l] - sigma * theta_[l]) / (1.0 - z);
+      D_[l] += dt * d;
+      theta_[l] = q[l] + D_[l];
+    }
+  } else {
+    const double* tp = prev_theta(i);
+    for (int l = 0; l < kRules; ++l) {
+      const double d = (-z * theta_[l] + z * tp[l] + g * phi[l] - sigma * theta_[l]) / (1.0 - z);
+      theta_[l] += dt * d;
+    }
+  }
+  if (p_.theta_max > 0) {
+    double n2 = 0;
+    for (int l = 0; l < kRules; ++l) n2 += theta_[l] * theta_[l];
+    if (n2 > p_.theta_max * p_.theta_max) {
+      const double f = p_.theta_max / std::sqrt(n2);
+      for (int l = 0; l < kRules; ++l) theta_[l] *= f;
+      if (p_.learning_form == LearningForm::Direct) {
+        const double* q = qprev_.data() + (std::size_t(i) + 1) * kRules;
+        for (int l = 0; l < kRules; ++l) D_[l] = theta_[l] - q[l];
+      }
+    }
   }
 }
 
@@ -122,6 +168,8 @@ std::unique_ptr<ControlLaw> make_law(const ControllerParams& p) {
   std::unique_ptr<ControlLaw> law = spec.make(p);
   law->method_ = Method(spec.name);
   law->aborts_ = enforced && p.on_violation == ViolationPolicy::Abort;
+  law->plain_theta_ = p.learning_form == LearningForm::Mixed && p.theta_leakage == 0 &&
+                      p.theta_max == 0;
   return law;
 }
 

@@ -177,6 +177,13 @@ const std::vector<ControllerKey>& controller_level_keys() {
     fw.required = false;
     fw.def = 0.01;
     v.push_back(fw);
+    // Option beyond the paper (lasting learning): what an aborted iteration teaches.
+    ControllerKey oa{"on_abort", KeyKind::Choice, 130};
+    oa.choices = {"hold", "last_completed"};  // OnAbort's order
+    oa.get = [](const ControllerParams& p) { return static_cast<int>(p.on_abort); };
+    oa.set = [](ControllerParams& p, int x) { p.on_abort = static_cast<OnAbort>(x); };
+    oa.dump_default = false;
+    v.push_back(oa);
     return v;
   }();
   return k;
@@ -226,6 +233,50 @@ const ControllerKey& delta_law() {
     c.set = [](ControllerParams& p, int v) { p.delta_law = static_cast<DeltaLaw>(v); };
     return c;
   }();
+  return k;
+}
+
+// --- Options beyond the paper: lasting learning (README "Options beyond the paper"). Optional,
+// written by the dump only when not at their default (existing scenarios keep their hash).
+namespace {
+ControllerKey option_number(const char* key, int rank, double ControllerParams::*field, Check check,
+                            double def) {
+  ControllerKey k = number_key(key, rank, field, check);
+  k.required = false;
+  k.def = def;
+  k.dump_default = false;
+  return k;
+}
+}  // namespace
+const ControllerKey& delta_max() {
+  static const ControllerKey k =
+      option_number("delta_max", 140, &ControllerParams::delta_max, Check::NonNegative, 0.0);
+  return k;
+}
+const ControllerKey& theta_max() {
+  static const ControllerKey k =
+      option_number("theta_max", 150, &ControllerParams::theta_max, Check::NonNegative, 0.0);
+  return k;
+}
+const ControllerKey& theta_leakage() {
+  static const ControllerKey k = option_number("theta_leakage", 160,
+                                               &ControllerParams::theta_leakage, Check::NonNegative, 0.0);
+  return k;
+}
+const ControllerKey& learning_form() {
+  static const ControllerKey k = [] {
+    ControllerKey c{"learning_form", KeyKind::Choice, 170};
+    c.choices = {"mixed", "direct"};  // LearningForm's order
+    c.get = [](const ControllerParams& p) { return static_cast<int>(p.learning_form); };
+    c.set = [](ControllerParams& p, int v) { p.learning_form = static_cast<LearningForm>(v); };
+    c.dump_default = false;
+    return c;
+  }();
+  return k;
+}
+const ControllerKey& q_filter_tau() {
+  static const ControllerKey k =
+      option_number("q_filter_tau", 180, &ControllerParams::q_filter_tau, Check::Positive, 0.01);
   return k;
 }
 

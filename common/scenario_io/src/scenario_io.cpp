@@ -455,6 +455,8 @@ std::string dump_body(const Scenario& s) {
         o << "  " << k->key << ": " << law->name << "\n";
         break;
       case KeyKind::Number:
+        // (an option added after the paper is written only when not at its default)
+        if (!k->dump_default && number_value(*k, c) == k->def) break;
         o << "  " << k->key << ": " << fmt(number_value(*k, c)) << "\n";
         break;
       case KeyKind::Lambda:
@@ -464,6 +466,7 @@ std::string dump_body(const Scenario& s) {
         if (c.kc) o << "  " << k->key << ": " << fmt(*c.kc) << "\n";
         break;
       case KeyKind::Choice:
+        if (!k->dump_default && k->get(c) == 0) break;
         o << "  " << k->key << ": " << k->choices.at(static_cast<std::size_t>(k->get(c))) << "\n";
         break;
       case KeyKind::Violation:

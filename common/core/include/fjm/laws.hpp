@@ -48,8 +48,10 @@ class ControlLaw {
 
   // Starts an iteration: prev is the previous iteration's learning trajectory (nullptr: all zero,
   // the first iteration); it is read, not copied, and must stay alive until the iteration ends.
-  // Estimates are aligned: theta_hat_k(0) = theta_hat_{k-1}(T).
-  void begin_iteration(const LearningTrajectory* prev, int n);
+  // Estimates are aligned: theta_hat_k(0) = theta_hat_{k-1}(T) (learning_form: direct:
+  // theta_hat_k(0) = Q[theta_hat_{k-1}](0), Q computed here once over the whole of prev).
+  // dt (the time step) is needed by learning_form: direct only.
+  void begin_iteration(const LearningTrajectory* prev, int n, double dt = 0);
 
   // u_i from the estimates at t_i.
   virtual double control(const TickSignals& sig) const = 0;
@@ -78,6 +80,32 @@ class ControlLaw {
   double prev_delta(int i) const { return prev_ ? prev_->delta[std::size_t(i)] : 0.0; }
   const double* prev_theta(int i) const { return prev_ ? prev_->theta_at(i) : zeros_.data(); }
 
+  // One Euler step of theta_hat from tick i to i + 1, g = eta s rho (M1) or eta s (M2), with the
+  // options beyond the paper (ControllerParams: learning_form, theta_leakage, theta_max). With
+  // every option at its default this is the paper's law, operation for operation:
+  //   mixed:  (1 - zeta) theta' = -zeta theta + zeta theta_prev(t) + g phi - sigma theta
+  //   direct: theta(t) = Q[theta_prev](t) + D(t), (1 - zeta) D' = -zeta D + g phi - sigma theta
+  //   then, theta_max = R > 0: theta <- theta R / ||theta||_2 when ||theta||_2 > R
+  void advance_theta(int i, double g, const Basis& phi, double dt) {
+    const double z = p_.zeta;
+    if (plain_theta_) {
+      const double* tp = prev_theta(i);
+      for (int l = 0; l < kRules; ++l) {
+        const double d = (-z * theta_[l] + z * tp[l] + g * phi[l]) / (1.0 - z);
+        theta_[l] += dt * d;
+      }
+      return;
+    }
+    advance_theta_options(i, g, phi, dt);
+  }
+  // One Euler step of delta_hat (or M3's f_hat): (1 - w) delta' = -w delta + w delta_prev(t) +
+  // drive (w = alpha; M3: zeta), then, delta_max > 0: delta <- min(max(delta, 0), delta_max).
+  void advance_delta(int i, double w, double drive, double dt) {
+    const double dd = (-w * delta_ + w * prev_delta(i) + drive) / (1.0 - w);
+    delta_ += dt * dd;
+    if (p_.delta_max > 0) delta_ = std::fmin(std::fmax(delta_, 0.0), p_.delta_max);
+  }
+
   ControllerParams p_;
   Basis theta_{};
   double delta_ = 0;
@@ -86,8 +114,14 @@ class ControlLaw {
 
  private:
   friend std::unique_ptr<ControlLaw> make_law(const ControllerParams& p);
+  void advance_theta_options(int i, double g, const Basis& phi, double dt);
   Method method_;
   bool aborts_ = false;
+  // Every theta option at the paper's default (the plain law's path).
+  bool plain_theta_ = true;
+  // Direct form: Q[theta_prev](t_i), n + 1 rows of kRules (empty before an iteration), and D.
+  std::vector<double> qprev_;
+  Basis D_{};
 };
 
 // A registered control law: everything the scenario parser, validate(), the dump and the

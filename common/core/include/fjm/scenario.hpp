@@ -109,6 +109,9 @@ std::ostream& operator<<(std::ostream& os, const Method& m);
 enum class Switching { Tanh, Sign };      // sw(v) = tanh(v/iota) (default) or sign(v)
 enum class DeltaLaw { Abs, Smooth };      // M1's (37): beta|s rho| (default) or beta s rho tanh(s rho/iota)
 enum class ViolationPolicy { Abort, Monitor };  // M1 default: abort; M2/M3: monitor only
+// Options beyond the paper (lasting learning; README "Options beyond the paper"):
+enum class LearningForm { Mixed, Direct };  // theta law: the paper's (mixed, default) or direct
+enum class OnAbort { Hold, LastCompleted };  // what the next iteration learns from after an abort
 
 struct ControllerParams {
   Method method = Method::M1;
@@ -122,6 +125,21 @@ struct ControllerParams {
   DeltaLaw delta_law = DeltaLaw::Abs;
   ViolationPolicy on_violation = ViolationPolicy::Abort;  // only M1 aborts
   double fuzzy_width = 0.01;       // exponent factor of the Gaussian memberships (60)-(62)
+  // --- Options beyond the paper: lasting learning (every default is the paper's law) ---------
+  // delta_max > 0: delta_hat projected onto [0, delta_max] after every step (0: no bound).
+  double delta_max = 0;
+  // theta_max > 0: theta_hat projected onto the ball ||theta_hat||_2 <= theta_max (0: no bound).
+  double theta_max = 0;
+  // sigma >= 0: the leakage term -sigma theta_hat in the theta law (0: none).
+  double theta_leakage = 0;
+  // Direct: theta_k(t) = Q[theta_{k-1}](t) + D_k(t), (1 - zeta) D' = -zeta D + eta s rho phi.
+  LearningForm learning_form = LearningForm::Mixed;
+  // Time constant [s] of the direct form's zero-phase first-order Q filter (forward-backward).
+  double q_filter_tau = 0.01;
+  // LastCompleted: an aborted iteration teaches nothing; the next one learns from the last
+  // completed iteration (from zero if none). Hold: the contract (the aborted trial's held values).
+  OnAbort on_abort = OnAbort::Hold;
+  // ---------------------------------------------------------------------------------------------
   // The values of the keys a law declares beyond the shared ones above (by key, e.g. "gamma");
   // read when the law is made, never per tick.
   std::map<std::string, double> law_values;

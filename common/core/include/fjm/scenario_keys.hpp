@@ -101,6 +101,9 @@ struct ControllerKey {
   std::vector<const char*> choices = {};
   int (*get)(const ControllerParams&) = nullptr;
   void (*set)(ControllerParams&, int) = nullptr;
+  // False for an option added after the paper: the canonical dump writes it only when its value
+  // differs from the default (so that existing scenarios keep their dump and hash).
+  bool dump_default = true;
 };
 
 // A law's own numeric key (stored in ControllerParams::law_values): e.g.
@@ -109,7 +112,7 @@ struct ControllerKey {
 ControllerKey own_number(const char* key, Check check);
 ControllerKey own_number(const char* key, Check check, double def);
 
-// The controller-level keys (method, lambda, kc, on_violation, fuzzy_width).
+// The controller-level keys (method, lambda, kc, on_violation, fuzzy_width, on_abort).
 const std::vector<ControllerKey>& controller_level_keys();
 
 // The shared law keys (stored in ControllerParams' fields), for the laws' declarations.
@@ -122,6 +125,12 @@ const ControllerKey& alpha();      // required, (0, 1)
 const ControllerKey& beta();       // required, > 0
 const ControllerKey& switching();  // tanh | sign, default tanh
 const ControllerKey& delta_law();  // abs | smooth, default abs
+// Options beyond the paper (lasting learning), dumped only when not at their default:
+const ControllerKey& delta_max();      // >= 0, default 0 (no bound)
+const ControllerKey& theta_max();      // >= 0, default 0 (no bound)
+const ControllerKey& theta_leakage();  // >= 0, default 0
+const ControllerKey& learning_form();  // mixed | direct, default mixed
+const ControllerKey& q_filter_tau();   // > 0, default 0.01
 }  // namespace keys
 
 // A number key's value in c: its field, or law_values[key] (absent: the default of an optional

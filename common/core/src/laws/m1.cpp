@@ -3,6 +3,8 @@
 //   (1 - zeta) theta_hat' = -zeta theta_hat + zeta theta_prev(t) + eta s rho phi
 //   (1 - alpha) delta_hat' = -alpha delta_hat + alpha delta_prev(t) + beta |s rho|
 //     (delta_law: smooth: beta s rho tanh(s rho / iota))
+// Options beyond the paper (ControlLaw::advance_theta / advance_delta): delta_max, theta_max,
+// theta_leakage, learning_form, q_filter_tau.
 // It enforces |eps1| < kc: kc is required, a violation aborts the iteration by default.
 #include <cmath>
 
@@ -24,16 +26,10 @@ class LawM1 final : public ControlLaw {
   void advance(int i, const TickSignals& sig, double dt) override {
     const double rho = 1.0 / (kc2_ - sig.eps1 * sig.eps1);
     const double sr = sig.s * rho;
-    const double* tp = prev_theta(i);
-    const double z = p_.zeta, a = p_.alpha;
-    for (int l = 0; l < kRules; ++l) {
-      const double d = (-z * theta_[l] + z * tp[l] + p_.eta * sr * sig.phi[l]) / (1.0 - z);
-      theta_[l] += dt * d;
-    }
+    advance_theta(i, p_.eta * sr, sig.phi, dt);
     const double drive =
         p_.delta_law == DeltaLaw::Smooth ? sr * std::tanh(sr / p_.iota) : std::fabs(sr);
-    const double dd = (-a * delta_ + a * prev_delta(i) + p_.beta * drive) / (1.0 - a);
-    delta_ += dt * dd;
+    advance_delta(i, p_.alpha, p_.beta * drive, dt);
   }
 
  private:
@@ -47,7 +43,8 @@ const LawSpec& law_m1() {
       "M1",
       LawSpec::Constraint::Enforced,
       {keys::c1(), keys::iota(), keys::zeta(), keys::eta(), keys::alpha(), keys::beta(),
-       keys::switching(), keys::delta_law()},
+       keys::switching(), keys::delta_law(), keys::delta_max(), keys::theta_max(),
+       keys::theta_leakage(), keys::learning_form(), keys::q_filter_tau()},
       [](const ControllerParams& p) -> std::unique_ptr<ControlLaw> {
         return std::make_unique<LawM1>(p);
       }};
