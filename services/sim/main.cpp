@@ -104,7 +104,7 @@ int run(const Options& o) {
     // or printed (the trace file keeps the ticks before it).
     if (f.invalid()) throw fjm::ExitError(fjm::kExitError, fjm::nonfinite_message(f));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (rec) rec->commit(f, *sim.previous(), rows, wall);
+    if (rec) rec->commit(f, sim.last_learning(), rows, wall);
     if (!header) std::cout << fjm::table_header() << "\n";
     header = true;
     std::cout << (o.json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;

@@ -52,19 +52,25 @@ void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n, double d
 }
 
 void ControlLaw::advance_theta_options(int i, double g, const Basis& phi, double dt) {
-  const double z = p_.zeta, sigma = p_.theta_leakage;
+  const double z = p_.zeta, sigma = p_.theta_leakage, sp = p_.theta_leakage_perp;
+  // The leakage: -sigma theta - sigma_perp theta_perp, theta_perp = theta - (theta.phi / phi.phi) phi
+  // (the part of theta that does not reach u at this tick).
+  Basis leak{};
+  const double c = sp > 0 ? dot(theta_, phi) / dot(phi, phi) : 0.0;
+  for (int l = 0; l < kRules; ++l)
+    leak[l] = sigma * theta_[l] + (sp > 0 ? sp * (theta_[l] - c * phi[l]) : 0.0);
   if (p_.learning_form == LearningForm::Direct) {
-    // (1 - zeta) D' = -zeta D + g phi - sigma theta;  theta(t_{i+1}) = Q[theta_prev](t_{i+1}) + D
+    // (1 - zeta) D' = -zeta D + g phi - leak;  theta(t_{i+1}) = Q[theta_prev](t_{i+1}) + D
     const double* q = qprev_.data() + (std::size_t(i) + 1) * kRules;
     for (int l = 0; l < kRules; ++l) {
-      const double d = (-z * D_[l] + g * phi[l] - sigma * theta_[l]) / (1.0 - z);
+      const double d = (-z * D_[l] + g * phi[l] - leak[l]) / (1.0 - z);
       D_[l] += dt * d;
       theta_[l] = q[l] + D_[l];
     }
   } else {
     const double* tp = prev_theta(i);
     for (int l = 0; l < kRules; ++l) {
-      const double d = (-z * theta_[l] + z * tp[l] + g * phi[l] - sigma * theta_[l]) / (1.0 - z);
+      const double d = (-z * theta_[l] + z * tp[l] + g * phi[l] - leak[l]) / (1.0 - z);
       theta_[l] += dt * d;
     }
   }
@@ -169,7 +175,7 @@ std::unique_ptr<ControlLaw> make_law(const ControllerParams& p) {
   law->method_ = Method(spec.name);
   law->aborts_ = enforced && p.on_violation == ViolationPolicy::Abort;
   law->plain_theta_ = p.learning_form == LearningForm::Mixed && p.theta_leakage == 0 &&
-                      p.theta_max == 0;
+                      p.theta_leakage_perp == 0 && p.theta_max == 0;
   return law;
 }
 

@@ -263,6 +263,12 @@ const ControllerKey& theta_leakage() {
                                                &ControllerParams::theta_leakage, Check::NonNegative, 0.0);
   return k;
 }
+const ControllerKey& theta_leakage_perp() {
+  static const ControllerKey k = option_number("theta_leakage_perp", 165,
+                                               &ControllerParams::theta_leakage_perp,
+                                               Check::NonNegative, 0.0);
+  return k;
+}
 const ControllerKey& learning_form() {
   static const ControllerKey k = [] {
     ControllerKey c{"learning_form", KeyKind::Choice, 170};

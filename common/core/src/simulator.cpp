@@ -15,9 +15,13 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
     if (out.abort || ctrl_.done()) break;  // an abort, or a non-finite number (invalid)
     if (i < n) plant_.step(out.u);
   }
-  if (!prev_) prev_.emplace();
-  ctrl_.swap_learning(*prev_);  // the old prev_ storage becomes the next iteration's buffer
-  return ctrl_.figures();
+  const IterationFigures& f = ctrl_.figures();
+  last_in_prev_ = !(sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0);
+  if (last_in_prev_) {
+    if (!prev_) prev_.emplace();
+    ctrl_.swap_learning(*prev_);  // the old prev_ storage becomes the next iteration's buffer
+  }
+  return f;
 }
 
 }  // namespace fjm

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fjm/plant.hpp"
@@ -81,12 +82,24 @@ void ControllerNode::accept_reply(const ResumeReply& r, TimePoint now) {
   if (r.status() == RESUME_REFUSED)
     return fail(kExitRefused, "the learning memory refused run '" + cfg_.run_id +
                                   "': " + proto::str(r.message()));
-  if (r.status() == RESUME_NEW_RUN || r.last_iteration() < 0) {
+  if (r.status() == RESUME_NEW_RUN) {
     spdlog::info("run '{}' is new (scenario {}){}", cfg_.run_id, hash,
                  r.message().size() == 0 ? "" : ": " + proto::str(r.message()));
     early_restore_.clear();
     first_ = 0;
     return begin_waiting_plant(0, now);
+  }
+  if (r.last_iteration() < 0) {
+    // RESUME with nothing to restore: no iteration committed yet, or (on_abort:
+    // last_completed) none completed: the next iteration learns from zero.
+    const int next = std::max(0, r.next_iteration());
+    spdlog::info("run '{}' resumes at iteration {} with nothing to learn from (scenario {}){}",
+                 cfg_.run_id, next, hash,
+                 r.message().size() == 0 ? "" : ": " + proto::str(r.message()));
+    early_restore_.clear();
+    has_prev_ = false;
+    first_ = next;
+    return begin_waiting_plant(next, now);
   }
   // RESUME: the stored trajectory of the last committed iteration comes as restore chunks.
   reply_ = r;
@@ -434,11 +447,18 @@ void ControllerNode::on_timer(TimePoint now) {
         send_trial(TRIAL_ABORT, k_, attempt_);
         return fail(kExitError, nonfinite_message(f));
       }
-      ctrl_.swap_learning(prev_);  // prev_ = this iteration's samples (the next one's theta_prev)
-      has_prev_ = true;
       summary_ = proto::to_summary(cfg_.run_id, f, n_, wall_);
-      chunks_ = proto::to_chunks(cfg_.run_id, prev_);
-      checksum_ = fjm::checksum(prev_);
+      if (sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0) {
+        // An aborted iteration teaches nothing (on_abort: last_completed): it is committed, and
+        // prev_ stays the last completed iteration (or none).
+        chunks_ = proto::to_chunks(cfg_.run_id, ctrl_.learning());
+        checksum_ = fjm::checksum(ctrl_.learning());
+      } else {
+        ctrl_.swap_learning(prev_);  // prev_ = this iteration's samples (the next one's theta_prev)
+        has_prev_ = true;
+        chunks_ = proto::to_chunks(cfg_.run_id, prev_);
+        checksum_ = fjm::checksum(prev_);
+      }
       send_commit();
       commit_sent_ = now;
       phase_ = Phase::Committing;

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "fjm/learning_trajectory.hpp"
+#include "fjm/run_recorder.hpp"
 #include "fjm/scenario_io.hpp"
 
 namespace fjm::nodes {
@@ -261,12 +262,28 @@ void MemoryNode::resume(const ResumeRequest& req, TimePoint now) {
                   "; use --new-run or another --run-id");
   }
   run->last = store_.last_committed(id);
+  // The stored trajectory the next iteration learns from: the last committed one, or with
+  // controller.on_abort: last_completed the last committed one that did not abort (-1: none,
+  // from zero). last_iteration names it (the restore chunks carry it); next_iteration is always
+  // last committed + 1.
+  OnAbort on_abort = OnAbort::Hold;
+  try {
+    on_abort = parse_scenario(run->info.scenario_yaml, "<stored scenario>").controller.on_abort;
+  } catch (const std::exception& e) {
+    return refuse("run '" + id + "': its stored scenario cannot be read: " + e.what());
+  }
+  const int source = restore_source(store_, id, run->last, on_abort);
   reply.status(RESUME_RESUME);
-  reply.last_iteration(run->last);
+  reply.last_iteration(source);
   reply.next_iteration(run->last + 1);
   reply.n_ticks(run->info.n_ticks);
-  reply.message(bounded(run->last >= 0 ? "resuming after iteration " + std::to_string(run->last)
-                                       : "resuming: no iteration committed yet"));
+  std::string msg = run->last >= 0 ? "resuming after iteration " + std::to_string(run->last)
+                                   : "resuming: no iteration committed yet";
+  if (source != run->last)
+    msg += source >= 0 ? " (learning from iteration " + std::to_string(source) +
+                             ", the last completed: on_abort last_completed)"
+                       : " (no iteration completed: learning from zero, on_abort last_completed)";
+  reply.message(bounded(msg));
   spdlog::info("run '{}' resumed: last committed iteration {}, next {}", id, run->last,
                run->last + 1);
   remember_and_send(id, reply, now);

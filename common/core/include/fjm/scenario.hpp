@@ -132,6 +132,9 @@ struct ControllerParams {
   double theta_max = 0;
   // sigma >= 0: the leakage term -sigma theta_hat in the theta law (0: none).
   double theta_leakage = 0;
+  // sigma_perp >= 0: the leakage -sigma_perp theta_perp of the part of theta_hat orthogonal to
+  // phi(t), theta_perp = theta_hat - (theta_hat.phi / phi.phi) phi (0: none).
+  double theta_leakage_perp = 0;
   // Direct: theta_k(t) = Q[theta_{k-1}](t) + D_k(t), (1 - zeta) D' = -zeta D + eta s rho phi.
   LearningForm learning_form = LearningForm::Mixed;
   // Time constant [s] of the direct form's zero-phase first-order Q filter (forward-backward).

@@ -129,6 +129,7 @@ const ControllerKey& delta_law();  // abs | smooth, default abs
 const ControllerKey& delta_max();      // >= 0, default 0 (no bound)
 const ControllerKey& theta_max();      // >= 0, default 0 (no bound)
 const ControllerKey& theta_leakage();  // >= 0, default 0
+const ControllerKey& theta_leakage_perp();  // >= 0, default 0
 const ControllerKey& learning_form();  // mixed | direct, default mixed
 const ControllerKey& q_filter_tau();   // > 0, default 0.01
 }  // namespace keys

@@ -17,10 +17,19 @@ class Simulator {
   explicit Simulator(const Scenario& s);
 
   // Runs iteration k from the learning of the previous iteration run (or of set_previous()).
+  // controller.on_abort: last_completed: an aborted iteration does not become the previous one
+  // (the next iteration learns from the last completed one, or from zero if none).
   IterationFigures run_iteration(int k, const TickCallback& on_tick = {});
-  // Resume: the stored learning of iteration k-1 becomes theta_prev/delta_prev.
+  // Resume: the stored learning of iteration k-1 becomes theta_prev/delta_prev (on_abort:
+  // last_completed: that of the last completed iteration; none: from zero).
   void set_previous(LearningTrajectory prev) { prev_ = std::move(prev); }
+  // What the next iteration learns from (nullopt: zero).
   const std::optional<LearningTrajectory>& previous() const { return prev_; }
+  // The learning samples of the iteration run last (what is committed for it): previous(),
+  // unless on_abort: last_completed kept an aborted iteration out of it.
+  const LearningTrajectory& last_learning() const {
+    return last_in_prev_ ? *prev_ : ctrl_.learning();
+  }
   const Scenario& scenario() const { return sc_; }
 
  private:
@@ -28,6 +37,7 @@ class Simulator {
   Controller ctrl_;
   PlantSimulator plant_;
   std::optional<LearningTrajectory> prev_;
+  bool last_in_prev_ = true;
 };
 
 }  // namespace fjm

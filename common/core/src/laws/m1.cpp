@@ -44,7 +44,7 @@ const LawSpec& law_m1() {
       LawSpec::Constraint::Enforced,
       {keys::c1(), keys::iota(), keys::zeta(), keys::eta(), keys::alpha(), keys::beta(),
        keys::switching(), keys::delta_law(), keys::delta_max(), keys::theta_max(),
-       keys::theta_leakage(), keys::learning_form(), keys::q_filter_tau()},
+       keys::theta_leakage(), keys::theta_leakage_perp(), keys::learning_form(), keys::q_filter_tau()},
       [](const ControllerParams& p) -> std::unique_ptr<ControlLaw> {
         return std::make_unique<LawM1>(p);
       }};

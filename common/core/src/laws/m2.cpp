@@ -2,7 +2,7 @@
 //   u = -c1 s - theta_hat . phi - delta_hat tanh(s/iota)
 //   (1 - zeta) theta_hat' = -zeta theta_hat + zeta theta_prev(t) + eta s phi
 //   (1 - alpha) delta_hat' = -alpha delta_hat + alpha delta_prev(t) + beta s tanh(s/iota)
-// Options beyond the paper, as M1's: delta_max, theta_max, theta_leakage, learning_form,
+// Options beyond the paper, as M1's: delta_max, theta_max, theta_leakage, theta_leakage_perp, learning_form,
 // q_filter_tau. kc, when given, is only monitored. switching and delta_law are accepted and ignored (M2 always
 // uses tanh and its own delta law).
 #include <cmath>
@@ -34,7 +34,7 @@ const LawSpec& law_m2() {
       LawSpec::Constraint::Monitored,
       {keys::c1(), keys::iota(), keys::zeta(), keys::eta(), keys::alpha(), keys::beta(),
        keys::switching(), keys::delta_law(), keys::delta_max(), keys::theta_max(),
-       keys::theta_leakage(), keys::learning_form(), keys::q_filter_tau()},
+       keys::theta_leakage(), keys::theta_leakage_perp(), keys::learning_form(), keys::q_filter_tau()},
       [](const ControllerParams& p) -> std::unique_ptr<ControlLaw> {
         return std::make_unique<LawM2>(p);
       }};

@@ -21,6 +21,11 @@ class RunRefused : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The iteration whose stored learning iteration last + 1 learns from: `last` (on_abort: hold, the
+// contract), or (last_completed) the last committed iteration up to `last` that did not abort;
+// -1: none (learn from zero). fjm-memory's resume and fjm-sim --db's resume both use it.
+int restore_source(LearningStore& store, const std::string& run_id, int last, OnAbort on_abort);
+
 class RunRecorder {
  public:
   // Looks up run_id: unknown (or new_run: the old history archived first) -> created with the
@@ -32,7 +37,7 @@ class RunRecorder {
   // Set when the constructor archived the previous history (its new id).
   const std::string& archived_as() const { return archived_as_; }
   // The first iteration to run (last committed + 1); on a resume the stored learning of the last
-  // committed iteration becomes sim's theta_prev/delta_prev.
+  // committed iteration (restore_source) becomes sim's theta_prev/delta_prev.
   int resume_into(Simulator& sim);
   // Commits iteration f.iteration with its learning trajectory and trace rows.
   void commit(const IterationFigures& f, const LearningTrajectory& lt,
