@@ -13,3 +13,13 @@ foreach(t ${FJM_SERVICE_TESTS})
     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain}")
   math(EXPR domain "${domain} + 1")
 endforeach()
+# The same two tests on a scenario with every lasting-learning option on (README "Options beyond
+# the paper"; iteration 0 aborts, so on_abort: last_completed resumes from zero).
+foreach(t lockstep_identity resume_after_kill)
+  add_test(NAME services.${t}_options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
+  set_tests_properties(services.${t}_options PROPERTIES
+    LABELS "services;dds"
+    TIMEOUT 300
+    ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain};FJM_SCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/short_m1_options.yaml")
+  math(EXPR domain "${domain} + 1")
+endforeach()

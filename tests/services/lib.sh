@@ -13,7 +13,8 @@ SIM=$FJM_BIN/sim/fjm-sim
 MEMORY=$FJM_BIN/memory/fjm-memory
 PLANT=$FJM_BIN/plant/fjm-plant
 CONTROLLER=$FJM_BIN/controller/fjm-controller
-SHORT=$FJM_SRC/deploy/scenarios/short_m1_T1.yaml
+# FJM_SCENARIO: another short scenario for the same test (services.*_options: every option on).
+SHORT=${FJM_SCENARIO:-$FJM_SRC/deploy/scenarios/short_m1_T1.yaml}
 
 cleanup() {
   local rc=$?
