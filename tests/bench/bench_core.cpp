@@ -47,6 +47,35 @@ BENCHMARK_CAPTURE(BM_Tick, M1, fjm::Method::M1)->Unit(benchmark::kMillisecond)->
 BENCHMARK_CAPTURE(BM_Tick, M2, fjm::Method::M2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Tick, M3, fjm::Method::M3)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// M1 with the lasting-learning options (README "Options beyond the paper"): `bounds` (delta_max,
+// theta_max, theta_leakage_perp on the paper's mixed law) and `robust` (the recommended settings
+// of deploy/scenarios/robust_m1.yaml: direct form with its Q filter, fuzzy_width 0.3, the bounds,
+// on_abort last_completed). Same task as BM_Tick/M1: ns_per_tick compares directly.
+void BM_TickOptions(benchmark::State& state, bool direct) {
+  fjm::Scenario s = paper(fjm::Method::M1);
+  auto& c = s.controller;
+  c.delta_max = 20;
+  c.theta_max = 50;
+  c.theta_leakage_perp = 1.0;
+  if (direct) {
+    c.learning_form = fjm::LearningForm::Direct;
+    c.q_filter_tau = 0.01;
+    c.fuzzy_width = 0.3;
+    c.on_abort = fjm::OnAbort::LastCompleted;
+  }
+  fjm::Simulator sim(s);
+  int k = 0;
+  const int ticks = s.timing.ticks() + 1;
+  for (auto _ : state) {
+    auto f = sim.run_iteration(k++ % 7);
+    benchmark::DoNotOptimize(f);
+  }
+  state.counters["ns_per_tick"] = benchmark::Counter(
+      ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_CAPTURE(BM_TickOptions, M1_bounds, false)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_TickOptions, M1_robust, true)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
 void BM_Basis(benchmark::State& state, bool fast) {
   const fjm::FuzzyBasis b;
   fjm::State x{0.5, -0.02, 1.45, -0.05};

@@ -311,6 +311,61 @@ TEST_F(MemoryNodeTest, RepeatedRequestIsAnsweredAgainWithoutActingTwice) {
   EXPECT_EQ(store.runs().size(), 2u);
 }
 
+// controller.on_abort: last_completed: the resume hands back the last committed iteration that
+// did not abort (the summaries' abort_tick), or nothing when none completed; next_iteration is
+// still the last committed + 1. Without the option (the same history): the last committed one.
+TEST_F(MemoryNodeTest, ResumeWithOnAbortLastCompletedRestoresTheLastCompletedIteration) {
+  Scenario sc = parse_scenario(yaml);
+  sc.controller.on_abort = OnAbort::LastCompleted;
+  const std::string text = scenario_to_yaml(sc), h = hash_of(text);
+  ASSERT_NE(text.find("on_abort: last_completed"), std::string::npos);
+  auto commit = [&](const std::string& run, int k, bool aborted) {
+    IterationFigures f = make_figures(k);
+    if (aborted) {
+      f.violated = true;
+      f.abort_tick = 50;
+    }
+    traces(trace(run, k, aborted ? 50 : kN));
+    node->handle(fp::to_summary(run, f, kN + 1, 0.25), clock.now);
+    chunks(run, make_lt(k));
+    const auto c = one_commit();
+    ASSERT_TRUE(c.ok()) << c.message().to_string();
+  };
+  for (const char* run : {"last", "hold"}) {
+    const bool opt = std::string(run) == "last";
+    ASSERT_EQ(resume(run, opt ? text : yaml, opt ? h : hash).status(), RESUME_NEW_RUN);
+    commit(run, 0, false);
+    commit(run, 1, true);
+    commit(run, 2, true);
+    restore.take();
+    const auto r = resume(run, opt ? text : yaml, opt ? h : hash);
+    EXPECT_EQ(r.status(), RESUME_RESUME);
+    EXPECT_EQ(r.next_iteration(), 3);
+    EXPECT_EQ(r.last_iteration(), opt ? 0 : 2) << run;
+    const auto sent = restore.take();
+    ASSERT_FALSE(sent.empty());
+    for (const auto& c : sent) EXPECT_EQ(c.iteration(), opt ? 0 : 2);
+    fp::ChunkAssembler a(run, opt ? 0 : 2, kN);
+    for (const auto& c : sent) a.add(c, nullptr);
+    ASSERT_TRUE(a.complete());
+    const auto lt = a.take();
+    EXPECT_TRUE(same_bits(lt.theta, make_lt(opt ? 0 : 2).theta));
+    if (opt) {
+      EXPECT_NE(r.message().to_string().find("learning from iteration 0"), std::string::npos)
+          << r.message().to_string();
+    }
+  }
+  // None completed: RESUME with nothing to restore, the next iteration learns from zero.
+  ASSERT_EQ(resume("none", text, h).status(), RESUME_NEW_RUN);
+  commit("none", 0, true);
+  restore.take();
+  const auto r = resume("none", text, h);
+  EXPECT_EQ(r.status(), RESUME_RESUME);
+  EXPECT_EQ(r.last_iteration(), -1);
+  EXPECT_EQ(r.next_iteration(), 1);
+  EXPECT_TRUE(restore.take().empty());
+}
+
 TEST_F(MemoryNodeTest, ResumeWhoseTrajectoryCannotBeLoadedIsRefused) {
   ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
   iteration("r", make_lt(0));

@@ -167,7 +167,7 @@ Simulated simulate(const Scenario& sc) {
   Simulated out;
   for (int k = 0; k < sc.timing.iterations; ++k) {
     out.json.push_back(figures_to_json(sim.run_iteration(k)));
-    out.checksums.push_back(fjm::checksum(*sim.previous()));
+    out.checksums.push_back(fjm::checksum(sim.last_learning()));
   }
   return out;
 }
@@ -235,6 +235,59 @@ TEST(NodeCell, RunStoppedAfterTwoIterationsResumesFromTheFileToTheSameHistory) {
   EXPECT_EQ(got.json, want.json);
   EXPECT_EQ(got.checksums, want.checksums);
 }
+
+// controller.on_abort: last_completed (README "Options beyond the paper"), with every
+// lasting-learning option on: the run is stopped after an aborted iteration and both nodes
+// restart; the memory hands back the last completed iteration's trajectory (or nothing, when
+// none completed), so the resumed history equals fjm::Simulator's, which never restarted.
+struct OnAbortCase {
+  std::uint64_t seed;
+  int iterations, stop_after;
+  const char* what;
+};
+
+class NodeCellOnAbort : public ::testing::TestWithParam<OnAbortCase> {};
+
+TEST_P(NodeCellOnAbort, ResumeAfterAnAbortedIterationLearnsFromTheLastCompletedOne) {
+  const OnAbortCase c = GetParam();
+  fjm::testing::TempDir dir("fjm_cell");
+  Scenario sc = load_scenario_file(std::string(FJM_SCENARIO_DIR) +
+                                   "/../../tests/services/short_m1_options.yaml");
+  ASSERT_EQ(sc.controller.on_abort, OnAbort::LastCompleted);
+  sc.plant.initial_drift->seed = c.seed;
+  sc.timing.iterations = c.iterations;
+  const Simulated want = simulate(sc);
+  // The case must have the aborts it is about: iteration stop_after - 1 aborted.
+  ASSERT_NE(want.json[std::size_t(c.stop_after - 1)].find("abort_tick"), std::string::npos)
+      << want.json[std::size_t(c.stop_after - 1)];
+  Cell cell(sc, dir.file("h.db"));
+  cell.new_controller(c.stop_after);
+  auto first = cell.run();
+  ASSERT_EQ(cell.ctrl->exit_code(), 0) << cell.ctrl->message();
+  ASSERT_EQ(first.size(), std::size_t(c.stop_after));
+  cell.new_memory();
+  cell.new_controller(0);
+  const auto second = cell.run();
+  EXPECT_EQ(cell.ctrl->exit_code(), 0) << cell.ctrl->message();
+  EXPECT_EQ(cell.ctrl->first(), c.stop_after);
+  first.insert(first.end(), second.begin(), second.end());
+  EXPECT_EQ(first, want.json) << c.what;
+  const Simulated got = stored(*cell.store, sc);
+  EXPECT_EQ(got.json, want.json);
+  EXPECT_EQ(got.checksums, want.checksums);
+  // And with the contract's hold the same history would differ after the first abort.
+  Scenario hold = sc;
+  hold.controller.on_abort = OnAbort::Hold;
+  EXPECT_NE(simulate(hold).json, want.json);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, NodeCellOnAbort,
+    ::testing::Values(
+        // k = 0 aborts: the resumed iteration 1 learns from zero (restore of iteration -1).
+        OnAbortCase{2, 3, 1, "none completed"},
+        // k = 0 completes, 1 and 2 abort: the resumed iteration 3 learns from iteration 0.
+        OnAbortCase{6, 4, 3, "last completed is 0"}));
 
 }  // namespace
 }  // namespace fjm::nodes
