@@ -1,25 +1,27 @@
-# Service tests: real processes over DDS on this host. Each test has its own domain id.
+# Service tests: real processes over DDS on this host. Each test has its own domain id
+# (fjm_test_domain, tests/CMakeLists.txt).
 find_program(SQLITE3 sqlite3 REQUIRED)
 set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart scenario_mismatch foreign_run
     run_id_mismatch implausible_state)
-# Domains FJM_TEST_DOMAIN_BASE + 0..9 (200..209 by default). The others: memory service tests 20..59, monitor 60..99, transport
-# 100..199 (from their pid), history base + 30: tests running in parallel never share a domain.
-set(domain ${FJM_TEST_DOMAIN_BASE})
+# fjm_service_test(NAME SCRIPT [SCENARIO]): tests/services/SCRIPT.sh as services.NAME, on its own
+# domain; SCENARIO replaces the short scenario the script runs (FJM_TEST_SCENARIO, lib.sh).
+function(fjm_service_test name script)
+  fjm_test_domain(domain)
+  set(env "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain}")
+  if(ARGC GREATER 2)
+    set(env "${env};FJM_TEST_SCENARIO=${ARGV2}")
+  endif()
+  add_test(NAME services.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh)
+  set_tests_properties(services.${name} PROPERTIES LABELS "services;dds" TIMEOUT 300 ENVIRONMENT "${env}")
+endfunction()
 foreach(t ${FJM_SERVICE_TESTS})
-  add_test(NAME services.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
-  set_tests_properties(services.${t} PROPERTIES
-    LABELS "services;dds"
-    TIMEOUT 300
-    ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain}")
-  math(EXPR domain "${domain} + 1")
+  fjm_service_test(${t} ${t})
 endforeach()
-# The same identity and resume tests with plant.measurement on (20-bit angles, velocity noise):
-# the plant service measures, the controller steps on the measured state.
+# The identity and resume tests again with plant.measurement on (20-bit angles, velocity noise:
+# the plant service measures, the controller steps on the measured state), and with every
+# lasting-learning option on (README "Options beyond the paper"; iteration 0 aborts, so
+# on_abort: last_completed resumes from zero).
 foreach(t lockstep_identity resume_after_kill)
-  add_test(NAME services.${t}_sensors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
-  set_tests_properties(services.${t}_sensors PROPERTIES
-    LABELS "services;dds"
-    TIMEOUT 300
-    ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain};FJM_TEST_SCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_sensors.yaml")
-  math(EXPR domain "${domain} + 1")
+  fjm_service_test(${t}_sensors ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_sensors.yaml)
+  fjm_service_test(${t}_options ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_options.yaml)
 endforeach()
