@@ -115,13 +115,25 @@ TEST(MeasurementNoise, MeanStdWithinConfidenceBounds) {
   const int N = 200000;
   for (int j = 0; j < 4; ++j) {
     double sum = 0, sum2 = 0;
-    int within1 = 0;
+    int within1 = 0, beyond2 = 0, beyond3 = 0;
+    double sum3 = 0, sum4 = 0;
     for (int i = 0; i < N; ++i) {
       const double z = fjm::measurement_normal(42, 3, i, j);
       sum += z;
       sum2 += z * z;
+      sum3 += z * z * z;
+      sum4 += z * z * z * z;
       within1 += std::fabs(z) < 1.0;
+      beyond2 += std::fabs(z) > 2.0;
+      beyond3 += std::fabs(z) > 3.0;
     }
+    // The tails and the shape: P(|Z| > 2), P(|Z| > 3), skewness 0 (sd sqrt(6/N)), kurtosis 3
+    // (sd sqrt(96/N)).
+    for (const auto& [count, p] : {std::pair<int, double>{beyond2, 0.04550026389635842},
+                                   std::pair<int, double>{beyond3, 0.0026997960632601866}})
+      EXPECT_LT(std::fabs(double(count) / N - p), 5.0 * std::sqrt(p * (1 - p) / N)) << j;
+    EXPECT_LT(std::fabs(sum3 / N), 5.0 * std::sqrt(6.0 / N)) << j;
+    EXPECT_LT(std::fabs(sum4 / N - 3.0), 5.0 * std::sqrt(96.0 / N)) << j;
     const double mean = sum / N, var = sum2 / N - mean * mean;
     // 5 sigma bounds: the mean's sigma is 1/sqrt(N), the variance's sqrt(2/N).
     EXPECT_LT(std::fabs(mean), 5.0 / std::sqrt(double(N))) << "component " << j;

@@ -22,18 +22,23 @@ inline std::uint64_t mix64(std::uint64_t z) {
 double quantise(double q, double R) { return R > 0 ? R * std::round(q / R) : q; }
 
 NormalPair measurement_normals(std::uint64_t seed, int k, int tick, int pair) {
-  // The key of (seed, k, tick, pair): one hash round per coordinate, then the first two outputs
-  // of the SplitMix64 stream started at that key.
+  // The key of (seed, k, tick, pair): one hash round per coordinate; then the SplitMix64 stream
+  // started at that key gives the uniforms of Marsaglia's polar form of Box-Muller (no sin/cos:
+  // a point (u, v) uniform in the unit disc, accepted with probability pi/4; the j-th attempt
+  // uses the stream's outputs 2j + 1 and 2j + 2, so the draw depends on the key alone).
   std::uint64_t h = mix64(seed + kGolden);
   h = mix64(h ^ (std::uint64_t(std::uint32_t(k)) * 0xD1B54A32D192ED03ull + 1));
   h = mix64(h ^ ((std::uint64_t(std::uint32_t(tick)) << 1 | std::uint64_t(pair & 1)) *
                      0xAEF17502108EF2D9ull + 1));
-  const std::uint64_t a = mix64(h + kGolden), b = mix64(h + 2 * kGolden);
-  const double u1 = (double(a >> 11) + 1.0) * 0x1.0p-53;  // (0, 1]: log(u1) is finite
-  const double u2 = double(b >> 11) * 0x1.0p-53;          // [0, 1)
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  const double w = 2.0 * M_PI * u2;
-  return {r * std::cos(w), r * std::sin(w)};
+  for (std::uint64_t j = 1;; j += 2) {
+    // 53-bit uniforms in [-1, 1): (m + 0.5) 2^-52 - 1 is never exactly 0 or -1.
+    const double u = (double(mix64(h + j * kGolden) >> 11) + 0.5) * 0x1.0p-52 - 1.0;
+    const double v = (double(mix64(h + (j + 1) * kGolden) >> 11) + 0.5) * 0x1.0p-52 - 1.0;
+    const double r2 = u * u + v * v;
+    if (r2 >= 1.0 || r2 == 0.0) continue;
+    const double f = std::sqrt(-2.0 * std::log(r2) / r2);
+    return {u * f, v * f};
+  }
 }
 
 double measurement_normal(std::uint64_t seed, int k, int tick, int component) {

@@ -11,12 +11,13 @@
 // q_j(0) - dt q_j'(0) (as if the motion had continued before the trial): the difference then has
 // the same quantisation error at tick 0 as at every other tick.
 // N_j(seed, k, i) are N(0, 1) draws from a counter-based generator: a SplitMix64-style hash of
-// (seed, k, i, pair) gives two uniforms, Box-Muller gives two independent normals (pair 0: the
-// angles, cos for q1 and sin for q2; pair 1: the velocities, cos for q1', sin for q2'; a pair
-// whose two std are 0 is not drawn), so a draw depends on (seed, k, tick, component) alone: never on
-// how many draws came before. Distributed, in-process and resumed runs therefore reproduce it bit
-// for bit (the same binary and libm: log, sqrt, cos and sin; no std::normal_distribution, whose
-// output is implementation-defined).
+// (seed, k, i, pair) keys a SplitMix64 stream whose uniforms go through Marsaglia's polar form of
+// Box-Muller (the rejection stays inside the key's own stream; no sin/cos). One pair gives two
+// independent normals: pair 0 the angles (q1, q2), pair 1 the velocities (q1', q2'); a pair whose
+// two std are 0 is not drawn. So a draw depends on (seed, k, tick, component) alone, never on how
+// many draws came before: distributed, in-process and resumed runs reproduce it bit for bit (the
+// same binary and libm: log and sqrt; no std::normal_distribution, whose output is
+// implementation-defined).
 #pragma once
 
 #include <cstdint>
