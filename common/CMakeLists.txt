@@ -12,6 +12,8 @@
 #   fjm_nodes        the service logic (plant, controller, memory nodes) fed by events through
 #                    a port; its test double; the sample filter. No DDS entity. [FJM_BUILD_SERVICES]
 #   fjm_transport    Fast DDS participant, typed readers and writers, topic QoS.  [FJM_BUILD_SERVICES]
+#   fjm_security     the DDS-Security files of an identity and their start-up checks (OpenSSL).
+#                                                    [FJM_BUILD_SERVICES]
 #   fjm_app          flags, logging, QoS profile lookup, signals of the service programs.
 #                                                    [FJM_BUILD_SERVICES]
 add_subdirectory(cli)
@@ -23,5 +25,6 @@ if(FJM_BUILD_SERVICES)
   add_subdirectory(protocol)
   add_subdirectory(nodes)
   add_subdirectory(transport)
+  add_subdirectory(security)
   add_subdirectory(app)
 endif()

@@ -4,7 +4,7 @@ find_package(CLI11 REQUIRED)
 file(GLOB FJM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(fjm_app STATIC ${FJM_APP_SOURCES})
 target_include_directories(fjm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fjm_app PUBLIC fjm_transport fjm_nodes fjm_cli spdlog::spdlog CLI11::CLI11)
+target_link_libraries(fjm_app PUBLIC fjm_transport fjm_nodes fjm_cli fjm_security spdlog::spdlog CLI11::CLI11)
 target_compile_definitions(fjm_app PRIVATE
   FJM_SOURCE_QOS_PROFILE="${CMAKE_SOURCE_DIR}/deploy/qos/fjm_fastdds_profiles.xml"
   FJM_INSTALL_QOS_PROFILE="${CMAKE_INSTALL_PREFIX}/share/fjm-ailc/qos/fjm_fastdds_profiles.xml")

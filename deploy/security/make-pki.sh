@@ -82,7 +82,7 @@ make_ca() {  # NAME CN
   openssl req -new -x509 -sha256 -key "$key" -out "$cert" -days "$ca_days" \
     -subj "/O=fjm-ailc/CN=$cn" \
     -addext "basicConstraints=critical,CA:TRUE" \
-    -addext "keyUsage=critical,keyCertSign,cRLSign" 2>/dev/null
+    -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" 2>/dev/null
   chmod 0644 "$cert"
   echo "made $cert"
 }
@@ -252,7 +252,7 @@ EOF
 sign_if_changed() {  # XML P7S
   local xml=$1 p7s=$2
   if [ "$rotate" = 0 ] && [ -s "$p7s" ] &&
-     openssl smime -verify -purpose any -in "$p7s" -CAfile "$out/ca/permissions_ca.cert.pem" -text \
+     openssl smime -verify -in "$p7s" -CAfile "$out/ca/permissions_ca.cert.pem" -text \
        -out "$work/verified" 2>/dev/null &&
      cmp -s <(tr -d '\r' <"$work/verified") "$xml"; then
     return

@@ -8,6 +8,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "fjm/exit_codes.hpp"
+#include "fjm/security.hpp"
+
 namespace fjm::app {
 
 namespace {
@@ -33,6 +36,11 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--profile-name", o.profile_name,
                  "Participant profile in that file (default: the is_default_profile one)");
   app.add_flag("--udp-only", o.udp_only, "UDPv4 only, no shared memory (containers, netns)");
+  app.add_option("--security", o.security,
+                 "DDS-Security: the directory made by deploy/security/make-pki.sh (this "
+                 "program's identity is DIR/ROLE) or one identity's directory (default: "
+                 "$FJM_SECURITY; none: unauthenticated)")
+      ->envname("FJM_SECURITY");
 }
 
 void setup_logging(const std::string& service, const std::string& level) {
@@ -64,10 +72,34 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
   po.profile_name = o.profile_name;
   po.udp_only = o.udp_only;
   po.name = name;
+  if (!o.security.empty()) {
+    const security::Files f = security::locate(o.security, security::role_of(name));
+    const security::Identity id = security::check(f);
+    po.security.enabled = true;
+    po.security.identity_ca = f.identity_ca;
+    po.security.certificate = f.cert;
+    po.security.private_key = f.key;
+    po.security.permissions_ca = f.permissions_ca;
+    po.security.governance = f.governance;
+    po.security.permissions = f.permissions;
+    spdlog::info("DDS-Security on: identity {} ({}, valid until {})", id.subject, f.dir,
+                 id.not_after);
+  }
   spdlog::info("domain {}, QoS profile {}{}", po.domain_id,
                po.profile_file.empty() ? "(Fast DDS defaults)" : po.profile_file,
                po.udp_only ? ", UDPv4 only" : "");
-  return transport::Participant(po);
+  try {
+    transport::Participant p(po);
+    if (!p.secured() && !p.loopback_only())
+      spdlog::warn("DDS-Security is off and this participant's transport is not loopback-only: "
+                   "any host on the network can join domain {} and command or impersonate the "
+                   "services (run with --security DIR, see deploy/DEPLOYMENT.md section 8)",
+                   po.domain_id);
+    return p;
+  } catch (const transport::TransportError& e) {
+    if (po.security.enabled) throw ExitError(kExitSecurity, std::string("security: ") + e.what());
+    throw;
+  }
 }
 
 void install_signal_handlers() {

@@ -19,6 +19,7 @@ const char* exit_code_table() {
          "    9  unknown run\n"
          "   10  unknown iteration\n"
          "   11  gnuplot missing or failed\n"
+         "   12  DDS-Security setup (a file missing, unreadable, expired or not matching)\n"
          "  130  interrupted (SIGINT / SIGTERM)\n";
 }
 

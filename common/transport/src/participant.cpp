@@ -67,7 +67,42 @@ fdds::DomainParticipantQos participant_qos(const ParticipantOptions& options) {
         std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
   }
   if (!options.name.empty()) qos.name(options.name);
+  if (options.security.enabled) {
+    const SecurityOptions& sec = options.security;
+    auto& props = qos.properties().properties();
+    auto set = [&](const std::string& name, const std::string& value) {
+      props.emplace_back(name, value);
+    };
+    auto uri = [](const std::string& path) { return "file://" + path; };  // PKIDH.cpp wants file://
+    set("dds.sec.auth.plugin", "builtin.PKI-DH");
+    set("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(sec.identity_ca));
+    set("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(sec.certificate));
+    set("dds.sec.auth.builtin.PKI-DH.private_key", uri(sec.private_key));
+    set("dds.sec.access.plugin", "builtin.Access-Permissions");
+    set("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(sec.permissions_ca));
+    set("dds.sec.access.builtin.Access-Permissions.governance", uri(sec.governance));
+    set("dds.sec.access.builtin.Access-Permissions.permissions", uri(sec.permissions));
+    set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   return qos;
+}
+
+bool is_loopback_address(const std::string& a) {
+  return a.rfind("127.", 0) == 0 || a == "localhost" || a == "lo" || a == "::1";
+}
+
+bool transports_loopback_only(const fdds::DomainParticipantQos& qos) {
+  if (qos.transport().use_builtin_transports) return false;  // builtin UDPv4: every interface
+  if (qos.transport().user_transports.empty()) return false;
+  for (const auto& t : qos.transport().user_transports) {
+    if (dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get()))
+      continue;
+    const auto* udp = dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(t.get());
+    if (udp == nullptr || udp->interfaceWhiteList.empty()) return false;
+    for (const auto& a : udp->interfaceWhiteList)
+      if (!is_loopback_address(a)) return false;
+  }
+  return true;
 }
 
 bool has_shared_memory(const fdds::DomainParticipantQos& qos) {
@@ -110,12 +145,19 @@ Participant::Participant(const ParticipantOptions& options)
   check_domain(options.domain_id, "Participant");
   const fdds::DomainParticipantQos qos = participant_qos(options);
   core_->data_sharing = options.data_sharing && !options.udp_only && has_shared_memory(qos);
+  core_->loopback_only = transports_loopback_only(qos);
+  core_->secured = options.security.enabled;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id),
                                                    qos, nullptr, fdds::StatusMask::none());
   if (core_->participant == nullptr) {
     throw TransportError("Fast DDS could not create a participant on domain " +
-                         std::to_string(options.domain_id) + " (see the Fast DDS error log)");
+                         std::to_string(options.domain_id) +
+                         (options.security.enabled
+                              ? std::string(" with the DDS-Security plugins: Fast DDS refused "
+                                            "the identity, governance or permissions files "
+                                            "(its error log above says which)")
+                              : std::string(" (see the Fast DDS error log)")));
   }
   core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -140,6 +182,8 @@ Participant& Participant::operator=(Participant&&) noexcept = default;
 
 int Participant::domain_id() const { return static_cast<int>(core_->participant->get_domain_id()); }
 bool Participant::data_sharing() const { return core_->data_sharing; }
+bool Participant::loopback_only() const { return core_->loopback_only; }
+bool Participant::secured() const { return core_->secured; }
 std::string Participant::name() const { return core_->participant->get_qos().name().to_string(); }
 fdds::DomainParticipant* Participant::raw() const { return core_->participant; }
 fdds::Publisher* Participant::publisher() const { return core_->publisher; }

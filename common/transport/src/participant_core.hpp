@@ -17,6 +17,8 @@ struct ParticipantCore {
   eprosima::fastdds::dds::Publisher* publisher = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber = nullptr;
   bool data_sharing = true;  // false: endpoints are created with data_sharing().off()
+  bool loopback_only = false;
+  bool secured = false;
   std::mutex mutex;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics;
 

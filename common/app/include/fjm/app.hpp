@@ -18,6 +18,8 @@ struct CommonOptions {
   std::string profile;     // empty: default lookup; "none": Fast DDS defaults
   std::string profile_name;
   bool udp_only = false;
+  // DDS-Security: the directory of make-pki.sh (or of this service's identity); empty: off.
+  std::string security;  // --security DIR, else $FJM_SECURITY
 };
 
 void add_common_options(CLI::App& app, CommonOptions& o);
@@ -30,6 +32,10 @@ void setup_logging(const std::string& service, const std::string& level);
 std::string resolve_profile(const CommonOptions& o);
 
 // Domain id from the options (or FJM_DOMAIN, else 0) and the participant with the profile.
+// With --security DIR: the role is `name` without "fjm-" ("fjm-plant" -> plant); its files are
+// checked first (fjm::security::check: ExitError kExitSecurity with one sentence) and the
+// participant runs with the DDS-Security plugins. Without it, a participant whose transports
+// leave this host logs one warning that the domain is unauthenticated.
 transport::Participant make_participant(const CommonOptions& o, const std::string& name);
 
 // SIGINT / SIGTERM set the stop flag (installed once).

@@ -22,6 +22,7 @@ enum Exit : int {
   kExitUnknownRun = 9,       // no such run in the database
   kExitUnknownIteration = 10,  // no such committed iteration
   kExitGnuplot = 11,         // gnuplot missing or failed
+  kExitSecurity = 12,        // DDS-Security files missing, unreadable, expired or not matching
   kExitInterrupted = 130,    // SIGINT / SIGTERM before the work was done
 };
 

@@ -26,6 +26,19 @@ class TransportError : public std::runtime_error {
 // FJM_DOMAIN if set (0..232, else TransportError), otherwise `def`.
 int domain_from_env_or(int def);
 
+// DDS-Security (OMG DDS-Security 1.1, Fast DDS's builtin plugins): authentication
+// builtin.PKI-DH, access control builtin.Access-Permissions, cryptography builtin.AES-GCM-GMAC.
+// The six files of one identity (deploy/security/make-pki.sh); paths, passed as file: URIs.
+struct SecurityOptions {
+  bool enabled = false;
+  std::string identity_ca;     // the identity CA certificate
+  std::string certificate;     // this participant's certificate
+  std::string private_key;     // its private key
+  std::string permissions_ca;  // the permissions CA certificate
+  std::string governance;      // governance.p7s (signed by the permissions CA)
+  std::string permissions;     // permissions.p7s (signed by the permissions CA)
+};
+
 struct ParticipantOptions {
   int domain_id = 0;
   // Fast DDS XML profiles file. Empty: Fast DDS defaults (and whatever Fast DDS itself loads:
@@ -43,6 +56,8 @@ struct ParticipantOptions {
   bool data_sharing = false;
   // Participant name shown to discovery tools. Empty: keep the profile's.
   std::string name;
+  // DDS-Security plugins and files; off by default.
+  SecurityOptions security;
 };
 
 namespace detail {
@@ -64,6 +79,12 @@ class Participant {
   std::string name() const;
   // Whether this participant's writers and readers may use data-sharing (see ParticipantOptions).
   bool data_sharing() const;
+  // Whether every transport of this participant stays on this host: UDPv4 restricted to
+  // loopback addresses, or shared memory. False with Fast DDS's builtin transports (UDPv4 on
+  // every interface), --udp-only, or any other transport.
+  bool loopback_only() const;
+  // Whether the DDS-Security plugins are on.
+  bool secured() const;
   eprosima::fastdds::dds::DomainParticipant* raw() const;
   eprosima::fastdds::dds::Publisher* publisher() const;
   eprosima::fastdds::dds::Subscriber* subscriber() const;
