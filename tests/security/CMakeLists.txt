@@ -1,0 +1,22 @@
+# DDS-Security tests (issue 11): the start-up checks, a secured distributed run and resume, the
+# attacks of the issue's probe refused, fjm-monitor (Cyclone) reading a secured run as a viewer.
+# fjm-probe is the attacker. Domains FJM_TEST_DOMAIN_BASE + 10..19.
+find_program(SQLITE3 sqlite3 REQUIRED)
+find_program(OPENSSL openssl REQUIRED)
+find_package(CLI11 REQUIRED)
+add_executable(fjm-probe fjm_probe.cpp)
+target_link_libraries(fjm-probe PRIVATE fjm_transport fjm_security fjm_idl_fastdds CLI11::CLI11)
+
+set(FJM_SECURITY_TESTS startup_errors attacks secured_runs)
+if(TARGET fjm-monitor)
+  list(APPEND FJM_SECURITY_TESTS monitor_viewer)
+endif()
+math(EXPR domain "${FJM_TEST_DOMAIN_BASE} + 10")
+foreach(t ${FJM_SECURITY_TESTS})
+  add_test(NAME security.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
+  set_tests_properties(security.${t} PROPERTIES
+    LABELS "security;dds"
+    TIMEOUT 300
+    ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain};FJM_PROBE=$<TARGET_FILE:fjm-probe>")
+  math(EXPR domain "${domain} + 1")
+endforeach()
