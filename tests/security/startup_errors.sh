@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Every start-up error of --security: exit code 12 and one line that names the file and says
+# what is wrong (fjm_security's checks run before Fast DDS sees the files). Also: FJM_SECURITY
+# is read; without security a participant whose transport leaves the host warns once, a
+# loopback-only one does not.
+source "$FJM_SRC/tests/services/lib.sh"
+source "$FJM_SRC/tests/security/lib.sh"
+make_pki "$T/pki"
+make_pki "$T/other"
+
+# expect_error NAME PATTERN [fjm-plant args...]: exit 12, exactly one error line, matching
+expect_error() {
+  local name=$1 pat=$2 rc=0; shift 2
+  timeout 20 "$PLANT" --scenario "$SHORT" "$@" >"$T/$name.log" 2>&1 || rc=$?
+  [ $rc -eq 12 ] || { cat "$T/$name.log"; fail "$name: exit $rc, expected 12"; }
+  local lines
+  lines=$(grep -c "\[error\]" "$T/$name.log" || true)
+  [ "$lines" = 1 ] || { cat "$T/$name.log"; fail "$name: $lines error lines, expected 1"; }
+  grep "\[error\]" "$T/$name.log" | grep -qE -- "$pat" || { cat "$T/$name.log"; fail "$name: message does not match '$pat'"; }
+  note "$name: $(grep '\[error\]' "$T/$name.log" | sed 's/.*\[error\] //')"
+}
+# broken NAME: a fresh copy of the plant's identity directory in $T/NAME, path printed
+broken() { rm -rf "$T/$1"; cp -a "$T/pki/plant" "$T/$1"; echo "$T/$1"; }
+
+expect_error no_dir "the security directory '.*/nowhere' does not exist" --security "$T/nowhere"
+FJM_SECURITY=$T/nowhere expect_error env_var "the security directory '.*/nowhere' does not exist"
+d=$(broken missing); rm "$d/cert.pem"
+expect_error missing_cert "the identity certificate '.*/missing/cert.pem' does not exist" --security "$d"
+d=$(broken unreadable); rm "$d/key.pem"
+if [ "$(id -u)" = 0 ]; then mkdir "$d/key.pem"; else cp "$T/pki/plant/key.pem" "$d/key.pem"; chmod 000 "$d/key.pem"; fi
+expect_error unreadable_key "(cannot read the private key '.*/unreadable/key.pem': Permission denied|the private key '.*/unreadable/key.pem' is a directory)" --security "$d"
+d=$(broken garbage); echo "not a certificate" >"$d/identity_ca.cert.pem"
+expect_error not_pem "the identity CA certificate '.*/garbage/identity_ca.cert.pem' is not a PEM certificate" --security "$d"
+
+FJM_PKI_STARTDATE=20200101000000Z FJM_PKI_ENDDATE=20210101000000Z make_pki "$T/expired"
+expect_error expired "the identity certificate '.*/expired/plant/cert.pem' \(CN=fjm-plant\) expired on Jan  1 00:00:00 2021 GMT" --security "$T/expired"
+FJM_PKI_STARTDATE=20350101000000Z FJM_PKI_ENDDATE=20360101000000Z make_pki "$T/future"
+expect_error not_yet_valid "the identity certificate '.*/future/plant/cert.pem' \(CN=fjm-plant\) is not valid yet: valid from Jan  1 00:00:00 2035 GMT" --security "$T/future"
+
+d=$(broken wrong_key); cp "$T/pki/memory/key.pem" "$d/key.pem"
+expect_error key_mismatch "the private key '.*/wrong_key/key.pem' does not match the identity certificate '.*/wrong_key/cert.pem' \(CN=fjm-plant\)" --security "$d"
+d=$(broken foreign_cert); cp "$T/other/plant/cert.pem" "$T/other/plant/key.pem" "$d/"
+expect_error other_ca "the identity certificate '.*/foreign_cert/cert.pem' \(CN=fjm-plant\) is not signed by the identity CA '.*/foreign_cert/identity_ca.cert.pem' \(unable to get local issuer certificate\)" --security "$d"
+
+d=$(broken tampered); sed -i 's|<topic>fjm/plant_state</topic>|<topic>fjm/control_command</topic>|' "$d/permissions.p7s"
+grep -q "fjm/control_command" "$d/permissions.p7s" || fail "tampering did not change the permissions"
+expect_error tampered_permissions "the signature of the permissions file '.*/tampered/permissions.p7s' does not verify with the permissions CA" --security "$d"
+d=$(broken foreign_gov); cp "$T/other/plant/governance.p7s" "$d/governance.p7s"
+expect_error other_ca_governance "the signature of the governance '.*/foreign_gov/governance.p7s' does not verify with the permissions CA" --security "$d"
+d=$(broken other_subject); cp "$T/pki/memory/permissions.p7s" "$d/permissions.p7s"
+expect_error other_subject "the permissions file '.*/other_subject/permissions.p7s' grants 'CN=fjm-memory', not this certificate's subject 'CN=fjm-plant'" --security "$d"
+
+# the warning of an unauthenticated domain: once with a transport that leaves the host, never
+# on loopback, never when secured
+run_briefly() { local name=$1; shift; timeout 3 "$PLANT" --scenario "$SHORT" "$@" >"$T/$name.log" 2>&1 || true; }
+run_briefly udp --udp-only
+[ "$(grep -c "DDS-Security is off and this participant's transport is not loopback-only" "$T/udp.log")" = 1 ] ||
+  { cat "$T/udp.log"; fail "--udp-only without security: expected one warning"; }
+run_briefly loopback
+grep -q "DDS-Security is off" "$T/loopback.log" && fail "loopback-only participant warned"
+run_briefly udp_secured --udp-only --security "$T/pki"
+grep -q "DDS-Security is off" "$T/udp_secured.log" && fail "secured participant warned"
+grep -q "DDS-Security on: identity CN=fjm-plant" "$T/udp_secured.log" || { cat "$T/udp_secured.log"; fail "secured plant did not start"; }
+note "warning: once with --udp-only, none on loopback, none when secured"
+echo "ok: every start-up error gives exit 12 and its sentence"
