@@ -147,7 +147,7 @@ write_governance() {
   <domain_access_rules>
     <domain_rule>
       <domains>
-        <id_range><min>0</min><max>232</max></id_range>
+        <id_range><min>0</min><max>230</max></id_range>
       </domains>
       <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
       <enable_join_access_control>true</enable_join_access_control>
@@ -222,7 +222,7 @@ write_permissions() {  # FILE CN ROLE NOT_BEFORE NOT_AFTER
 EOF
     if [ -n "$pub$sub" ]; then
       echo "      <allow_rule>"
-      echo "        <domains><id_range><min>0</min><max>232</max></id_range></domains>"
+      echo "        <domains><id_range><min>0</min><max>230</max></id_range></domains>"
       if [ -n "$pub" ]; then
         echo "        <publish>"
         echo "          <topics>"
@@ -261,8 +261,47 @@ sign_if_changed() {  # XML P7S
   echo "signed $p7s"
 }
 
+# The first 48 bits (hex) of SHA-256 over the DER subject "CN=name" (one UTF8String CN, as
+# 'openssl req -subj /CN=name' encodes it): DDS-Security derives the first bits of a participant's
+# GUID from this hash, and the participant with the smaller GUID starts the authentication
+# handshake.
+name_hash() {
+  local cn=$1 n=${#1} hex
+  [ "$n" -lt 100 ] || die "name too long: $cn"
+  hex=$(printf '%s' "$cn" | od -An -tx1 | tr -d ' \n')
+  hex=$(printf '30%02x31%02x30%02x06035504030c%02x%s' $((n + 11)) $((n + 9)) $((n + 7)) "$n" "$hex")
+  printf "$(sed 's/../\\x&/g' <<<"$hex")" | sha256sum | cut -c1-12
+}
+# A viewer's common name: NAME itself, or NAME-1, NAME-2, ... the first whose hash is below the
+# three Fast DDS services' (fjm-plant, fjm-controller, fjm-memory). Then the viewer (Cyclone DDS,
+# fjm-monitor) starts the handshake with each service, proposing ECDH, which Fast DDS 2.9 accepts;
+# when Fast DDS 2.9 starts it, it proposes DH+MODP-2048-256 with a public key Cyclone 0.10 cannot
+# decode ("Failed to convert octet sequence to ASN1 integer") and the two never authenticate.
+# deploy/DEPLOYMENT.md section 8.
+viewer_name() {
+  local base=$1 min h i=0 cand=$1 r
+  min=ffffffffffff
+  for r in plant controller memory; do
+    h=$(name_hash "fjm-$r")
+    [[ "$h" < "$min" ]] && min=$h
+  done
+  while :; do
+    h=$(name_hash "$cand")
+    [[ "$h" < "$min" ]] && { echo "$cand"; return; }
+    i=$((i + 1))
+    cand="$base-$i"
+    [ $i -lt 1000 ] || die "no Cyclone-compatible name found for $base"
+  done
+}
+
 make_identity() {  # DIR CN ROLE
   local dir="$out/$1" cn=$2 role=$3
+  # an existing identity keeps its name (also with --rotate)
+  if [ -s "$dir/cert.pem" ]; then
+    cn=$(openssl x509 -in "$dir/cert.pem" -noout -subject -nameopt RFC2253 | sed 's/^subject=CN=//')
+  elif [ "$role" = viewer ]; then
+    cn=$(viewer_name "$cn")
+  fi
   mkdir -p "$dir"
   chmod 0755 "$dir"
   local key="$dir/key.pem" cert="$dir/cert.pem" renewed=0

@@ -7,7 +7,17 @@ find_package(CycloneDDS REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_executable(fjm-monitor main.cpp)
-target_link_libraries(fjm-monitor PRIVATE fjm_idl_cyclone CycloneDDS::ddsc fjm_cli fjm_core CLI11::CLI11)
+target_link_libraries(fjm-monitor PRIVATE fjm_idl_cyclone CycloneDDS::ddsc fjm_cli fjm_core fjm_security CLI11::CLI11)
+# Cyclone's DDS-Security plugins (Debian: in a directory of their own, not on the loader's path);
+# empty: by name only. The environment variable FJM_CYCLONE_SECURITY_DIR overrides it at run time.
+find_library(FJM_CYCLONE_SECURITY_AUTH dds_security_auth
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/x86_64-linux-gnu/libddsc0debian)
+if(FJM_CYCLONE_SECURITY_AUTH)
+  get_filename_component(FJM_CYCLONE_SECURITY_DIR ${FJM_CYCLONE_SECURITY_AUTH} DIRECTORY)
+else()
+  set(FJM_CYCLONE_SECURITY_DIR "")
+endif()
+target_compile_definitions(fjm-monitor PRIVATE FJM_CYCLONE_SECURITY_DIR="${FJM_CYCLONE_SECURITY_DIR}")
 install(TARGETS fjm-monitor RUNTIME DESTINATION bin)
 # Cyclone config for one host (all traffic on 127.0.0.1): CYCLONEDDS_URI=file://<this file>
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/cyclonedds_loopback.xml DESTINATION share/fjm-ailc/qos)
