@@ -17,6 +17,13 @@
 #     'SELECT run_id, iteration, J FROM iterations'
 #
 # Validate without an engine: docker-compose -f deploy/compose.yaml config
+#
+# DDS-Security is on (deploy/DEPLOYMENT.md section 10): the one-shot service "pki" runs
+# deploy/security/make-pki.sh into the volumes below when they hold no PKI yet (a later "up"
+# keeps the keys; rotate with: docker compose -f deploy/compose.yaml run --rm pki pki /pki --rotate).
+# Each service mounts only its own identity, read-only, at /security: fjm-id-plant,
+# fjm-id-controller, fjm-id-memory, fjm-id-viewer (the monitor). The CA keys stay in fjm-pki-ca,
+# mounted only into "pki". FJM_SECURITY=none runs unauthenticated (not recommended).
 
 x-fjm-service: &fjm-service
   image: ${FJM_IMAGE:-fjm-ailc:latest}
@@ -25,11 +32,31 @@ x-fjm-service: &fjm-service
     dockerfile: docker/Dockerfile
   environment:
     FJM_DOMAIN: "${FJM_DOMAIN:-0}"
+    FJM_SECURITY: "${FJM_SECURITY:-/security}"
+  depends_on:
+    pki:
+      condition: service_completed_successfully
   networks:
     - fjm
   stop_grace_period: 15s
 
 services:
+  # One-shot: makes the PKI (identity and permissions CAs, one identity per role) when there is
+  # none; exits 0 and stays stopped.
+  pki:
+    image: ${FJM_IMAGE:-fjm-ailc:latest}
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+    command: [pki, /pki]
+    volumes:
+      - fjm-pki-ca:/pki/ca
+      - fjm-id-plant:/pki/plant
+      - fjm-id-controller:/pki/controller
+      - fjm-id-memory:/pki/memory
+      - fjm-id-viewer:/pki/viewer
+    restart: "no"
+
   memory:
     <<: *fjm-service
     command:
@@ -42,6 +69,7 @@ services:
       - udp_only
     volumes:
       - fjm-history:/data
+      - fjm-id-memory:/security:ro
     restart: unless-stopped
 
   plant:
@@ -56,6 +84,8 @@ services:
       - "${FJM_DOMAIN:-0}"
       - --profile-name
       - udp_only
+    volumes:
+      - fjm-id-plant:/security:ro
     restart: unless-stopped
 
   # Exits 0 when the run is complete (then it stays stopped); after a crash it is restarted and
@@ -73,9 +103,15 @@ services:
       - --profile-name
       - udp_only
       - --json
+    volumes:
+      - fjm-id-controller:/security:ro
     depends_on:
-      - memory
-      - plant
+      pki:
+        condition: service_completed_successfully
+      memory:
+        condition: service_started
+      plant:
+        condition: service_started
     restart: on-failure
 
   # Optional: another vendor's DDS (Cyclone, default UDP configuration) prints the tracking
@@ -88,6 +124,8 @@ services:
       - "${FJM_DOMAIN:-0}"
       - --run-id
       - "${FJM_RUN_ID:-paper-m1}"
+    volumes:
+      - fjm-id-viewer:/security:ro
     profiles:
       - monitor
 
@@ -97,3 +135,8 @@ networks:
 
 volumes:
   fjm-history: {}
+  fjm-pki-ca: {}
+  fjm-id-plant: {}
+  fjm-id-controller: {}
+  fjm-id-memory: {}
+  fjm-id-viewer: {}

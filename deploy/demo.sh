@@ -4,11 +4,16 @@
 # loopback / shared memory), runs the paper's M1 scenario (7 iterations of 6 s at dt = 0.2 ms),
 # prints the per-iteration table and leaves the SQLite history for inspection.
 #
-#   bash deploy/demo.sh [SCENARIO.yaml] [extra fjm-controller flags]
+#   bash deploy/demo.sh [--secure] [SCENARIO.yaml] [extra fjm-controller flags]
+# --secure: DDS-Security (deploy/DEPLOYMENT.md section 10): makes the PKI once with
+# deploy/security/make-pki.sh into $FJM_PKI (default ./fjm-pki; kept on later runs) and runs
+# each service with its own identity.
 # Environment: FJM_DB (default ./fjm-demo.db), FJM_DOMAIN (default 42), FJM_RUN_ID (default
 # paper-m1), FJM_SKIP_BUILD=1 to use an existing build.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+secure=0
+if [ "${1:-}" = --secure ]; then secure=1; shift; fi
 scenario=${1:-$top/deploy/scenarios/paper_m1_kc0.07.yaml}
 shift || true
 if [ "${FJM_SKIP_BUILD:-0}" != 1 ]; then
@@ -19,6 +24,11 @@ bin=${FJM_BUILD_DIR:-$top/build}/services
 db=${FJM_DB:-$PWD/fjm-demo.db}
 export FJM_DOMAIN=${FJM_DOMAIN:-42}
 run_id=${FJM_RUN_ID:-paper-m1}
+if [ $secure = 1 ]; then
+  pki=${FJM_PKI:-$PWD/fjm-pki}
+  bash "$top/deploy/security/make-pki.sh" "$pki" >/dev/null
+  export FJM_SECURITY=$pki
+fi
 logs=$(mktemp -d)
 pids=()
 cleanup() {
@@ -28,6 +38,7 @@ cleanup() {
 trap cleanup EXIT
 
 echo "fjm-ailc demo: scenario $scenario, run '$run_id', domain $FJM_DOMAIN, history $db"
+[ $secure = 0 ] || echo "  DDS-Security: identities in $FJM_SECURITY (plant, controller, memory each its own)"
 echo "  service logs: $logs"
 "$bin/memory/fjm-memory" --db "$db" >"$logs/memory.log" 2>&1 &
 pids+=($!)

@@ -52,11 +52,13 @@ RUN apt-get update \
         libddsc0debian \
         libyaml-cpp0.7 libspdlog1.10 libfmt9 \
         libsqlite3-0 sqlite3 \
+        openssl \
  && apt-get clean && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin \
  && groupadd --system --gid ${FJM_UID} fjm \
  && useradd --system --uid ${FJM_UID} --gid fjm --home-dir /data --no-create-home \
         --shell /usr/sbin/nologin fjm \
- && mkdir -p /data && chown fjm:fjm /data
+ && mkdir -p /data /pki/ca /pki/plant /pki/controller /pki/memory /pki/viewer \
+ && chown fjm:fjm /data && chown -R fjm:fjm /pki
 COPY --from=build ${FJM_PREFIX} ${FJM_PREFIX}
 COPY docker/entrypoint.sh /usr/local/bin/fjm-entrypoint
 # Fail the build, not the first run, when a runtime library is missing.

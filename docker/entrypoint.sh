@@ -1,6 +1,7 @@
 #!/bin/sh
 # Entry point of the fjm-ailc image: the first argument selects the service.
 #   plant|controller|memory|monitor|sim|history [ARGS...]   -> exec fjm-<name> ARGS...
+#   pki OUTDIR [make-pki.sh options]                         -> the DDS-Security PKI (make-pki.sh)
 #   --help | -h | help                                       -> this list
 #   any other executable (sqlite3, sh, fjm-..., ...)          -> exec'd as given
 set -eu
@@ -31,7 +32,9 @@ EOF
 Scenarios: $prefix/share/fjm-ailc/scenarios/
 QoS profiles: ${FJM_QOS_PROFILE:-$prefix/share/fjm-ailc/qos/fjm_fastdds_profiles.xml}
   (between containers use UDP: --profile-name udp_only or --udp-only)
-Environment: FJM_DOMAIN (DDS domain id), FJM_QOS_PROFILE (profiles file)
+  pki OUTDIR [--days N] [--rotate] [--viewer NAME]   make the DDS-Security files (make-pki.sh)
+Environment: FJM_DOMAIN (DDS domain id), FJM_QOS_PROFILE (profiles file),
+  FJM_SECURITY (DDS-Security identity directory; 'none': off)
 EOF
 }
 
@@ -45,6 +48,9 @@ case $cmd in
   -h | --help | help)
     usage
     exit 0
+    ;;
+  pki)
+    exec bash "$prefix/share/fjm-ailc/security/make-pki.sh" "$@"
     ;;
   plant | controller | memory | monitor | sim | history)
     bin=$prefix/bin/fjm-$cmd

@@ -2,7 +2,8 @@
 # make-pki.sh: the DDS-Security files of fjm-ailc (OMG DDS-Security 1.1: PKI-DH authentication,
 # Access-Permissions, AES-GCM-GMAC), made with openssl.
 #
-#   make-pki.sh OUTDIR [--days N] [--rotate] [--viewer NAME]...
+#   make-pki.sh OUTDIR [--days N] [--rotate] [--viewer NAME]... [--rtps-protection KIND]
+#               [--payload-protection KIND]
 #
 #   --days N       validity of the role certificates and permissions (default 365); the two CAs
 #                  are valid for max(N, 3650) days
@@ -11,7 +12,14 @@
 #                  without it a second run keeps every existing key and certificate
 #   --viewer NAME  also an identity NAME with the viewer's permissions (read-only monitoring:
 #                  subscribe fjm/tracking_error and fjm/iteration_summary, nothing else); may be
-#                  repeated; a later run without it keeps that identity
+#                  repeated; a later run without it keeps that identity (the name gets a
+#                  suffix "-N" when needed for Cyclone DDS, see DEPLOYMENT.md section 10)
+#   --rtps-protection KIND      NONE, SIGN (default) or ENCRYPT: every RTPS message
+#   --payload-protection KIND   NONE, SIGN or ENCRYPT (default): the payload of the command,
+#                  state, learning and resume topics, on top of their submessage encryption
+#                  (metadata ENCRYPT, always). NONE for both halves the per-tick cost of the
+#                  lockstep (deploy/DEPLOYMENT.md section 10) and still encrypts and
+#                  authenticates every DATA, HEARTBEAT and ACKNACK of those topics
 #
 # OUTDIR afterwards (one directory per identity, mounted read-only into its service):
 #   ca/                          identity_ca.{cert,key}.pem, permissions_ca.{cert,key}.pem:
@@ -28,7 +36,7 @@
 # Idempotent: files that exist are kept (keys, certificates); the governance and permissions are
 # re-signed only when their XML changed or a certificate was renewed. Services take
 # --security OUTDIR (their own identity directory OUTDIR/ROLE is picked by the executable) or
-# --security OUTDIR/ROLE. deploy/DEPLOYMENT.md section 8 explains the choices.
+# --security OUTDIR/ROLE. deploy/DEPLOYMENT.md section 10 explains the choices.
 set -euo pipefail
 umask 077
 
@@ -39,11 +47,15 @@ out=""
 days=365
 rotate=0
 viewers=()
+rtps_protection=SIGN
+payload_protection=ENCRYPT
 while [ $# -gt 0 ]; do
   case "$1" in
     --days) [ $# -ge 2 ] || usage; days=$2; shift 2 ;;
     --rotate) rotate=1; shift ;;
     --viewer) [ $# -ge 2 ] || usage; viewers+=("$2"); shift 2 ;;
+    --rtps-protection) [ $# -ge 2 ] || usage; rtps_protection=$2; shift 2 ;;
+    --payload-protection) [ $# -ge 2 ] || usage; payload_protection=$2; shift 2 ;;
     -h|--help) usage ;;
     -*) echo "make-pki.sh: unknown option $1" >&2; usage ;;
     *) [ -z "$out" ] || usage; out=$1; shift ;;
@@ -51,6 +63,9 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$out" ] || usage
 [[ "$days" =~ ^[1-9][0-9]*$ ]] || die "--days must be a positive integer, not '$days'"
+for k in "$rtps_protection" "$payload_protection"; do
+  case "$k" in NONE|SIGN|ENCRYPT) ;; *) die "protection kind must be NONE, SIGN or ENCRYPT, not '$k'" ;; esac
+done
 for v in "${viewers[@]}"; do
   [[ "$v" =~ ^[A-Za-z0-9][A-Za-z0-9_.-]*$ ]] || die "--viewer NAME: letters, digits, '_', '.', '-' only, not '$v'"
   case "$v" in ca|plant|controller|memory) die "--viewer $v: that name is taken" ;; esac
@@ -125,7 +140,7 @@ smime_sign() {  # XML P7S
   chmod 0644 "$2"
 }
 
-# The governance: one document for the whole domain (deploy/DEPLOYMENT.md section 8).
+# The governance: one document for the whole domain (deploy/DEPLOYMENT.md section 10).
 #  - no unauthenticated participant; join access control on (a participant must hold valid
 #    permissions for the domain);
 #  - discovery and liveliness messages encrypted; every RTPS message signed (rtps_protection
@@ -140,7 +155,7 @@ write_governance() {
   topics_enc="fjm/trial_command fjm/plant_state fjm/control_command fjm/learning_chunk fjm/learning_restore fjm/learning_committed fjm/resume_request fjm/resume_reply"
   topics_sign="fjm/tracking_error fjm/iteration_summary"
   {
-    cat <<'EOF'
+    cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
@@ -153,7 +168,7 @@ write_governance() {
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
-      <rtps_protection_kind>SIGN</rtps_protection_kind>
+      <rtps_protection_kind>$rtps_protection</rtps_protection_kind>
       <topic_access_rules>
 EOF
     for t in $topics_sign; do
@@ -178,7 +193,7 @@ EOF
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <data_protection_kind>$payload_protection</data_protection_kind>
         </topic_rule>
 EOF
     done
@@ -277,7 +292,7 @@ name_hash() {
 # fjm-monitor) starts the handshake with each service, proposing ECDH, which Fast DDS 2.9 accepts;
 # when Fast DDS 2.9 starts it, it proposes DH+MODP-2048-256 with a public key Cyclone 0.10 cannot
 # decode ("Failed to convert octet sequence to ASN1 integer") and the two never authenticate.
-# deploy/DEPLOYMENT.md section 8.
+# deploy/DEPLOYMENT.md section 10.
 viewer_name() {
   local base=$1 min h i=0 cand=$1 r
   min=ffffffffffff

@@ -200,7 +200,7 @@ int main(int argc, char** argv) {
   app.add_option("--security", o.security,
                  "DDS-Security with Cyclone's plugins: the directory made by "
                  "deploy/security/make-pki.sh (identity DIR/viewer) or one viewer identity's "
-                 "directory (default: $FJM_SECURITY; none: unauthenticated)")
+                 "directory (default: $FJM_SECURITY; 'none' or unset: unauthenticated)")
       ->envname("FJM_SECURITY");
   fjm::add_exit_code_footer(app);
   if (const int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
@@ -219,6 +219,7 @@ int main(int argc, char** argv) {
 
   // 1. Participant and topics (topic names and type names must equal the Fast DDS side's).
   dds_qos_t* pqos = nullptr;
+  if (o.security == "none") o.security.clear();
   if (!o.security.empty()) {
     try {
       const fjm::security::Files f = fjm::security::locate(o.security, "viewer");

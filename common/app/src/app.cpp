@@ -39,7 +39,7 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--security", o.security,
                  "DDS-Security: the directory made by deploy/security/make-pki.sh (this "
                  "program's identity is DIR/ROLE) or one identity's directory (default: "
-                 "$FJM_SECURITY; none: unauthenticated)")
+                 "$FJM_SECURITY; 'none' or unset: unauthenticated)")
       ->envname("FJM_SECURITY");
 }
 
@@ -72,7 +72,7 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
   po.profile_name = o.profile_name;
   po.udp_only = o.udp_only;
   po.name = name;
-  if (!o.security.empty()) {
+  if (!o.security.empty() && o.security != "none") {
     const security::Files f = security::locate(o.security, security::role_of(name));
     const security::Identity id = security::check(f);
     po.security.enabled = true;
@@ -93,7 +93,7 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
     if (!p.secured() && !p.loopback_only())
       spdlog::warn("DDS-Security is off and this participant's transport is not loopback-only: "
                    "any host on the network can join domain {} and command or impersonate the "
-                   "services (run with --security DIR, see deploy/DEPLOYMENT.md section 8)",
+                   "services (run with --security DIR, see deploy/DEPLOYMENT.md section 10)",
                    po.domain_id);
     return p;
   } catch (const transport::TransportError& e) {
