@@ -156,7 +156,8 @@ Participant::Participant(const ParticipantOptions& options)
                          (options.security.enabled
                               ? std::string(" with the DDS-Security plugins: Fast DDS refused "
                                             "the identity, governance or permissions files "
-                                            "(its error log above says which)")
+                                            "(its log above may say why; Fast DDS 2.9 is "
+                                            "silent about some causes)")
                               : std::string(" (see the Fast DDS error log)")));
   }
   core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
