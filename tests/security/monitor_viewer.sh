@@ -20,8 +20,20 @@ export FJM_SECURITY=$T/pki
 "$CONTROLLER" --scenario "$SHORT" --run-id mon --json --memory-timeout 60000 \
   >"$T/ctl.jsonl" 2>"$T/controller.log" &
 PIDS+=($!); PID_controller=$!
-wait_log "$T/monitor.log" "fjm/tracking_error: 1 writer(s) matched" 30
-wait_log "$T/monitor.log" "fjm/iteration_summary: 1 writer(s) matched" 30
+# Once (on a machine loaded by parallel builds) the Cyclone viewer and the Fast DDS controller
+# never authenticated, with no message on either side; a second monitor then matched. Retry once
+# and say so (an open interop issue, deploy/DEPLOYMENT.md section 10.6).
+matched() { grep -q "fjm/tracking_error: 1 writer(s) matched" "$T/monitor.log" &&
+            grep -q "fjm/iteration_summary: 1 writer(s) matched" "$T/monitor.log"; }
+for i in $(seq 300); do matched && break; sleep 0.1; done
+if ! matched; then
+  note "RETRY: the secured monitor did not match the controller within 30 s; starting it again"
+  kill -TERM "$PID_monitor" 2>/dev/null || true; wait "$PID_monitor" 2>/dev/null || true
+  "$MONITOR" --security "$T/pki" --csv --every 50 --iterations 3 --timeout 60 >"$T/mon.csv" 2>"$T/monitor.log" &
+  PIDS+=($!); PID_monitor=$!
+  for i in $(seq 300); do matched && break; sleep 0.1; done
+  matched || fail "the secured monitor did not match the controller's writers (twice)"
+fi
 sleep 0.5
 start memory "$MEMORY" --db "$T/h.db"
 start plant "$PLANT" --scenario "$SHORT" --run-id mon
