@@ -8,6 +8,7 @@ pkgs=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libsqlite3-dev libsqlitecpp-dev sqlite3
   libfastrtps-dev fastddsgen
+  libssl-dev openssl
   cyclonedds-dev cyclonedds-tools
   googletest libgmock-dev libgtest-dev libbenchmark-dev
   gnuplot-nox python3
