@@ -91,6 +91,8 @@ wait "$PID_plant" 2>/dev/null || true
 grep -q "ignored samples: 0 of other runs, 0 stale, 0 out of order, 0 non-finite; 0 trials aborted by timeout, 0 by lost liveliness" "$T/plant.log" ||
   { grep "ignored samples" "$T/plant.log"; fail "the plant counted foreign, stale or out-of-order samples, or aborted"; }
 grep -q "; 0 restarted trials" "$T/controller.log" || fail "controller restarted trials"
+# no rogue START got a trial: exactly the controller's 3 iterations, each started once
+[ "$(grep -c "iteration [0-9]* started" "$T/plant.log")" = 3 ] || { grep "started" "$T/plant.log"; fail "the plant ran trials besides the controller's 3"; }
 
 # --- 2. after the run: insiders and strangers against the stored history
 before=$(history_sha "$T/h.db")
