@@ -59,13 +59,20 @@
         </userTransports>
         <builtin>
           <discovery_config>
-            <!-- a dead process is dropped after 10 s (Fast DDS default 20 s); the plant detects
-                 a dead controller sooner through writer liveliness and its command timeout -->
+            <!-- A dead process is dropped after 3 s (Fast DDS default 20 s) and every participant
+                 announces itself every 0.5 s (default 3 s): a restarted service reuses the dead
+                 one's ports and is discovered within one announcement period (with 2 s: 1.5-1.9 s
+                 of every restart), and a dead reader stays matched for at most 3 s (6 missed
+                 announcements; a process stopped or starved longer is dropped and found again
+                 when it announces itself). Measured costs: deploy/ARCHITECTURE.md ("Faults"). The
+                 plant detects a dead controller sooner through writer liveliness (1 s) and its
+                 command timeout. -->
             <leaseDuration>
-              <sec>10</sec>
+              <sec>3</sec>
             </leaseDuration>
             <leaseAnnouncement>
-              <sec>2</sec>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
             </leaseAnnouncement>
           </discovery_config>
         </builtin>
@@ -81,6 +88,7 @@
         </userTransports>
         <builtin>
           <discovery_config>
+            <!-- several hosts: the longer lease rides out a network hiccup (deploy/DEPLOYMENT.md 7) -->
             <leaseDuration>
               <sec>10</sec>
             </leaseDuration>

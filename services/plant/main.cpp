@@ -75,7 +75,10 @@ int main(int argc, char** argv) {
         qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(milliseconds(1000)),
         drv.to<fjm::ControlCommand>(&PlantNode::on_command),
         {{}, [&](const eprosima::fastdds::dds::LivelinessChangedStatus& st) {
-           if (st.not_alive_count_change > 0 || st.alive_count_change < 0)
+           // Only when no live command writer is left: a dead controller's writer that is
+           // dropped at its lease's end (or a second controller) must not abort the trial of
+           // the controller that is alive.
+           if ((st.not_alive_count_change > 0 || st.alive_count_change < 0) && st.alive_count == 0)
              drv.call([](PlantNode& n, TimePoint now) { n.on_controller_lost(now); });
          }});
     PlantNode node(sc, cfg, state);

@@ -310,7 +310,12 @@ TEST_F(TransportTest, PollingReaderAndLivelinessEvents) {
 }
 
 TEST(TransportQos, TopicTable) {
-  EXPECT_TRUE(ft::qos_for_topic("fjm/plant_state").keep_all);
+  // The per-tick pair keeps the last kLockstepDepth (a dead reader must not grow the writer).
+  for (const char* t : {"fjm/plant_state", "fjm/control_command"}) {
+    EXPECT_FALSE(ft::qos_for_topic(t).keep_all) << t;
+    EXPECT_EQ(ft::qos_for_topic(t).depth, ft::kLockstepDepth) << t;
+  }
+  EXPECT_TRUE(ft::qos_for_topic("fjm/learning_chunk").keep_all);
   EXPECT_FALSE(ft::qos_for_topic("fjm/trial_command").keep_all);
   EXPECT_EQ(ft::qos_for_topic("fjm/trial_command").depth, 1);
   EXPECT_TRUE(ft::qos_for_topic("fjm/iteration_summary").transient_local);
@@ -331,7 +336,11 @@ TEST(TransportProfile, DefaultProfileLoadsAndApplies) {
   const auto& t = p.raw()->get_qos().transport();
   EXPECT_FALSE(t.use_builtin_transports);
   EXPECT_EQ(t.user_transports.size(), 1u);
-  EXPECT_EQ(p.raw()->get_qos().wire_protocol().builtin.discovery_config.leaseDuration.seconds, 10);
+  // A dead process is dropped after 3 s; announcements every 0.5 s (a restart is found at once).
+  const auto& disc = p.raw()->get_qos().wire_protocol().builtin.discovery_config;
+  EXPECT_EQ(disc.leaseDuration.seconds, 3);
+  EXPECT_EQ(disc.leaseDuration_announcementperiod.seconds, 0);
+  EXPECT_EQ(disc.leaseDuration_announcementperiod.nanosec, 500000000u);
   // The default data_writer / data_reader profiles reach the publisher / subscriber defaults.
   const auto wq = p.publisher()->get_default_datawriter_qos();
   EXPECT_EQ(wq.reliable_writer_qos().times.heartbeatPeriod.seconds, 0);

@@ -26,6 +26,9 @@ struct Qos {
   }
 };
 
+// History depth of fjm/plant_state and fjm/control_command (keep last: see qos.cpp).
+inline constexpr int kLockstepDepth = 1000;
+
 Qos qos_keep_all_reliable();
 Qos qos_keep_last_reliable(int depth);
 Qos qos_transient_local_reliable(int depth);
