@@ -1,0 +1,10 @@
+# Soak (tests/soak/soak.sh): random SIGKILLs and SIGSTOPs of every service during 10-iteration
+# runs. The default suite runs the short version (2 rounds, about 1-2 minutes, label soak); a long
+# one by hand: FJM_SOAK_ROUNDS=30 bash tests/soak/soak.sh. Domains FJM_TEST_DOMAIN_BASE + 20..29.
+find_program(SQLITE3 sqlite3 REQUIRED)
+math(EXPR soak_domain "${FJM_TEST_DOMAIN_BASE} + 20")
+add_test(NAME soak.short COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soak.sh)
+set_tests_properties(soak.short PROPERTIES
+  LABELS "soak;dds"
+  TIMEOUT 600
+  ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${soak_domain}")
