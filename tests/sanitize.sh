@@ -3,6 +3,8 @@
 # and network-namespace tests (they need root / podman, and run the Release binaries).
 #
 #   bash tests/sanitize.sh [ctest arguments]     e.g. bash tests/sanitize.sh -L nodes
+#   bash tests/sanitize.sh --core [ctest args]   the DDS-free build (-DFJM_BUILD_SERVICES=OFF:
+#        core, scenario, store, sim, history and their tests, in build-asan-core): the CI step
 #   env: FJM_SAN_BUILD_DIR (default build-asan), FJM_SAN_CC / FJM_SAN_CXX (default gcc / g++),
 #        FJM_JOBS (default 2), FJM_SAN_TARGETS (build only these targets, e.g. the unit tests
 #        "test_core test_scenario test_protocol test_store test_nodes"; then pass the matching
@@ -14,7 +16,14 @@
 # fail (halt_on_error; UBSan aborts). LeakSanitizer is on.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build=${FJM_SAN_BUILD_DIR:-$top/build-asan}
+services=ON
+default_build=$top/build-asan
+if [ "${1:-}" = --core ]; then
+  shift
+  services=OFF
+  default_build=$top/build-asan-core
+fi
+build=${FJM_SAN_BUILD_DIR:-$default_build}
 jobs=${FJM_JOBS:-2}
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 launcher=()
@@ -23,7 +32,7 @@ if command -v ccache >/dev/null; then
 fi
 t0=$(date +%s)
 CC=${FJM_SAN_CC:-gcc} CXX=${FJM_SAN_CXX:-g++} cmake -S "$top" -B "$build" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFJM_BUILD_BENCH=OFF \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFJM_BUILD_BENCH=OFF -DFJM_BUILD_SERVICES=$services \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}" >/dev/null

@@ -48,6 +48,16 @@ fjm::LearningStore open_store(const std::string& path) {
   }
 }
 
+// The heap an event holds while it is queued (the samples' sequences and strings).
+std::size_t event_bytes(const Event& ev) {
+  std::size_t heap = 0;
+  if (const auto* c = std::get_if<fjm::LearningChunk>(&ev))
+    heap = (c->theta().size() + c->delta().size()) * sizeof(double);
+  else if (const auto* r = std::get_if<fjm::ResumeRequest>(&ev))
+    heap = r->scenario_yaml().size();
+  return sizeof(Event) + heap;
+}
+
 int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOptions& common) {
   fjm::LearningStore store = open_store(db_path);
   store.set_auto_checkpoint(false);  // the node checkpoints after each confirmed commit instead
@@ -58,9 +68,11 @@ int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOp
 
   // The worker first: a reply/restore reader matching wakes the node's timer (held replies).
   std::optional<fjm::nodes::MemoryNode> node;
+  // Bounded queue (SerialWorker::Limits: 100 000 events, 64 MiB): a flood that outruns the worker
+  // is dropped and counted, never buffered without end.
   Worker worker({[&](Event& ev, auto now) { std::visit([&](auto& s) { node->handle(s, now); }, ev); },
                  [&](auto now) { node->on_timer(now); }, [&] { return node->next_deadline(); },
-                 [&](auto now) { node->finish(now); }});
+                 [&](auto now) { node->finish(now); }, &event_bytes});
   ft::WriterEvents on_match{[&worker](const auto&) { worker.wake(); }, {}};
   using fjm::app::DdsOutbox;
   auto qos = [](const std::string& topic) { return ft::qos_for_topic(topic); };
@@ -89,6 +101,8 @@ int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOp
   }  // no new samples; the worker finishes what is queued (an in-flight commit included)
   worker.stop();
   for (const auto& line : node->totals_lines()) spdlog::info("{}", line);
+  if (const auto dropped = worker.dropped())
+    spdlog::warn("totals: {} samples dropped because the worker's queue was full", dropped);
   spdlog::info("closed {}", store.path());
   return fjm::kExitOk;
 }

@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "log_capture.hpp"
 #include "scenario_text.hpp"
 #include "temp_dir.hpp"
 
@@ -978,6 +979,32 @@ TEST(SerialWorker, HandlesEventsInOrderThenFinishesOnce) {
   EXPECT_GE(count_of(seen, "t"), 5u);  // after every event (the throwing one included)
   EXPECT_NE(worker_thread, std::this_thread::get_id());
   EXPECT_EQ(w.queued(), 0u);
+}
+
+// The queue is bounded in events and in bytes: beyond either an event is dropped, counted and
+// logged once; what was queued is still handled in order, and room frees up as it is handled.
+TEST(SerialWorker, FullQueueDropsCountsAndLogsOnce) {
+  fjm::testing::LogCapture log;
+  Journal j;
+  using W = SerialWorker<int>;
+  W::Handlers h{[&](int& e, auto) { j.add("e" + std::to_string(e)); }, {}, {}, {},
+                [](const int& e) { return std::size_t(e >= 100 ? 1000 : 10); }};
+  W w(h, W::Limits{3, 1015});
+  EXPECT_TRUE(w.push(1));
+  EXPECT_TRUE(w.push(2));
+  EXPECT_FALSE(w.push(100));  // 10 + 10 + 1000 > 1015 bytes
+  EXPECT_TRUE(w.push(3));
+  EXPECT_FALSE(w.push(4));    // 3 events at most
+  EXPECT_FALSE(w.push(5));
+  EXPECT_EQ(w.dropped(), 3u);
+  EXPECT_EQ(w.queued(), 3u);
+  w.start();
+  ASSERT_TRUE(j.wait_for([](const auto& v) { return v.size() == 3; }));
+  EXPECT_TRUE(w.push(101));  // room again: 1000 bytes alone fit
+  w.stop();
+  EXPECT_EQ(j.get(), (std::vector<std::string>{"e1", "e2", "e3", "e101"}));
+  EXPECT_EQ(w.dropped(), 3u);
+  EXPECT_EQ(log.count("queue is full"), 1);  // logged once, not per dropped event
 }
 
 TEST(SerialWorker, TimerRunsAtTheDeadlineAndOnWake) {

@@ -8,3 +8,14 @@ set_tests_properties(soak.short PROPERTIES
   LABELS "soak;dds"
   TIMEOUT 600
   ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${soak_domain}")
+
+# fjm-flood writes junk samples to the topics of one service; flood_rss.sh floods all three
+# during a run and checks that their RSS stays below 64 MB and the run's history is unchanged.
+add_executable(fjm-flood fjm_flood.cpp)
+target_link_libraries(fjm-flood PRIVATE fjm_transport fjm_idl_fastdds)
+math(EXPR flood_domain "${FJM_TEST_DOMAIN_BASE} + 21")
+add_test(NAME soak.flood_rss COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flood_rss.sh)
+set_tests_properties(soak.flood_rss PROPERTIES
+  LABELS "soak;dds"
+  TIMEOUT 300
+  ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${flood_domain};FJM_FLOOD=$<TARGET_FILE:fjm-flood>")

@@ -316,6 +316,11 @@ TEST(TransportQos, TopicTable) {
     EXPECT_EQ(ft::qos_for_topic(t).depth, ft::kLockstepDepth) << t;
   }
   EXPECT_TRUE(ft::qos_for_topic("fjm/learning_chunk").keep_all);
+  // Keep all is bounded: 200 000 samples a writer (outlasts a dead reader's lease), 5000 a reader
+  // (drained by its listener; a full reliable reader refuses and the writer repeats).
+  const auto chunk = ft::qos_for_topic("fjm/learning_chunk");
+  EXPECT_EQ(ft::to_writer_qos(chunk, eprosima::fastdds::dds::DataWriterQos()).resource_limits().max_samples, 200000);
+  EXPECT_EQ(ft::to_reader_qos(chunk, eprosima::fastdds::dds::DataReaderQos()).resource_limits().max_samples, 5000);
   EXPECT_FALSE(ft::qos_for_topic("fjm/trial_command").keep_all);
   EXPECT_EQ(ft::qos_for_topic("fjm/trial_command").depth, 1);
   EXPECT_TRUE(ft::qos_for_topic("fjm/iteration_summary").transient_local);

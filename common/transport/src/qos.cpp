@@ -25,6 +25,7 @@ eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
 }
 
 constexpr int kKeepAllMaxSamples = 200000;
+constexpr int kKeepAllReaderMaxSamples = 5000;
 
 // Fields shared by DataWriterQos and DataReaderQos.
 template <class EndpointQos>
@@ -97,6 +98,15 @@ fdds::DataWriterQos to_writer_qos(const Qos& qos, fdds::DataWriterQos base) {
 
 fdds::DataReaderQos to_reader_qos(const Qos& qos, fdds::DataReaderQos base) {
   apply_common(qos, base);
+  if (qos.keep_all && qos.reliable) {
+    // A reader's history is drained by its listener (every fjm reader takes each sample as it
+    // comes), so it holds few samples; the bound is for a listener held up under a flood: a
+    // reliable keep-all reader with a full history refuses new samples and the writer repeats
+    // them later (nothing is lost; the writer's own history, above, absorbs the wait).
+    auto& limits = base.resource_limits();
+    limits.max_samples = kKeepAllReaderMaxSamples;
+    limits.max_samples_per_instance = kKeepAllReaderMaxSamples;
+  }
   return base;
 }
 
