@@ -790,6 +790,12 @@ TEST_F(MemoryService, OversizedChunkIsDroppedAndTheMemoryStaysSmall) {
               rss0 / 1024.0, rss1 / 1024.0, hwm1 / 1024.0);
   EXPECT_LT(rss1, 64 * 1024) << "fjm-memory RSS " << rss1 << " kB";
   EXPECT_LT(hwm1, 64 * 1024) << "fjm-memory peak RSS " << hwm1 << " kB";
+  const int status = memory.stop(SIGTERM);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  const std::string log = memory.log_text();
+  std::printf("[ dropped ] %s\n", log.find("lost before delivery") != std::string::npos
+                                       ? "the reader reported the sample lost"
+                                       : "no SampleLost / SampleRejected status");
 }
 
 // Issue 10, defect 2: one chunk whose count does not match its sequences, for the iteration the

@@ -30,6 +30,9 @@ ReaderBase::ReaderBase(Participant& participant, const std::string& topic_name,
 
 ReaderBase::~ReaderBase() {
   reader_->set_listener(nullptr);
+  if (lost_ > 0 || rejected_ > 0)
+    spdlog::info("reader '{}': totals: {} samples lost before delivery, {} rejected", topic_name_,
+                 lost_.load(), rejected_.load());
   core_->subscriber->delete_datareader(reader_);
 }
 
@@ -82,6 +85,21 @@ void ReaderBase::on_requested_incompatible_qos(
     fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus& status) {
   spdlog::warn("reader '{}': a writer offers incompatible QoS (policy id {})", topic_name_,
                status.last_policy_id);
+}
+
+// Counted, and logged at the first one of each reader (a flood must not flood the log); the
+// destructor logs the totals.
+void ReaderBase::on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& status) {
+  if (lost_.fetch_add(status.total_count_change) == 0)
+    spdlog::warn("reader '{}': {} sample(s) lost before delivery (dropped by Fast DDS: larger "
+                 "than the type's bound, or a gap the writer could not repair); counted, logged once",
+                 topic_name_, status.total_count_change);
+}
+
+void ReaderBase::on_sample_rejected(fdds::DataReader*, const fdds::SampleRejectedStatus& status) {
+  if (rejected_.fetch_add(status.total_count_change) == 0)
+    spdlog::warn("reader '{}': {} sample(s) rejected (reason {}); counted, logged once", topic_name_,
+                 status.total_count_change, static_cast<int>(status.last_reason));
 }
 
 }  // namespace fjm::transport::detail

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -62,7 +63,19 @@ class ReaderBase : private eprosima::fastdds::dds::DataReaderListener {
   void on_requested_incompatible_qos(
       eprosima::fastdds::dds::DataReader*,
       const eprosima::fastdds::dds::RequestedIncompatibleQosStatus&) override;
+  void on_sample_lost(eprosima::fastdds::dds::DataReader*,
+                      const eprosima::fastdds::dds::SampleLostStatus&) override;
+  void on_sample_rejected(eprosima::fastdds::dds::DataReader*,
+                          const eprosima::fastdds::dds::SampleRejectedStatus&) override;
 
+ public:
+  // Samples Fast DDS reported lost (a gap a reliable writer could not repair, or one it dropped
+  // before delivery, e.g. larger than the type's bound) or rejected (history full).
+  long lost_count() const { return lost_.load(); }
+  long rejected_count() const { return rejected_.load(); }
+
+ private:
+  std::atomic<long> lost_{0}, rejected_{0};
   std::shared_ptr<ParticipantCore> core_;
   std::string topic_name_;
   ReaderEvents events_;
