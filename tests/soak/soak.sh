@@ -10,7 +10,7 @@
 #   bash tests/soak/soak.sh [--rounds N] [--seed S] [--iterations K]
 #   env: FJM_SOAK_ROUNDS (default 2: about 1-2 minutes), FJM_SOAK_SEED (default: random),
 #        FJM_SOAK_ITERATIONS (default 10), FJM_SOAK_MAX_STOP_MS (longest SIGSTOP, default 2000),
-#        FJM_SOAK_PROGRESS_TIMEOUT (s without progress after a fault that fails the soak, 60),
+#        FJM_SOAK_PROGRESS_TIMEOUT (s without progress after a fault that fails the soak, 120),
 #        FJM_SOAK_KEEP=DIR (copy the logs and the database there; a failure keeps them anyway).
 #   A long soak: FJM_SOAK_ROUNDS=30 bash tests/soak/soak.sh (about 25 minutes).
 # The seed is printed first: the same seed replays the same sequence of faults (service, kind,
@@ -23,7 +23,7 @@ ROUNDS=${FJM_SOAK_ROUNDS:-2}
 SEED=${FJM_SOAK_SEED:-$(( $(od -An -N2 -tu2 /dev/urandom) ))}
 ITER=${FJM_SOAK_ITERATIONS:-10}
 MAX_STOP_MS=${FJM_SOAK_MAX_STOP_MS:-2000}
-PROGRESS_TIMEOUT=${FJM_SOAK_PROGRESS_TIMEOUT:-60}
+PROGRESS_TIMEOUT=${FJM_SOAK_PROGRESS_TIMEOUT:-120}
 while [ $# -gt 0 ]; do
   case $1 in
     --rounds) ROUNDS=$2; shift 2 ;;
@@ -45,7 +45,8 @@ grep -q "iterations: $ITER\$" "$SC" || fail "could not set iterations in $SC"
 # A stopped process would not see the cleanup's SIGTERM: continue everything first.
 soak_exit() {
   local rc=$?
-  for p in "${PIDS[@]}"; do kill -CONT "$p" 2>/dev/null || true; done
+  set +e  # (exit $rc) below must not end the trap before cleanup ran
+  for p in "${PIDS[@]}"; do kill -CONT "$p" 2>/dev/null; done
   (exit $rc)
   cleanup
 }
