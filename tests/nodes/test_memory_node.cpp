@@ -717,6 +717,42 @@ TEST_F(MemoryNodeTest, FinishCommitsWhatIsWaitingForItsTrace) {
   EXPECT_EQ(node->waiting(), 0u);
 }
 
+// Soak finding (issue 10): a memory restarted in the middle of a trial received only the trace
+// written after it matched and committed the iteration with 266 of 501 trace rows. A trace
+// without its first rows is not committed (not even at finish); the controller's resend (trace
+// from tick 0 first, then the summary and chunks) is stored whole.
+TEST_F(MemoryNodeTest, TraceWithoutItsFirstRowsWaitsForTheResend) {
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  const auto full = trace("r", 0, kN);
+  traces(std::vector<TrackingError>(full.begin() + full.size() / 2, full.end()));
+  summary("r", make_figures(0));
+  chunks("r", make_lt(0));
+  node->on_timer(clock.advance(10s));
+  EXPECT_TRUE(committed.sent_.empty());
+  // The resend: the whole trace, then the summary and the learning samples again.
+  // (Committed once the resent trace is whole; the resent summary and chunks after it are
+  // confirmed as a resend of a committed iteration.)
+  traces(full);
+  ASSERT_EQ(committed.sent_.size(), 1u);
+  EXPECT_TRUE(committed.sent_[0].ok());
+  EXPECT_EQ(rows("r", 0), int(full.size()));
+  summary("r", make_figures(0));
+  chunks("r", make_lt(0));
+  ASSERT_EQ(committed.sent_.size(), 2u);
+  EXPECT_TRUE(committed.sent_[1].ok());
+  EXPECT_EQ(rows("r", 0), int(full.size()));
+}
+
+TEST_F(MemoryNodeTest, TraceWithoutItsFirstRowsIsNotCommittedAtFinish) {
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  const auto full = trace("r", 0, kN);
+  traces(std::vector<TrackingError>(full.begin() + 1, full.end()));
+  summary("r", make_figures(0));
+  chunks("r", make_lt(0));
+  node->finish(clock.advance(1ms));
+  EXPECT_TRUE(committed.sent_.empty());
+}
+
 TEST_F(MemoryNodeTest, RestartedTraceIsDropped) {
   ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
   // The first attempt's trace (every 20 ticks up to 60), then the iteration restarted.

@@ -488,7 +488,8 @@ void MemoryNode::handle(const TrackingError& e, TimePoint now) {
     }
     p->traces.push_back(fp::from_tracking_error(e));
     p->last_trace = now;
-    if (p->ready_since) try_complete(id, k, now, false);  // waiting for this trace tail
+    // Waiting for this trace tail, or (headless) for the resend of the whole trace.
+    if (p->ready_since || p->headless) try_complete(id, k, now, false);
   });
 }
 
@@ -534,6 +535,20 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
                        std::to_string(k - 1) + " is committed");
     return;
   }
+
+  // A trace without its first rows (this memory started, or was stopped, in the middle of the
+  // trial: the samples before it matched went nowhere) is never committed, not even at shutdown:
+  // no answer, so the controller resends the iteration after its commit timeout, trace first
+  // (tick 0 then restarts the buffered trace), and the iteration is stored whole.
+  if (!p.traces.empty() && p.traces.front().tick > 0) {
+    if (!p.headless)
+      spdlog::warn("run '{}' iteration {}: its trace starts at tick {} (the rows before were not "
+                   "received): not committed; waiting for the controller's resend",
+                   id, k, p.traces.front().tick);
+    p.headless = true;
+    return;
+  }
+  p.headless = false;
 
   // The trace is complete with its final tick (n, or the abort tick); samples of one writer
   // arrive in order. Without it, wait a little for a tail still on its way.

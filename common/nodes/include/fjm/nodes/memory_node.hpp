@@ -127,6 +127,7 @@ class MemoryNode {
     TimePoint last_trace{};
     TimePoint last_sample{};  // any sample of it (the expiry)
     bool has_chunks = false;  // `chunks` is allocated at the first learning chunk
+    bool headless = false;    // complete, but its trace lacks its first rows: waits for a resend
   };
   // A reply waiting for its reader, then its restore chunks waiting for theirs.
   struct Held {
