@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "log_capture.hpp"
 #include "scenario_text.hpp"
 #include "temp_dir.hpp"
 
@@ -771,6 +772,42 @@ TEST_F(MemoryNodeTest, FinishCommitsWhatIsWaitingForItsTrace) {
   EXPECT_EQ(node->waiting(), 0u);
 }
 
+// Soak finding (issue 10): a memory restarted in the middle of a trial received only the trace
+// written after it matched and committed the iteration with 266 of 501 trace rows. A trace
+// without its first rows is not committed (not even at finish); the controller's resend (trace
+// from tick 0 first, then the summary and chunks) is stored whole.
+TEST_F(MemoryNodeTest, TraceWithoutItsFirstRowsWaitsForTheResend) {
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  const auto full = trace("r", 0, kN);
+  traces(std::vector<TrackingError>(full.begin() + full.size() / 2, full.end()));
+  summary("r", make_figures(0));
+  chunks("r", make_lt(0));
+  node->on_timer(clock.advance(10s));
+  EXPECT_TRUE(committed.sent_.empty());
+  // The resend: the whole trace, then the summary and the learning samples again.
+  // (Committed once the resent trace is whole; the resent summary and chunks after it are
+  // confirmed as a resend of a committed iteration.)
+  traces(full);
+  ASSERT_EQ(committed.sent_.size(), 1u);
+  EXPECT_TRUE(committed.sent_[0].ok());
+  EXPECT_EQ(rows("r", 0), int(full.size()));
+  summary("r", make_figures(0));
+  chunks("r", make_lt(0));
+  ASSERT_EQ(committed.sent_.size(), 2u);
+  EXPECT_TRUE(committed.sent_[1].ok());
+  EXPECT_EQ(rows("r", 0), int(full.size()));
+}
+
+TEST_F(MemoryNodeTest, TraceWithoutItsFirstRowsIsNotCommittedAtFinish) {
+  ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
+  const auto full = trace("r", 0, kN);
+  traces(std::vector<TrackingError>(full.begin() + 1, full.end()));
+  summary("r", make_figures(0));
+  chunks("r", make_lt(0));
+  node->finish(clock.advance(1ms));
+  EXPECT_TRUE(committed.sent_.empty());
+}
+
 TEST_F(MemoryNodeTest, RestartedTraceIsDropped) {
   ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
   // The first attempt's trace (every 20 ticks up to 60), then the iteration restarted.
@@ -1033,6 +1070,32 @@ TEST(SerialWorker, HandlesEventsInOrderThenFinishesOnce) {
   EXPECT_GE(count_of(seen, "t"), 5u);  // after every event (the throwing one included)
   EXPECT_NE(worker_thread, std::this_thread::get_id());
   EXPECT_EQ(w.queued(), 0u);
+}
+
+// The queue is bounded in events and in bytes: beyond either an event is dropped, counted and
+// logged once; what was queued is still handled in order, and room frees up as it is handled.
+TEST(SerialWorker, FullQueueDropsCountsAndLogsOnce) {
+  fjm::testing::LogCapture log;
+  Journal j;
+  using W = SerialWorker<int>;
+  W::Handlers h{[&](int& e, auto) { j.add("e" + std::to_string(e)); }, {}, {}, {},
+                [](const int& e) { return std::size_t(e >= 100 ? 1000 : 10); }};
+  W w(h, W::Limits{3, 1015});
+  EXPECT_TRUE(w.push(1));
+  EXPECT_TRUE(w.push(2));
+  EXPECT_FALSE(w.push(100));  // 10 + 10 + 1000 > 1015 bytes
+  EXPECT_TRUE(w.push(3));
+  EXPECT_FALSE(w.push(4));    // 3 events at most
+  EXPECT_FALSE(w.push(5));
+  EXPECT_EQ(w.dropped(), 3u);
+  EXPECT_EQ(w.queued(), 3u);
+  w.start();
+  ASSERT_TRUE(j.wait_for([](const auto& v) { return v.size() == 3; }));
+  EXPECT_TRUE(w.push(101));  // room again: 1000 bytes alone fit
+  w.stop();
+  EXPECT_EQ(j.get(), (std::vector<std::string>{"e1", "e2", "e3", "e101"}));
+  EXPECT_EQ(w.dropped(), 3u);
+  EXPECT_EQ(log.count("queue is full"), 1);  // logged once, not per dropped event
 }
 
 TEST(SerialWorker, TimerRunsAtTheDeadlineAndOnWake) {

@@ -25,6 +25,7 @@ eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
 }
 
 constexpr int kKeepAllMaxSamples = 200000;
+constexpr int kKeepAllReaderMaxSamples = 5000;
 
 // Fields shared by DataWriterQos and DataReaderQos.
 template <class EndpointQos>
@@ -68,8 +69,17 @@ Qos qos_for_topic(const std::string& topic_name, int tracking_depth) {
   if (topic_name == "fjm/trial_command") return qos_keep_last_reliable(1);
   if (topic_name == "fjm/tracking_error") return qos_keep_last_reliable(tracking_depth);
   if (topic_name == "fjm/iteration_summary") return qos_transient_local_reliable(256);
-  if (topic_name == "fjm/plant_state" || topic_name == "fjm/control_command" ||
-      topic_name == "fjm/learning_chunk" || topic_name == "fjm/learning_restore" ||
+  // The per-tick pair keeps the last kLockstepDepth samples, not all: a reader that died stays
+  // matched until its participant's lease expires and acknowledges nothing, and Fast DDS 2.9
+  // grows a writer's per-reader change list by one element per sample (a reallocation and copy
+  // of the whole list each time: quadratic, it made every iteration 2-5 times slower until the
+  // lease expired). Keep last bounds that list. Nothing is lost for a live reader in lockstep:
+  // the plant writes state i+1 only after command i, which answered state i (and the controller
+  // writes one command per state), so at most one sample per topic is ever unacknowledged; in
+  // --realtime a controller more than kLockstepDepth ticks behind loses the oldest states.
+  if (topic_name == "fjm/plant_state" || topic_name == "fjm/control_command")
+    return qos_keep_last_reliable(kLockstepDepth);
+  if (topic_name == "fjm/learning_chunk" || topic_name == "fjm/learning_restore" ||
       topic_name == "fjm/learning_committed" || topic_name == "fjm/resume_request" ||
       topic_name == "fjm/resume_reply") {
     return qos_keep_all_reliable();
@@ -88,6 +98,15 @@ fdds::DataWriterQos to_writer_qos(const Qos& qos, fdds::DataWriterQos base) {
 
 fdds::DataReaderQos to_reader_qos(const Qos& qos, fdds::DataReaderQos base) {
   apply_common(qos, base);
+  if (qos.keep_all && qos.reliable) {
+    // A reader's history is drained by its listener (every fjm reader takes each sample as it
+    // comes), so it holds few samples; the bound is for a listener held up under a flood: a
+    // reliable keep-all reader with a full history refuses new samples and the writer repeats
+    // them later (nothing is lost; the writer's own history, above, absorbs the wait).
+    auto& limits = base.resource_limits();
+    limits.max_samples = kKeepAllReaderMaxSamples;
+    limits.max_samples_per_instance = kKeepAllReaderMaxSamples;
+  }
   return base;
 }
 
