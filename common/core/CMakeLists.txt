@@ -9,6 +9,7 @@ add_library(fjm_core STATIC
   src/learning_trajectory.cpp
   src/laws.cpp
   src/controller.cpp
+  src/identifier.cpp
   src/drift.cpp
   src/simulator.cpp
   src/report.cpp

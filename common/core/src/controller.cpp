@@ -16,10 +16,18 @@ Controller::Controller(const Scenario& s)
       MgL_over_I_(s.model.MgL_over_I()),
       sat_model_(s.plant),
       basis_(s.controller.fuzzy_width),
-      law_(make_law(s.controller)) {}
+      law_(make_law(s.controller)) {
+  if (const auto& ma = s.controller.model_adaptation) {
+    ident_.emplace(*ma, K_over_I_, MgL_over_I_, dt_);
+    if (ma->reanchor_time > 0) reanchor_tick_ = int(std::llround(ma->reanchor_time / dt_));
+  }
+}
 
 void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
   law_->begin_iteration(prev, n_);
+  if (ident_) ident_->begin_iteration(prev ? &prev->model : nullptr);
+  learn_.model.clear();
+  er_t0_ = 0;
   ref_steps_ = ReferenceStepper(Reference(sc_.reference, k), dt_);
   k_ = k;
   next_tick_ = 0;
@@ -70,9 +78,14 @@ TickOutput Controller::nonfinite(int i, const State& x, double u, TickOutput& ou
   fig_.delta_T = d;
   fig_.theta_T = th;
   done_ = true;
+  finish();
   out.abort = false;
   out.u = out.sample.u = out.sample.u_sat = std::numeric_limits<double>::quiet_NaN();
   return out;
+}
+
+void Controller::finish() {
+  if (ident_) ident_->state_into(learn_.model);
 }
 
 void Controller::record(int i) {
@@ -92,11 +105,22 @@ TickOutput Controller::step(int i, const State& x) {
   // 1. measure, transform (10), errors (12), desired error trajectory, eps (24), s (25), phi.
   const ReferenceSample r = ref_steps_.at_tick(i);
   const double d13 = x[0] - x[2];
-  const double z3 = -K_over_I_ * d13 - MgL_over_I_ * std::sin(x[0]);
-  const double z4 = -K_over_I_ * (x[1] - x[3]) - MgL_over_I_ * x[1] * std::cos(x[0]);
+  double a = K_over_I_, b = MgL_over_I_;
+  const double sin_x1 = std::sin(x[0]);
+  if (ident_) {  // issue 9: the identified model (tick i's measurement included)
+    ident_->observe(i, x[0], d13, sin_x1);
+    a = ident_->a_used();
+    b = ident_->b_used();
+  }
+  const double z3 = -a * d13 - b * sin_x1;
+  const double z4 = -a * (x[1] - x[3]) - b * x[1] * std::cos(x[0]);
   const std::array<double, 4> e{x[0] - r.y, x[1] - r.yd, z3 - r.ydd, z4 - r.yddd};
   if (i == 0) er_ = ErrorTrajectory(e, Ts_);
-  const std::array<double, 4> er = er_.at(t);
+  if (i == reanchor_tick_) {  // issue 9: e_r restarts from e(t_r), reaching 0 at Ts again
+    er_ = ErrorTrajectory(e, Ts_ - t);
+    er_t0_ = t;
+  }
+  const std::array<double, 4> er = er_.at(t - er_t0_);
   TickSignals sig;
   const double eps1 = e[0] - er[0];
   const double eps2 = e[1] - er[1], eps3 = e[2] - er[2], eps4 = e[3] - er[3];
@@ -143,6 +167,7 @@ TickOutput Controller::step(int i, const State& x) {
       fig_.delta_T = law_->delta();
       fig_.theta_T = law_->theta();
       done_ = true;
+      finish();
       // The held estimates were advanced from tick i - 1 and not used by a control yet.
       if (!std::isfinite(fig_.delta_T) ||
           nonfinite_kind(fig_.theta_T.data(), kRules)) [[unlikely]] {
@@ -174,6 +199,7 @@ TickOutput Controller::step(int i, const State& x) {
     fig_.delta_T = law_->delta();
     fig_.theta_T = law_->theta();
     done_ = true;
+    finish();
   }
   return out;
 }

@@ -16,6 +16,7 @@ std::uint64_t checksum(const LearningTrajectory& lt) {
   };
   fnv(lt.theta.data(), lt.theta.size() * sizeof(double));
   fnv(lt.delta.data(), lt.delta.size() * sizeof(double));
+  if (!lt.model.empty()) fnv(lt.model.data(), lt.model.size() * sizeof(double));
   return h;
 }
 

@@ -121,6 +121,35 @@ const std::vector<Field<InitialDrift>>& drift_fields() {
   return f;
 }
 
+// --- issue 9, model error: controller.model_adaptation ---
+const std::vector<Field<ModelAdaptation>>& model_adaptation_fields() {
+  using A = ModelAdaptation;
+  static const std::vector<Field<A>> f = {
+      {"filter_bandwidth", &A::filter_bandwidth, false, 100.0, Check::Positive},
+      {"prior_std", &A::prior_std, false, 0.3, Check::Positive},
+      {"accel_noise", &A::accel_noise, false, 0.05, Check::Positive},
+      {"forgetting", &A::forgetting, false, 1.0, Check::Positive},
+      {"reanchor_time", &A::reanchor_time, false, 0.0, Check::NonNegative},
+  };
+  return f;
+}
+
+namespace {
+void check_model_adaptation(const ModelAdaptation& a, const Timing& t) {
+  const std::string p = "controller.model_adaptation";
+  check_fields(model_adaptation_fields(), p, a);
+  if (!(a.forgetting <= 1.0))
+    throw ScenarioError(p + ".forgetting", "must be in (0, 1] (got " + num(a.forgetting) + ")");
+  if (a.reanchor_time > 0 && !(a.reanchor_time < t.Ts))
+    throw ScenarioError(p + ".reanchor_time",
+                        "must be 0 (never) or < Ts = " + num(t.Ts) + " (got " + num(a.reanchor_time) + ")");
+  if (!(a.filter_bandwidth * t.dt < 0.5))
+    throw ScenarioError(p + ".filter_bandwidth",
+                        "filter_bandwidth * dt must be < 0.5 (got " + num(a.filter_bandwidth * t.dt) + ")");
+}
+}  // namespace
+// --- end issue 9, model error ---
+
 const std::vector<Field<ReferenceSpec>>& reference_fields() {
   static const std::vector<Field<ReferenceSpec>> f = {
       {"offset", &ReferenceSpec::offset, false, 0.0, Check::Finite},
@@ -350,6 +379,7 @@ void validate(const Scenario& s) {
   check_reference(s.reference);
   check_timing(s.timing);
   check_controller(s.controller);
+  if (s.controller.model_adaptation) check_model_adaptation(*s.controller.model_adaptation, s.timing);
 }
 
 }  // namespace fjm

@@ -291,7 +291,9 @@ std::vector<std::string> every_controller_key() {
 
 ControllerParams parse_controller(const YAML::Node& node) {
   const std::vector<std::string> every = every_controller_key();
-  const Map m(node, "controller", every);
+  std::vector<std::string> allowed = every;
+  allowed.push_back("model_adaptation");  // issue 9: optional block (any method)
+  const Map m(node, "controller", allowed);
   ControllerParams c;
   const YAML::Node method = m.required("method");
   const LawSpec* law = find_law(to_string_value(method, m.key("method")));
@@ -343,6 +345,14 @@ ControllerParams parse_controller(const YAML::Node& node) {
         break;
       }
     }
+  }
+  // --- issue 9, model error: controller.model_adaptation (absent: the nominal model) ---
+  if (m.has("model_adaptation")) {
+    const Map a(m.required("model_adaptation"), m.key("model_adaptation"),
+                keys_of({}, model_adaptation_fields()));
+    ModelAdaptation ma;
+    read_fields(a, model_adaptation_fields(), ma);
+    c.model_adaptation = ma;
   }
   return c;
 }
@@ -471,6 +481,10 @@ std::string dump_body(const Scenario& s) {
           << (enforced && c.on_violation == ViolationPolicy::Abort ? "abort" : "monitor") << "\n";
         break;
     }
+  }
+  if (c.model_adaptation) {  // issue 9: omitted when absent (existing scenarios byte for byte)
+    o << "  model_adaptation:\n";
+    write_fields(o, model_adaptation_fields(), *c.model_adaptation, "    ");
   }
   return o.str();
 }

@@ -4,11 +4,13 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
 #include "fjm/error_trajectory.hpp"
 #include "fjm/fuzzy.hpp"
+#include "fjm/identifier.hpp"
 #include "fjm/laws.hpp"
 #include "fjm/plant.hpp"
 #include "fjm/reference.hpp"
@@ -67,9 +69,13 @@ class Controller {
   // other's storage, every sample of which it overwrites).
   void swap_learning(LearningTrajectory& other) { std::swap(learn_, other); }
   const ControlLaw& law() const { return *law_; }
+  // Issue 9: the model identifier (controller.model_adaptation), nullptr without it.
+  const ModelIdentifier* identifier() const { return ident_ ? &*ident_ : nullptr; }
 
  private:
   void record(int i);
+  // The iteration ends (tick n, abort or non-finite): the identifier's state into learn_.model.
+  void finish();
   // The cold path of step(): tick i had a non-finite number; ends the iteration (estimates held).
   TickOutput nonfinite(int i, const State& x, double u, TickOutput& out);
 
@@ -82,6 +88,9 @@ class Controller {
   std::unique_ptr<ControlLaw> law_;
   ReferenceStepper ref_steps_;
   ErrorTrajectory er_;
+  std::optional<ModelIdentifier> ident_;  // issue 9: controller.model_adaptation
+  int reanchor_tick_ = -1;                // issue 9: e_r rebuilt at this tick (-1: never)
+  double er_t0_ = 0;                      // e_r's time origin (t_r after a re-anchoring)
   int k_ = -1;
   int next_tick_ = 0;
   bool done_ = true;

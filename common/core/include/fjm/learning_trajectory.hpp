@@ -18,6 +18,9 @@ struct LearningTrajectory {
   int n = 0;  // last tick index; n + 1 samples
   std::vector<double> theta;
   std::vector<double> delta;
+  // Issue 9: the model identifier's state at the end of the iteration (a, b, P00, P01, P11;
+  // fjm/identifier.hpp), carried to the next iteration; empty without controller.model_adaptation.
+  std::vector<double> model;
 
   void resize(int n_ticks) {
     n = n_ticks;
@@ -29,7 +32,8 @@ struct LearningTrajectory {
   double* theta_at(int i) { return theta.data() + std::size_t(i) * kRules; }
 };
 
-// FNV-1a 64 over the bytes of theta then delta (IEEE doubles, host order): the controller and the
+// FNV-1a 64 over the bytes of theta then delta, then model if it is not empty (IEEE doubles,
+// host order; without model_adaptation the checksum is the one of before issue 9): the controller and the
 // learning memory both compute it on what they hold, so a commit confirms every bit was stored.
 // The only checksum of the project (LearningCommitted.checksum, iterations.checksum).
 std::uint64_t checksum(const LearningTrajectory& lt);

@@ -110,6 +110,20 @@ enum class Switching { Tanh, Sign };      // sw(v) = tanh(v/iota) (default) or s
 enum class DeltaLaw { Abs, Smooth };      // M1's (37): beta|s rho| (default) or beta s rho tanh(s rho/iota)
 enum class ViolationPolicy { Abort, Monitor };  // M1 default: abort; M2/M3: monitor only
 
+// --- issue 9, model error: controller.model_adaptation (optional block; absent = the contract) ---
+// Online identification of the controller-side model coefficients a = K/I and b = MgL/I
+// (fjm/identifier.hpp: a state-variable filter on x1, x1 - x3 and sin x1, then recursive least
+// squares), carried across iterations as learned state (LearningTrajectory::model), and used in
+// transform (10) instead of the nominal model's K/I, MgL/I; optionally e_r re-anchored once.
+struct ModelAdaptation {
+  double filter_bandwidth = 100;  // w [rad/s]: double pole of the state-variable filter
+  double prior_std = 0.3;         // relative std of the nominal a, b (RLS prior covariance)
+  double accel_noise = 0.05;      // sigma [rad/s^2]: std of the filtered-acceleration residual
+  double forgetting = 1.0;        // RLS forgetting factor per tick, in (0, 1]
+  double reanchor_time = 0.0;     // [s]: e_r rebuilt from e(t_r) at t_r (0: never, the contract)
+};
+// --- end issue 9, model error ---
+
 struct ControllerParams {
   Method method = Method::M1;
   double c1 = 0;
@@ -125,6 +139,7 @@ struct ControllerParams {
   // The values of the keys a law declares beyond the shared ones above (by key, e.g. "gamma");
   // read when the law is made, never per tick.
   std::map<std::string, double> law_values;
+  std::optional<ModelAdaptation> model_adaptation;  // issue 9: absent = the nominal model (contract)
 };
 
 struct Scenario {

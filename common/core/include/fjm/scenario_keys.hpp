@@ -69,6 +69,8 @@ const std::vector<Field<FlexibleJointParams>>& flexible_joint_fields();
 const std::vector<Field<PlantParams>>& plant_fields();
 // plant.initial_drift block (std, seed).
 const std::vector<Field<InitialDrift>>& drift_fields();
+// controller.model_adaptation block (issue 9, model error; fjm/identifier.hpp).
+const std::vector<Field<ModelAdaptation>>& model_adaptation_fields();
 // reference's keys before the terms sequence (offset).
 const std::vector<Field<ReferenceSpec>>& reference_fields();
 // the keys of one reference.terms[j].

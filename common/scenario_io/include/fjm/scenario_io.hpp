@@ -37,6 +37,13 @@
 //                                     method M3": so is any key only other laws declare)
 //     switching: tanh | sign          optional, default tanh (accepted for M2, which ignores it)
 //     delta_law: abs | smooth         optional, default abs (only M1 uses it)
+//     model_adaptation:               optional block (issue 9; default: none = the nominal
+//                                     model, the contract); fjm/identifier.hpp
+//       filter_bandwidth: number      optional, default 100 [rad/s]
+//       prior_std: number             optional, default 0.3 (relative)
+//       accel_noise: number           optional, default 0.05 [rad/s^2]
+//       forgetting: number            optional, default 1 (in (0, 1])
+//       reanchor_time: number         optional, default 0 [s] (0: never; else < Ts)
 //
 // Every key is declared once (fjm/scenario_keys.hpp for the sections, each law's file for its
 // keys); the parser, validate() and the canonical dump below all walk those declarations.
