@@ -168,9 +168,9 @@ TEST(Store, CreatesSchemaAndMeta) {
   SQLite::Database db(path, SQLite::OPEN_READONLY);
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='application'").getString(),
             "fjm-ailc");
-  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='schema_version'").getString(), "2");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='schema_version'").getString(), "3");
   EXPECT_EQ(db.execAndGet("PRAGMA journal_mode").getString(), "wal");
-  for (const char* t : {"meta", "runs", "iterations", "learning", "traces"})
+  for (const char* t : {"meta", "runs", "iterations", "learning", "traces", "model_state"})
     EXPECT_TRUE(db.tableExists(t)) << t;
 }
 
@@ -360,12 +360,12 @@ TEST(Store, RefusesANewerSchemaVersion) {
   { fjm::LearningStore store(path); }
   {
     SQLite::Database db(path, SQLite::OPEN_READWRITE);
-    db.exec("UPDATE meta SET value='3' WHERE key='schema_version'");
+    db.exec("UPDATE meta SET value='4' WHERE key='schema_version'");
   }
   EXPECT_EQ(message_of([&] { fjm::LearningStore s(path); }),
-            path + ": schema version 3 is newer than this fjm-ailc (2)");
+            path + ": schema version 4 is newer than this fjm-ailc (3)");
   EXPECT_EQ(message_of([&] { fjm::LearningStore s(path, true); }),
-            path + ": schema version 3 is newer than this fjm-ailc (2)");
+            path + ": schema version 4 is newer than this fjm-ailc (3)");
 }
 
 TEST(Store, ReadOnlyNeverModifiesTheFile) {
@@ -703,6 +703,7 @@ void expect_same(const Snapshot& a, const Snapshot& b) {
   for (const auto& [key, lt] : a.learning) {
     EXPECT_TRUE(same_bits(lt.theta, b.learning.at(key).theta)) << key.first << " " << key.second;
     EXPECT_TRUE(same_bits(lt.delta, b.learning.at(key).delta)) << key.first << " " << key.second;
+    EXPECT_TRUE(same_bits(lt.model, b.learning.at(key).model)) << key.first << " " << key.second;
   }
   for (const auto& [key, tr] : a.traces) {
     const auto& other = b.traces.at(key);
@@ -777,7 +778,7 @@ TEST(StoreSchema, OpeningAVersion1FileReadWriteUpgradesIt) {
   {
     fjm::LearningStore store(path);
     EXPECT_EQ(store.upgraded_from(), 1);
-    EXPECT_EQ(store.schema_version(), 2);
+    EXPECT_EQ(store.schema_version(), 3);
     const auto after = snapshot(store);
     expect_same(before, after);  // every run, iteration, learning sample and trace row
     EXPECT_EQ(store.integrity_check(), "ok");
@@ -804,20 +805,20 @@ TEST(StoreSchema, OpeningAVersion1FileReadWriteUpgradesIt) {
     EXPECT_EQ(store.iterations("after").at(0).trace_rows, 11);
     EXPECT_EQ(store.find_run("after")->created_by, fjm::LearningStore::software_version());
   }
-  EXPECT_EQ(meta_value(path, "schema_version"), "2");
+  EXPECT_EQ(meta_value(path, "schema_version"), "3");
   EXPECT_NE(meta_value(path, "upgraded_from_1").find(fjm::LearningStore::software_version()),
             std::string::npos);
-  // The same columns, in the same order, as a file created by version 2.
+  // The same columns, in the same order, as a file created by version 3.
   const std::string fresh = dir.file("fresh.db");
   { fjm::LearningStore s(fresh); }
-  for (const char* t : {"meta", "runs", "iterations", "learning", "traces"})
+  for (const char* t : {"meta", "runs", "iterations", "learning", "traces", "model_state"})
     EXPECT_EQ(columns_of(path, t), columns_of(fresh, t)) << t;
   // A second open does nothing.
   const std::string note = meta_value(path, "upgraded_from_1");
   {
     fjm::LearningStore again(path);
     EXPECT_FALSE(again.upgraded_from());
-    EXPECT_EQ(again.schema_version(), 2);
+    EXPECT_EQ(again.schema_version(), 3);
     EXPECT_EQ(again.integrity_check(), "ok");
   }
   EXPECT_EQ(meta_value(path, "upgraded_from_1"), note);
@@ -838,7 +839,7 @@ TEST(StoreSchema, AFailedUpgradeLeavesVersion1) {
     }
     const std::string bytes = read_bytes(path);
     const std::string msg = message_of([&] { fjm::LearningStore s(path); });
-    EXPECT_EQ(msg.rfind(path + ": upgrade from schema version 1 to 2 failed, the file is "
+    EXPECT_EQ(msg.rfind(path + ": upgrade from schema version 1 to 3 failed, the file is "
                                "unchanged (still version 1): ", 0), 0u) << msg;
     EXPECT_NE(msg.find("injected fault"), std::string::npos) << msg;
     EXPECT_EQ(read_bytes(path), bytes);
@@ -924,11 +925,12 @@ TEST(StoreOpenCheck, RefusesADamagedFileAndDoesNotWriteIt) {
     SQLite::Database db(path, SQLite::OPEN_READWRITE);
     db.exec("PRAGMA journal_mode=DELETE");  // the header then says rollback journal
   }
-  // Page 8 (a leaf of learning, well inside the file): its cell pointers scribbled.
+  // Page 9 (a leaf of learning, well inside the file; page 8 is the root of the empty
+  // model_state table since version 3): its cell pointers scribbled.
   std::string bytes = read_bytes(path);
   const std::size_t page = 4096;
   ASSERT_GT(bytes.size(), 20 * page);
-  for (std::size_t j = 8; j < 200; ++j) bytes[7 * page + j] = char(0x5a ^ j);
+  for (std::size_t j = 8; j < 200; ++j) bytes[8 * page + j] = char(0x5a ^ j);
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
   ASSERT_NE(integrity_of(path), "ok");
   for (bool ro : {false, true}) {
@@ -1054,13 +1056,13 @@ TEST(StoreOpenCheck, RefusesAMissingTableOrColumn) {
     db.exec("ALTER TABLE traces DROP COLUMN u_sat");
   }
   EXPECT_EQ(message_of([&] { fjm::LearningStore s(path); }),
-            path + ": not an fjm-ailc database of schema version 2 (table traces has no column u_sat)");
+            path + ": not an fjm-ailc database of schema version 3 (table traces has no column u_sat)");
   {
     SQLite::Database db(path, SQLite::OPEN_READWRITE);
     db.exec("DROP TABLE learning");
   }
   EXPECT_EQ(message_of([&] { fjm::LearningStore s(path, true); }),
-            path + ": not an fjm-ailc database of schema version 2 (no table learning)");
+            path + ": not an fjm-ailc database of schema version 3 (no table learning)");
 }
 
 // Nothing of an invalid iteration (a non-finite number, issue 10 defect 7) is committed.
@@ -1075,4 +1077,159 @@ TEST(StoreOpenCheck, RefusesToCommitAnInvalidIteration) {
                 .find("iteration 0: non-finite numbers from tick 7 (theta_hat NaN): the run is invalid"),
             std::string::npos);
   EXPECT_EQ(store.counts("r").iterations + store.counts("r").learning, 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Schema version 3 (issue 9): the learned model state (controller.model_adaptation).
+
+namespace {
+
+fjm::LearningTrajectory make_lt_with_model(int k, int n) {
+  fjm::LearningTrajectory lt = make_lt(k, n);
+  lt.model = {20.0 + k, -0.0, std::numeric_limits<double>::denorm_min(), 1.0 / 3.0, 1e300};
+  return lt;
+}
+
+// A version-2 file: what version 2 created (a v3 file without model_state, schema_version 2),
+// with one run of 3 iterations (no model state: version 2 had none).
+std::string make_v2_file(TempDir& dir, int n) {
+  const std::string path = dir.file("v2.db");
+  {
+    fjm::LearningStore store(path);
+    store.create_run(make_run("r", n));
+    for (int k = 0; k < 3; ++k)
+      store.commit_iteration("r", make_figures(k), make_lt(k, n), make_traces(n, 10), 0.1);
+  }
+  SQLite::Database db(path, SQLite::OPEN_READWRITE);
+  db.exec("DROP TABLE model_state");
+  db.exec("UPDATE meta SET value='2' WHERE key='schema_version'");
+  return path;
+}
+
+}  // namespace
+
+TEST(StoreV3, ModelStateRoundTripsBitExactAndIsInTheChecksum) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 200;
+  fjm::LearningStore store(path);
+  store.create_run(make_run("r", n));
+  const auto lt0 = make_lt_with_model(0, n);
+  const auto plain = make_lt(1, n);
+  store.commit_iteration("r", make_figures(0), lt0, {}, 0);
+  store.commit_iteration("r", make_figures(1), plain, {}, 0);
+  const auto back = store.load_learning("r", 0, 0.001);
+  EXPECT_TRUE(same_bits(back.model, lt0.model));
+  EXPECT_TRUE(same_bits(back.theta, lt0.theta));
+  EXPECT_EQ(*store.stored_checksum("r", 0), fjm::checksum(lt0));
+  // The model state changes the checksum; without one it is the checksum of before version 3.
+  fjm::LearningTrajectory no_model = lt0;
+  no_model.model.clear();
+  EXPECT_NE(fjm::checksum(lt0), fjm::checksum(no_model));
+  EXPECT_TRUE(store.load_learning("r", 1, 0.001).model.empty());
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM model_state WHERE run_id='r' AND iteration=0"), 5);
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM model_state WHERE iteration=1"), 0);
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM model_state WHERE typeof(value)='real'"), 5);
+  // A value changed behind the store's back: load_learning refuses it (checksum).
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("UPDATE model_state SET value = 21.5 WHERE idx = 0");
+  }
+  EXPECT_THROW(store.load_learning("r", 0, 0.001), std::runtime_error);
+  // A missing row too.
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("UPDATE model_state SET value = 20.0 WHERE idx = 0");
+    EXPECT_NO_THROW(store.load_learning("r", 0, 0.001));
+    db.exec("DELETE FROM model_state WHERE idx = 2");
+  }
+  EXPECT_THROW(store.load_learning("r", 0, 0.001), std::runtime_error);
+  // A non-finite model state is refused at commit, and nothing of the iteration is stored.
+  auto bad = make_lt_with_model(2, n);
+  bad.model[1] = kNaN;
+  EXPECT_THROW(store.commit_iteration("r", make_figures(2), bad, {}, 0), std::invalid_argument);
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM model_state WHERE iteration=2"), 0);
+}
+
+TEST(StoreV3, ArchiveMovesTheModelState) {
+  TempDir dir;
+  const std::string path = dir.file("m.db");
+  const int n = 50;
+  fjm::LearningStore store(path);
+  store.create_run(make_run("r", n));
+  store.commit_iteration("r", make_figures(0), make_lt_with_model(0, n), {}, 0);
+  const std::string old = store.archive_run("r");
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM model_state WHERE run_id='r'"), 0);
+  EXPECT_TRUE(same_bits(store.load_learning(old, 0, 0.001).model, make_lt_with_model(0, n).model));
+}
+
+// A version-2 file opened read-write: one transaction adds model_state; every row reads as
+// before; the file takes iterations with a model state; the columns are those of a new file.
+TEST(StoreV3, AVersion2FileUpgradesToVersion3) {
+  TempDir dir;
+  const int n = 100;
+  const std::string path = make_v2_file(dir, n);
+  Snapshot before;
+  {
+    fjm::LearningStore ro(path, true);  // read as it is: version 2, never written
+    EXPECT_EQ(ro.schema_version(), 2);
+    EXPECT_FALSE(ro.upgraded_from());
+    before = snapshot(ro);
+    EXPECT_TRUE(ro.load_learning("r", 2, 0.001).model.empty());
+  }
+  EXPECT_EQ(meta_value(path, "schema_version"), "2");
+  {
+    fjm::LearningStore store(path);
+    EXPECT_EQ(store.upgraded_from(), 2);
+    EXPECT_EQ(store.schema_version(), 3);
+    expect_same(before, snapshot(store));
+    EXPECT_EQ(store.integrity_check(), "ok");
+    store.commit_iteration("r", make_figures(3), make_lt_with_model(3, n), {}, 0);
+    EXPECT_TRUE(same_bits(store.load_learning("r", 3, 0.001).model, make_lt_with_model(3, n).model));
+  }
+  EXPECT_EQ(meta_value(path, "schema_version"), "3");
+  EXPECT_NE(meta_value(path, "upgraded_from_2").find(fjm::LearningStore::software_version()),
+            std::string::npos);
+  const std::string fresh = dir.file("fresh.db");
+  { fjm::LearningStore s(fresh); }
+  for (const char* t : {"meta", "runs", "iterations", "learning", "traces", "model_state"})
+    EXPECT_EQ(columns_of(path, t), columns_of(fresh, t)) << t;
+}
+
+// The version-1 fixture goes to version 3 in one step (both migrations, one transaction).
+TEST(StoreV3, TheVersion1FixtureUpgradesToVersion3) {
+  TempDir dir;
+  const std::string path = fixture_copy(dir);
+  {
+    fjm::LearningStore store(path);
+    EXPECT_EQ(store.upgraded_from(), 1);
+    EXPECT_EQ(store.schema_version(), 3);
+  }
+  EXPECT_TRUE(has_column(path, "model_state", "value"));
+  EXPECT_EQ(count_rows(path, "SELECT count(*) FROM model_state"), 0);
+}
+
+// A fault at the last step of the 2 -> 3 upgrade (the schema_version row): the file stays
+// version 2 byte for byte (no model_state table), and upgrades once the fault is gone.
+TEST(StoreV3, AFailedUpgradeLeavesVersion2) {
+  TempDir dir;
+  const std::string path = make_v2_file(dir, 50);
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("PRAGMA journal_mode=DELETE");
+    db.exec("CREATE TRIGGER fault BEFORE UPDATE ON meta BEGIN SELECT RAISE(ABORT, 'injected fault'); END");
+  }
+  const std::string msg = message_of([&] { fjm::LearningStore s(path); });
+  EXPECT_EQ(msg.rfind(path + ": upgrade from schema version 2 to 3 failed, the file is "
+                             "unchanged (still version 2): ", 0), 0u) << msg;
+  EXPECT_EQ(meta_value(path, "schema_version"), "2");
+  EXPECT_FALSE(has_column(path, "model_state", "value"));
+  EXPECT_EQ(integrity_of(path), "ok");
+  {
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("DROP TRIGGER fault");
+  }
+  fjm::LearningStore store(path);
+  EXPECT_EQ(store.upgraded_from(), 2);
+  EXPECT_EQ(store.iterations("r").size(), 3u);
 }

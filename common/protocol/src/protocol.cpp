@@ -76,6 +76,7 @@ std::vector<LearningChunk> to_chunks(const std::string& run_id, const LearningTr
     c.total_ticks(total);
     c.theta().assign(lt.theta_at(first), lt.theta_at(first) + std::size_t(count) * kRules);
     c.delta().assign(lt.delta.begin() + first, lt.delta.begin() + first + count);
+    c.model(lt.model);  // issue 9: every chunk carries the iteration's model state
     out.push_back(std::move(c));
   }
   return out;
@@ -105,6 +106,9 @@ std::string check_chunk(const LearningChunk& c, int total) {
   if (c.delta().size() != count)
     return "chunk sizes do not match its count: delta has " + num((long long)c.delta().size()) +
            " values, count " + num(c.count());
+  if (!c.model().empty() && c.model().size() != std::size_t(kModelStateDim))
+    return "model state has " + num((long long)c.model().size()) + " values, expected 0 or " +
+           num(kModelStateDim);
   if (!all_finite(c)) return "non-finite number in learning chunk";
   return {};
 }
@@ -118,6 +122,13 @@ ChunkAssembler::Added ChunkAssembler::add(const LearningChunk& c, std::string* w
   const std::size_t first = std::size_t(c.first_tick());
   const std::size_t count = std::size_t(c.count());
   if (have_[first]) return Added::Duplicate;
+  // Issue 9: every chunk of an iteration carries the same model state.
+  if (received_ == 0) {
+    lt_.model = c.model();
+  } else if (c.model() != lt_.model) {
+    if (why) *why = "model state differs from the iteration's other chunks";
+    return Added::Invalid;
+  }
   std::copy(c.theta().begin(), c.theta().end(), lt_.theta_at(c.first_tick()));
   std::copy(c.delta().begin(), c.delta().end(), lt_.delta.begin() + std::ptrdiff_t(first));
   for (std::size_t i = first; i < first + count; ++i) {
@@ -132,7 +143,8 @@ bool all_finite(const PlantState& s) {
 }
 bool all_finite(const ControlCommand& c) { return std::isfinite(c.u()); }
 bool all_finite(const LearningChunk& c) {
-  return finite_all(c.theta().data(), c.theta().size()) && finite_all(c.delta().data(), c.delta().size());
+  return finite_all(c.theta().data(), c.theta().size()) && finite_all(c.delta().data(), c.delta().size()) &&
+         finite_all(c.model().data(), c.model().size());
 }
 bool all_finite(const IterationSummary& s) {
   return std::isfinite(s.J()) && std::isfinite(s.max_abs_e1_after_Ts()) && std::isfinite(s.delta_T()) &&

@@ -67,6 +67,14 @@ CREATE TABLE iterations(
   trace_rows INTEGER,                 -- v2: trace rows stored with the iteration (upgrade: counted)
   PRIMARY KEY(run_id, iteration)
 );
+CREATE TABLE model_state(             -- v3: learned state beyond theta/delta (issue 9)
+  run_id TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  idx INTEGER NOT NULL,               -- 0..4
+  name TEXT NOT NULL,                 -- a, b, P00, P01, P11 (the model identifier's state)
+  value,                              -- no type: the double bit for bit
+  PRIMARY KEY(run_id, iteration, idx)
+) WITHOUT ROWID;
 )sql";
 
 // learning(run_id, iteration, tick, t, delta_hat, theta_1 .. theta_11): value columns of
@@ -282,6 +290,19 @@ UPDATE iterations SET trace_rows = (SELECT count(*) FROM traces tr
   WHERE tr.run_id = iterations.run_id AND tr.iteration = iterations.iteration);
 ALTER TABLE runs ADD COLUMN created_by TEXT;
 )sql"},
+    // Version 2 -> 3: the model_state table (issue 9: the model identifier's state carried
+    // across iterations; no rows for a run without controller.model_adaptation, so every
+    // existing run reads as before).
+    {2, R"sql(
+CREATE TABLE model_state(
+  run_id TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  idx INTEGER NOT NULL,
+  name TEXT NOT NULL,
+  value,
+  PRIMARY KEY(run_id, iteration, idx)
+) WITHOUT ROWID;
+)sql"},
 };
 static_assert(sizeof kMigrations / sizeof kMigrations[0] == kStoreSchemaVersion - 1,
               "one migration per schema version step");
@@ -456,7 +477,8 @@ void LearningStore::Impl::check_columns() {
     while (st.executeStep()) out.push_back(st.getColumn(0).getString());
     return out;
   };
-  for (const char* table : {"meta", "runs", "iterations", "learning", "traces"}) {
+  for (const char* table : {"meta", "runs", "iterations", "learning", "traces", "model_state"}) {
+    if (version < 3 && std::string(table) == "model_state") continue;  // added by v3
     const auto have = columns(db, table);
     if (have.empty())
       fail_open(StoreOpenError::NotDatabase, std::string("not an fjm-ailc database of schema version ") +
@@ -587,7 +609,7 @@ std::string LearningStore::archive_run(const std::string& run_id) {
     st.bind(3, run_id);
     st.exec();
   }
-  for (const char* table : {"iterations", "learning", "traces"}) {
+  for (const char* table : {"iterations", "learning", "traces", "model_state"}) {
     SQLite::Statement st(impl_->db,
                          std::string("UPDATE ") + table + " SET run_id=? WHERE run_id=?");
     st.bind(1, new_id);
@@ -668,6 +690,8 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
     if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite theta sample");
   for (double v : lt.delta)
     if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite delta sample");
+  for (double v : lt.model)
+    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite model state");
   const std::uint64_t sum = fjm::checksum(lt);
 
   auto& db = impl_->db;
@@ -716,6 +740,21 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
     int index = 3;
     for_each_tracking_field(r, [&](const char*, const auto& v) { bind_value(st, index++, v); });
     st.exec();
+  }
+  // v3: the learned model state (issue 9), when the controller has one.
+  if (!lt.model.empty()) {
+    static const char* const names[] = {"a", "b", "P00", "P01", "P11"};
+    SQLite::Statement sm(db, "INSERT INTO model_state(run_id, iteration, idx, name, value) "
+                             "VALUES(?,?,?,?,?)");
+    for (std::size_t j = 0; j < lt.model.size(); ++j) {
+      sm.reset();
+      sm.bind(1, run_id);
+      sm.bind(2, k);
+      sm.bind(3, static_cast<int>(j));
+      sm.bind(4, j < 5 ? names[j] : "x");
+      sm.bind(5, lt.model[j]);
+      sm.exec();
+    }
   }
   // The iteration row last: it is what makes the iteration count as committed.
   si.reset();
@@ -779,6 +818,17 @@ LearningTrajectory LearningStore::load_learning(const std::string& run_id, int i
   if (expect != n + 1)
     throw std::runtime_error(what + ": learning samples incomplete (" + std::to_string(expect) +
                              " of " + std::to_string(n + 1) + ")");
+  if (impl_->version >= 3) {  // v3: the learned model state, if the run has one
+    SQLite::Statement sm(impl_->db, "SELECT idx, value FROM model_state WHERE run_id=? AND "
+                                    "iteration=? ORDER BY idx");
+    sm.bind(1, run_id);
+    sm.bind(2, iteration);
+    while (sm.executeStep()) {
+      if (sm.getColumn(0).getInt() != int(lt.model.size()))
+        throw std::runtime_error(what + ": model state incomplete");
+      lt.model.push_back(get_real(sm.getColumn(1)));
+    }
+  }
   const std::uint64_t sum = fjm::checksum(lt);
   if (sum != *stored)
     throw std::runtime_error(what + ": learning samples do not match the stored checksum (" +

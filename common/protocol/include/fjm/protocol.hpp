@@ -20,6 +20,7 @@ constexpr int kChunkTicks = 500;
 constexpr int kChunkTheta = kChunkTicks * kRules;  // 5500
 constexpr int kChunkDelta = kChunkTicks;           // 500
 static_assert(kChunkTicks == CHUNK_TICKS && kRules == THETA_DIM, "fjm.idl and the chunk bound");
+static_assert(kModelStateDim <= MODEL_DIM, "fjm.idl: LearningChunk.model holds the model state");
 
 IterationSummary to_summary(const std::string& run_id, const IterationFigures& f, int ticks,
                             double wall_time_s);
@@ -37,12 +38,14 @@ std::vector<LearningChunk> to_chunks(const std::string& run_id, const LearningTr
 // The shape of a learning chunk of an iteration of `total_ticks` ticks (n + 1), every field
 // checked without overflow before anything is indexed or allocated: 0 < count <= kChunkTicks,
 // 0 <= first_tick < total_ticks, count <= total_ticks - first_tick, total_ticks as given,
-// theta.size() == count * kRules, delta.size() == count, every number finite. "" if it is
+// theta.size() == count * kRules, delta.size() == count, model.size() 0 or kModelStateDim
+// (issue 9), every number finite. "" if it is
 // well-formed, otherwise why not (the run id and iteration are not looked at).
 std::string check_chunk(const LearningChunk& c, int total_ticks);
 
 // Collects the chunks of one (run, iteration) in any order; duplicates are ignored. A chunk that
-// check_chunk refuses is Invalid and changes nothing.
+// check_chunk refuses, or whose model state differs from the first chunk's, is Invalid and
+// changes nothing.
 class ChunkAssembler {
  public:
   ChunkAssembler() = default;

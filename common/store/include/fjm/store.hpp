@@ -2,11 +2,11 @@
 // committed iteration). No DDS: the memory service (fjm-memory), fjm-sim --db and the history
 // tool (fjm-history) use it.
 //
-// Schema, version 2 (`sqlite3 FILE .schema` prints the same, with comments):
+// Schema, version 3 (`sqlite3 FILE .schema` prints the same, with comments):
 //
 //   meta(key TEXT PRIMARY KEY, value TEXT)
-//       rows: application = 'fjm-ailc', schema_version = '2';
-//             upgraded_from_1 = '<UTC time> by fjm-ailc <version>' in a file upgraded from v1
+//       rows: application = 'fjm-ailc', schema_version = '3';
+//             upgraded_from_N = '<UTC time> by fjm-ailc <version>' in a file upgraded from vN
 //   runs(run_id TEXT PRIMARY KEY,
 //        scenario_name TEXT, method TEXT,          -- 'M1' | 'M2' | 'M3'
 //        scenario_yaml TEXT,                       -- canonical scenario text (scenario_to_yaml)
@@ -23,6 +23,7 @@
 //        delta_T, theta_T_1 .. theta_T_11,
 //        samples INTEGER,                          -- learning samples stored (n + 1)
 //        checksum TEXT,                            -- 16 hex digits: FNV-1a 64 of theta then delta
+//                                                  -- (then the model_state values, v3, if any)
 //        wall_time_s REAL,                         -- the controller's wall time of the iteration
 //        commit_time_s REAL,                       -- this iteration's transaction up to its
 //                                                  -- COMMIT (the WAL write + fsync excluded)
@@ -39,8 +40,17 @@
 //        -- the (decimated) tracking error of the iteration, for plots; the columns after
 //        -- iteration are FJM_TRACKING_FIELDS (fjm/tracking_sample.hpp), in that order
 //
-// Version 1 (fjm-ailc up to commit 9b09b33; tests/fixtures/history_v1) is version 2 without
-// runs.created_by and iterations.trace_rows, with schema_version = '1'.
+//   model_state(run_id, iteration, idx INTEGER,   -- v3: learned state beyond theta and delta:
+//        name TEXT, value,                        -- the model identifier's a, b, P00, P01, P11
+//        PRIMARY KEY(run_id, iteration, idx))      -- (idx 0..4) at the end of the iteration,
+//        WITHOUT ROWID                             -- controller.model_adaptation only (issue 9);
+//                                                  -- the checksum covers them (after delta)
+//
+// Version 2 (fjm-ailc up to the model_adaptation option, issue 9) is version 3 without the
+// model_state table, with schema_version = '2'. Version 1 (fjm-ailc up to commit 9b09b33;
+// tests/fixtures/history_v1) is version 2 without runs.created_by and iterations.trace_rows,
+// with schema_version = '1'. The upgrade 2 -> 3 creates the empty model_state table (every
+// stored run had no model state); 1 -> 3 applies both steps in the same one transaction.
 //
 // Versions. A file of an older version opened read-write is upgraded to this version in ONE
 // transaction (the ALTER TABLEs, the filling of trace_rows from a count of the stored trace
@@ -75,7 +85,7 @@
 
 namespace fjm {
 
-inline constexpr int kStoreSchemaVersion = 2;
+inline constexpr int kStoreSchemaVersion = 3;
 
 // The value columns of a learning row after (run_id, iteration, tick, t): delta_hat, theta_1 ..
 // theta_11 (the store's table and fjm-history's CSV export).
