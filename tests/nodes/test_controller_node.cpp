@@ -1107,4 +1107,92 @@ TEST(ControllerNode, NonFiniteNumbersEndTheRunWithExit1AndCommitNothing) {
 }
 
 }  // namespace
+
+// --- issue 9: the learned model state (controller.model_adaptation) ------------------------------
+
+// The small scenario with a wrong nominal model (M 10% low) and a fast identifier (w = 2000 rad/s:
+// RLS from tick 25 on, inside the 50-tick trial).
+Scenario adapting_scenario() {
+  Scenario sc = small_scenario(3);
+  sc.model.M = 0.9 * sc.plant.M;
+  ModelAdaptation ma;
+  ma.filter_bandwidth = 2000;
+  sc.controller.model_adaptation = ma;
+  validate(sc);
+  return sc;
+}
+
+TEST(ControllerNode, ModelStateIsSentWithTheLearningAndCoveredByTheCommitChecksum) {
+  Rig r(adapting_scenario());
+  r.start_new_run();
+  r.begin();
+  r.run_trial();
+  r.node.on_timer(r.clock.now);
+  protocol::ChunkAssembler as("r", 0, r.n);
+  for (const auto& c : r.chunks.sent_) {
+    EXPECT_EQ(c.model().size(), std::size_t(kModelStateDim));
+    as.add(c);
+  }
+  ASSERT_TRUE(as.complete());
+  const auto& m = as.trajectory().model;
+  ASSERT_EQ(m.size(), std::size_t(kModelStateDim));
+  EXPECT_NE(m[1], r.sc.model.MgL_over_I());  // the identifier moved b from the nominal value
+  // A memory that lost the model state answers another checksum: the commit gate refuses it.
+  LearningTrajectory lost = as.trajectory();
+  lost.model.clear();
+  LearningCommitted c = r.commit_of_sent(0);
+  ASSERT_NE(c.checksum(), fjm::checksum(lost));
+  c.checksum(fjm::checksum(lost));
+  r.node.on_committed(c, r.clock.now);
+  EXPECT_TRUE(r.node.finished());
+  EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
+}
+
+TEST(ControllerNode, ResumeRestoresTheModelStateBitIdentically) {
+  const Scenario sc = adapting_scenario();
+  // In process: iterations 0 and 1 of one Controller.
+  Controller ctrl(sc);
+  PlantSimulator p(sc.plant, sc.timing.dt);
+  const int n = sc.timing.ticks();
+  auto run = [&](int k, const LearningTrajectory* prev) {
+    p.reset(initial_state_for_iteration(sc.plant, k));
+    ctrl.begin_iteration(k, prev);
+    for (int i = 0; i <= n; ++i) {
+      const TickOutput o = ctrl.step(i, p.state());
+      if (i < n) p.step(o.u);
+    }
+    return ctrl.figures();
+  };
+  run(0, nullptr);
+  const LearningTrajectory lt0 = ctrl.learning();
+  ASSERT_EQ(lt0.model.size(), std::size_t(kModelStateDim));
+  const IterationFigures want = run(1, &lt0);
+  const LearningTrajectory want_lt = ctrl.learning();
+  // Without the model state the next iteration differs (the test can fail).
+  LearningTrajectory no_model = lt0;
+  no_model.model.clear();
+  const IterationFigures other = run(1, &no_model);
+  EXPECT_NE(fjm::checksum(ctrl.learning()), fjm::checksum(want_lt));
+
+  // The node resumed after iteration 0 from the stored chunks.
+  Rig r(sc);
+  r.node.start(r.clock.now);
+  r.node.on_reply(r.reply(RESUME_RESUME, 0, 1), r.clock.now);
+  for (const auto& c : protocol::to_chunks("r", lt0)) r.node.on_restore(c, r.clock.now);
+  ASSERT_TRUE(r.node.resumed());
+  EXPECT_EQ(r.node.previous().model, lt0.model);
+  r.begin();
+  r.run_trial();
+  r.node.on_timer(r.clock.now);
+  const LearningCommitted c = r.commit_of_sent(1);
+  EXPECT_EQ(c.checksum(), fjm::checksum(want_lt));  // theta, delta and the model state
+  r.node.on_committed(c, r.clock.now);
+  const auto res = r.node.take_results();
+  ASSERT_EQ(res.size(), 1u);
+  EXPECT_EQ(res[0].J, want.J);
+  EXPECT_EQ(res[0].delta_T, want.delta_T);
+  EXPECT_EQ(res[0].theta_T, want.theta_T);
+  (void)other;
+}
+
 }  // namespace fjm::nodes

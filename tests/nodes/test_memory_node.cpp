@@ -922,6 +922,50 @@ TEST_F(MemoryNodeTest, FailedPublishIsLoggedNotFatal) {
   EXPECT_TRUE(one_commit().ok());
 }
 
+// ---- issue 9: the learned model state (controller.model_adaptation) ------------------------------
+
+TEST_F(MemoryNodeTest, ModelStateIsCommittedWithTheIterationAndRestoredOnResume) {
+  ASSERT_EQ(resume("m", yaml, hash).status(), RESUME_NEW_RUN);
+  LearningTrajectory lt0 = make_lt(0);
+  lt0.model = {18.5, 43.25, 1e-3, -0.0, 2.5e-4};
+  iteration("m", lt0);
+  const auto c = one_commit();
+  EXPECT_TRUE(c.ok()) << c.message().to_string();
+  EXPECT_EQ(c.checksum(), fjm::checksum(lt0));  // the model state is in the commit gate's checksum
+  LearningTrajectory without = lt0;
+  without.model.clear();
+  EXPECT_NE(c.checksum(), fjm::checksum(without));
+  EXPECT_TRUE(same_bits(store.load_learning("m", 0, 0.001).model, lt0.model));
+  const auto r = resume("m", yaml, hash);
+  ASSERT_EQ(r.status(), RESUME_RESUME);
+  fp::ChunkAssembler back("m", 0, kN);
+  for (const auto& ch : restore.take()) {
+    EXPECT_EQ(ch.model(), lt0.model);  // every restore chunk carries it
+    EXPECT_EQ(back.add(ch), fp::ChunkAssembler::Added::Ok);
+  }
+  ASSERT_TRUE(back.complete());
+  EXPECT_TRUE(same_bits(back.trajectory().model, lt0.model));
+  EXPECT_EQ(fjm::checksum(back.trajectory()), fjm::checksum(lt0));
+}
+
+TEST_F(MemoryNodeTest, ChunksWithDifferentModelStatesAreNotCommitted) {
+  ASSERT_EQ(resume("m", yaml, hash).status(), RESUME_NEW_RUN);
+  LearningTrajectory lt0 = make_lt(0);
+  lt0.model = {18.5, 43.25, 1e-3, 0.0, 2.5e-4};
+  auto cs = fp::to_chunks("m", lt0, kChunkTicks);
+  ASSERT_GE(cs.size(), 2u);
+  cs[1].model()[0] = 18.75;  // one chunk disagrees: refused, nothing committed
+  traces(trace("m", 0, kN));
+  summary("m", make_figures(0));
+  for (const auto& ch : cs) node->handle(ch, clock.now);
+  EXPECT_TRUE(committed.take().empty());
+  EXPECT_FALSE(store.stored_checksum("m", 0));
+  // A model state of the wrong size is refused by check_chunk.
+  LearningChunk bad = cs[0];
+  bad.model({1.0, 2.0});
+  EXPECT_NE(fp::check_chunk(bad, kN + 1).find("model state has 2 values"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace fjm::nodes
 
@@ -1014,4 +1058,5 @@ TEST(SerialWorker, TimerRunsAtTheDeadlineAndOnWake) {
 }
 
 }  // namespace
+
 }  // namespace fjm::app
