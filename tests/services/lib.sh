@@ -14,6 +14,12 @@ MEMORY=$FJM_BIN/memory/fjm-memory
 PLANT=$FJM_BIN/plant/fjm-plant
 CONTROLLER=$FJM_BIN/controller/fjm-controller
 SHORT=$FJM_SRC/deploy/scenarios/short_m1_T1.yaml
+# Issue 9: the short scenario with a wrong nominal model (M 2.5% low) and controller.model_adaptation
+# on (its learned model state goes through the memory like theta_hat).
+ADAPT=$T/short_m1_T1_adapt.yaml
+sed -e 's/^reference:/model: {M: 1.95, L: 1.0, K: 10.0, I: 0.5, J: 2.0, g: 9.8}\nreference:/' \
+  "$SHORT" >"$ADAPT"
+printf '  model_adaptation: {filter_bandwidth: 300.0, reanchor_time: 0.034}\n' >>"$ADAPT"
 
 cleanup() {
   local rc=$?
