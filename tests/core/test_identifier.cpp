@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -83,23 +84,146 @@ Experiment identify_open_loop(double M, double K, double seconds, double angle_r
   return {pp.K_over_I(), pp.MgL_over_I(), id.state()};
 }
 
-TEST(Identifier, ConvergesOpenLoopPerfectSensors) {
+// Mismatched plant (M +10%, K -10%) with perfect sensors: a, b to 1e-4.
+TEST(Identifier, ConvergesOnAMismatchedPlantPerfectSensors) {
   const Experiment e = identify_open_loop(2.2, 9.0, 6.0, 0, 0);
-  std::printf("a %.9g (true %.9g)  b %.9g (true %.9g)\n", e.est[0], e.a, e.est[1], e.b);
   EXPECT_NEAR(e.est[0], e.a, 1e-4 * e.a);
   EXPECT_NEAR(e.est[1], e.b, 1e-4 * e.b);
+  // Far from the nominal a0 = 20, b0 = 39.2: it did move.
+  EXPECT_GT(std::fabs(e.est[0] - 20.0), 1.5);
+  // The covariance stays symmetric positive definite.
+  EXPECT_GT(e.est[2], 0);
+  EXPECT_GT(e.est[4], 0);
+  EXPECT_GT(e.est[2] * e.est[4] - e.est[3] * e.est[3], 0);
 }
 
-TEST(Identifier, SimulatorCarriesTheModel) {
-  const fjm::Scenario sc = fjm::parse_scenario(scenario_text(2.2, 9.0, "  model_adaptation: {}\n", 6));
+// 20-bit angles (2 pi / 2^20) and N(0, 1e-4^2) on every component: a, b within 1%.
+TEST(Identifier, ConvergesWith20BitAnglesAndNoise) {
+  const Experiment e = identify_open_loop(2.2, 9.0, 6.0, 2 * M_PI / 1048576.0, 1e-4);
+  std::printf("20-bit + 1e-4 noise: a %.6g (true %.6g), b %.6g (true %.6g)\n", e.est[0], e.a,
+              e.est[1], e.b);
+  EXPECT_NEAR(e.est[0], e.a, 1e-2 * e.a);
+  EXPECT_NEAR(e.est[1], e.b, 1e-2 * e.b);
+}
+
+// K -10% alone and M +20% alone.
+TEST(Identifier, ConvergesOnOtherMismatches) {
+  for (auto [M, K] : {std::pair{2.0, 9.0}, std::pair{2.4, 10.0}, std::pair{1.7, 11.5}}) {
+    const Experiment e = identify_open_loop(M, K, 6.0, 0, 0);
+    EXPECT_NEAR(e.est[0], e.a, 1e-4 * e.a) << M << " " << K;
+    EXPECT_NEAR(e.est[1], e.b, 1e-4 * e.b) << M << " " << K;
+  }
+}
+
+// Before tick W = ceil(10 / (w dt)) nothing moves; the carried state is taken as it is.
+TEST(Identifier, WarmupAndCarriedState) {
+  ModelAdaptation p;
+  ModelIdentifier id(p, 20.0, 39.2, 2e-4);
+  EXPECT_EQ(id.warmup_ticks(), 500);
+  id.begin_iteration(nullptr);
+  for (int i = 0; i < 500; ++i) id.observe(i, 0.5 + 1e-3 * i, -0.9, std::sin(0.5 + 1e-3 * i));
+  EXPECT_EQ(id.a_hat(), 20.0);
+  EXPECT_EQ(id.b_hat(), 39.2);
+  const std::vector<double> carried = {18.0, 43.0, 1.0, 0.5, 2.0};
+  id.begin_iteration(&carried);
+  EXPECT_EQ(id.state(), carried);
+  // The clamp [x0 / 2, 2 x0] on the values the transform uses.
+  const std::vector<double> wild = {100.0, 1.0, 1.0, 0.0, 1.0};
+  id.begin_iteration(&wild);
+  EXPECT_EQ(id.a_used(), 40.0);
+  EXPECT_EQ(id.b_used(), 19.6);
+  // A prior: P0 = diag((p a0)^2, (p b0)^2) / s^2.
+  id.begin_iteration(nullptr);
+  EXPECT_DOUBLE_EQ(id.state()[2], 6.0 * 6.0 / 0.0025);
+  EXPECT_EQ(id.state()[3], 0.0);
+}
+
+TEST(ModelAdaptation, ScenarioBlockRoundTripsAndIsChecked) {
+  const std::string text = scenario_text(2.2, 9.0,
+      "  model_adaptation: {filter_bandwidth: 300, reanchor_time: 0.034}\n");
+  const fjm::Scenario sc = fjm::parse_scenario(text);
+  ASSERT_TRUE(sc.controller.model_adaptation);
+  EXPECT_EQ(sc.controller.model_adaptation->filter_bandwidth, 300.0);
+  EXPECT_EQ(sc.controller.model_adaptation->prior_std, 0.3);  // defaults
+  EXPECT_EQ(sc.controller.model_adaptation->forgetting, 1.0);
+  const std::string dump = fjm::scenario_to_yaml(sc);
+  EXPECT_NE(dump.find("  model_adaptation:\n    filter_bandwidth: 300.0\n"), std::string::npos) << dump;
+  EXPECT_EQ(fjm::scenario_to_yaml(fjm::parse_scenario(dump)), dump);
+  // Absent: not dumped (existing scenarios byte for byte).
+  const fjm::Scenario plain = fjm::parse_scenario(scenario_text(2.2, 9.0, ""));
+  EXPECT_FALSE(plain.controller.model_adaptation);
+  EXPECT_EQ(fjm::scenario_to_yaml(plain).find("model_adaptation"), std::string::npos);
+  auto error_of = [](const std::string& block) {
+    try {
+      fjm::parse_scenario(scenario_text(2.2, 9.0, block));
+    } catch (const fjm::ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of("  model_adaptation: {forgetting: 1.5}\n"),
+            "controller.model_adaptation.forgetting: must be in (0, 1] (got 1.5)");
+  EXPECT_EQ(error_of("  model_adaptation: {reanchor_time: 2}\n"),
+            "controller.model_adaptation.reanchor_time: must be 0 (never) or < Ts = 0.9 (got 2)");
+  EXPECT_EQ(error_of("  model_adaptation: {filter_bandwidth: -1}\n"),
+            "controller.model_adaptation.filter_bandwidth: must be > 0 (got -1)");
+  EXPECT_EQ(error_of("  model_adaptation: {filter_bandwidth: 5000}\n"),
+            "controller.model_adaptation.filter_bandwidth: filter_bandwidth * dt must be < 0.5 (got 1)");
+  EXPECT_EQ(error_of("  model_adaptation: {gain: 1}\n"), "controller.model_adaptation.gain: unknown key");
+}
+
+// In the closed loop on a mismatched plant (M +10%, K -10%): the model state is carried from
+// iteration to iteration and reaches the true a, b (even though the paper law aborts there).
+TEST(ModelAdaptation, SimulatorCarriesTheModelToTheTruth) {
+  const fjm::Scenario sc = fjm::parse_scenario(scenario_text(2.2, 9.0, "  model_adaptation: {}\n", 3));
   fjm::Simulator sim(sc);
   const double a = 9.0 / 0.5, b = 2.2 * 9.8 / 0.5;
-  for (int k = 0; k < 6; ++k) {
-    const fjm::IterationFigures f = sim.run_iteration(k);
+  std::vector<double> last;
+  for (int k = 0; k < 3; ++k) {
+    sim.run_iteration(k);
     const auto& m = sim.previous()->model;
     ASSERT_EQ(m.size(), 5u);
-    std::printf("k %d J %.4g abort %d  a %.6g (%.6g) b %.6g (%.6g)\n", k, f.J, f.abort_tick, m[0], a, m[1], b);
+    if (k > 0) EXPECT_NE(m, last);  // every iteration goes on learning
+    last = m;
   }
+  EXPECT_NEAR(last[0], a, 1e-3 * a);
+  EXPECT_NEAR(last[1], b, 1e-3 * b);
+}
+
+// With the exact model and re-anchoring at t_r: e_r restarts from e(t_r), so eps = 0 there
+// (all four components: s = 0); before t_r the run is the contract's.
+TEST(ModelAdaptation, ReanchoringZeroesEpsAtTr) {
+  const fjm::Scenario sc = fjm::parse_scenario(
+      scenario_text(2.0, 10.0, "  model_adaptation: {reanchor_time: 0.05}\n", 1, 1.0));
+  fjm::Scenario ref = sc;
+  ref.controller.model_adaptation.reset();
+  fjm::Controller c(sc), c0(ref);
+  fjm::PlantSimulator p(sc.plant, sc.timing.dt), p0(ref.plant, ref.timing.dt);
+  p.reset(sc.plant.initial_state);
+  p0.reset(ref.plant.initial_state);
+  c.begin_iteration(0, nullptr);
+  c0.begin_iteration(0, nullptr);
+  for (int i = 0; i <= 250; ++i) {
+    const auto o = c.step(i, p.state());
+    const auto o0 = c0.step(i, p0.state());
+    if (i < 250) EXPECT_EQ(o.sample.eps1, o0.sample.eps1) << i;  // the nominal model is exact
+    if (i == 250) {
+      EXPECT_EQ(o.sample.eps1, 0.0);
+      EXPECT_NEAR(o.sample.s, 0.0, 1e-12);  // e4 / 6 * 6 may differ by an ulp
+      EXPECT_EQ(o.sample.e_r, o.sample.e1);
+    }
+    p.step(o.u);
+    p0.step(o0.u);
+  }
+}
+
+// Default off: the Controller without the block is the contract (golden tests); with the block
+// and the exact model the first iteration's tick-0 e_r is the same (only later ticks differ).
+TEST(ModelAdaptation, DefaultHasNoModelState) {
+  const fjm::Scenario sc = fjm::parse_scenario(scenario_text(2.0, 10.0, "", 1, 1.0));
+  fjm::Simulator sim(sc);
+  sim.run_iteration(0);
+  EXPECT_TRUE(sim.previous()->model.empty());
 }
 
 }  // namespace
