@@ -165,7 +165,7 @@ expect 7 "$T/text.db: not an SQLite database" "$HIST" --db "$T/text.db" runs
 cp "$DB" "$T/newer.db"
 sqlite3 "$T/newer.db" "UPDATE meta SET value='99' WHERE key='schema_version'"
 NSHA=$(sha256sum "$T/newer.db")
-expect 8 "$T/newer.db: schema version 99 is newer than this fjm-ailc (2)" "$HIST" --db "$T/newer.db" runs
+expect 8 "$T/newer.db: schema version 99 is newer than this fjm-ailc (3)" "$HIST" --db "$T/newer.db" runs
 expect 8 "schema version 99 is newer" "$HIST" --db "$T/newer.db" export "$RUN" -k 0
 [ "$(sha256sum "$T/newer.db")" = "$NSHA" ] || fail "the newer-schema database was modified"
 expect 9 "no run 'nope' in $DB; runs: $RUN" "$HIST" --db "$DB" iterations nope

@@ -33,7 +33,7 @@ sums() { rsql "$1" "SELECT iteration || ' ' || checksum FROM iterations WHERE ru
 [ "$(wc -l <"$T/sim.jsonl")" -eq 3 ] || fail "expected 3 JSON lines from fjm-sim"
 "$SIM" "$SHORT" --json -q >"$T/plain.jsonl"
 cmp "$T/plain.jsonl" "$T/sim.jsonl" || fail "fjm-sim --db changed the JSON lines"
-[ "$(rsql "$DB" "SELECT value FROM meta WHERE key = 'schema_version'")" = 2 ] || fail "schema version"
+[ "$(rsql "$DB" "SELECT value FROM meta WHERE key = 'schema_version'")" = 3 ] || fail "schema version"
 [ "$(rsql "$DB" 'PRAGMA integrity_check')" = ok ] || fail "integrity_check"
 
 SHA=$(sha256sum "$DB" | cut -d' ' -f1)
@@ -124,8 +124,8 @@ cmp "$FIX/fixture.jsonl" "$T/v1.jsonl" || fail "v1: iterations --json != fixture
 # fjm-sim --db upgrades it, then records the same scenario: the learning checksums equal those the
 # distributed services stored for it (by the code of 9b09b33).
 "$SIM" "$FIX/fixture.yaml" --json --db "$V1" --run-id again >"$T/again.jsonl" 2>"$T/again.err" || fail "fjm-sim on v1"
-grep -q "upgraded from schema version 1 to 2" "$T/again.err" || fail "no upgrade message: $(cat "$T/again.err")"
-[ "$(rsql "$V1" "SELECT value FROM meta WHERE key = 'schema_version'")" = 2 ] || fail "not upgraded"
+grep -q "upgraded from schema version 1 to 3" "$T/again.err" || fail "no upgrade message: $(cat "$T/again.err")"
+[ "$(rsql "$V1" "SELECT value FROM meta WHERE key = 'schema_version'")" = 3 ] || fail "not upgraded"
 [ "$(rsql "$V1" 'PRAGMA integrity_check')" = ok ] || fail "upgraded v1: integrity_check"
 cmp "$FIX/fixture.jsonl" "$T/again.jsonl" || fail "fjm-sim fixture.yaml != fixture.jsonl"
 "$HIST" --db "$V1" iterations fixture --json | cmp - "$FIX/fixture.jsonl" || fail "upgraded: iterations --json != fixture.jsonl"
@@ -163,8 +163,8 @@ echo "text" >"$T/text.db"
 expect 7 "not an SQLite database" "$HIST" --db "$T/text.db" runs
 cp "$DB" "$T/newer.db"
 sqlite3 "$T/newer.db" "UPDATE meta SET value='99' WHERE key='schema_version'"
-expect 8 "schema version 99 is newer than this fjm-ailc (2)" "$HIST" --db "$T/newer.db" runs
-expect 8 "schema version 99 is newer than this fjm-ailc (2)" "$SIM" "$SHORT" -q --db "$T/newer.db"
+expect 8 "schema version 99 is newer than this fjm-ailc (3)" "$HIST" --db "$T/newer.db" runs
+expect 8 "schema version 99 is newer than this fjm-ailc (3)" "$SIM" "$SHORT" -q --db "$T/newer.db"
 expect 9 "no run 'nope' in $DB; runs: $RUN" "$HIST" --db "$DB" iterations nope
 expect 10 "run '$RUN' has iterations 0..2, not 9" "$HIST" --db "$DB" export "$RUN" -k 9
 expect 2 "--what" "$HIST" --db "$DB" export "$RUN" -k 0 --what neither
