@@ -186,8 +186,14 @@ TEST_F(TransportTest, LearningChunkSmallAndLarge) {
     EXPECT_TRUE(*got == c) << topic;
   }
   // The bound of the IDL (CHUNK_TICKS = 500): 500 ticks * 12 doubles = 48 kB, fragmented on the
-  // wire; one tick more is refused by the writer (the type is bounded).
-  const fjm::LearningChunk big = make_chunk(500);
+  // wire; one tick more is refused by the writer (the type is bounded). Both with the model
+  // state at its bound (MODEL_DIM = 8 doubles, issue 9): without it a 501-tick chunk fits in the
+  // slack the model sequence adds to the type's maximal size.
+  auto with_model = [](fjm::LearningChunk c) {
+    c.model(std::vector<double>(std::size_t(fjm::MODEL_DIM), 0.25));
+    return c;
+  };
+  const fjm::LearningChunk big = with_model(make_chunk(500));
   ft::Participant c{test_domain()};
   ft::Participant d{test_domain()};
   auto got = round_trip<fjm::LearningChunk, fjm::LearningChunkPubSubType>(
@@ -197,7 +203,7 @@ TEST_F(TransportTest, LearningChunkSmallAndLarge) {
   EXPECT_TRUE(*got == big);
   ft::Writer<fjm::LearningChunk, fjm::LearningChunkPubSubType> w(
       c, fjm::TOPIC_LEARNING_CHUNK, ft::qos_for_topic(fjm::TOPIC_LEARNING_CHUNK));
-  EXPECT_FALSE(w.write(make_chunk(501)));
+  EXPECT_FALSE(w.write(with_model(make_chunk(501))));
 }
 
 TEST_F(TransportTest, LearningCommitted) {
