@@ -10,6 +10,7 @@ add_library(fjm_core STATIC
   src/laws.cpp
   src/q_filter.cpp
   src/controller.cpp
+  src/identifier.cpp
   src/drift.cpp
   src/sensor.cpp
   src/simulator.cpp

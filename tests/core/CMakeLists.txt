@@ -7,6 +7,7 @@ add_executable(test_core
   test_nonfinite.cpp
   test_sensor.cpp
   test_lasting_learning.cpp
+  test_identifier.cpp
 )
 target_link_libraries(test_core PRIVATE fjm_core fjm_scenario_io nlohmann_json::nlohmann_json
   GTest::gtest_main GTest::gmock)

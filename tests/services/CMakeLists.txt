@@ -20,8 +20,10 @@ endforeach()
 # The identity and resume tests again with plant.measurement on (20-bit angles, velocity noise:
 # the plant service measures, the controller steps on the measured state), and with every
 # lasting-learning option on (README "Options beyond the paper"; iteration 0 aborts, so
-# on_abort: last_completed resumes from zero).
+# on_abort: last_completed resumes from zero), and with a wrong nominal model and
+# controller.model_adaptation on (the identifier's state is stored and restored with the learning).
 foreach(t lockstep_identity resume_after_kill)
   fjm_service_test(${t}_sensors ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_sensors.yaml)
   fjm_service_test(${t}_options ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_options.yaml)
+  fjm_service_test(${t}_adapt ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_adapt.yaml)
 endforeach()

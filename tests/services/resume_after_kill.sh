@@ -31,8 +31,17 @@ cols="iteration, tick, t, delta_hat, theta_1, theta_2, theta_3, theta_4, theta_5
 d=$(sql "$T/h.db" "SELECT COUNT(*) FROM (SELECT $cols FROM learning WHERE run_id = 'killed' EXCEPT SELECT $cols FROM learning WHERE run_id = 'ref')")
 n=$(sql "$T/h.db" "SELECT COUNT(*) FROM learning WHERE run_id = 'killed'")
 [ "$d" = 0 ] && [ "$n" = $((3 * 5001)) ] || fail "stored trajectories differ ($d of $n rows)"
+# With controller.model_adaptation (FJM_TEST_SCENARIO=short_m1_T1_adapt.yaml) the identifier's state
+# is restored from the memory: its stored rows and every checksum equal the uninterrupted run's.
+mcols="iteration, idx, name, value"
+md=$(sql "$T/h.db" "SELECT COUNT(*) FROM (SELECT $mcols FROM model_state WHERE run_id = 'killed' EXCEPT SELECT $mcols FROM model_state WHERE run_id = 'ref')")
+m=$(sql "$T/h.db" "SELECT COUNT(*) FROM model_state WHERE run_id = 'killed'")
+want=0; grep -q "^  model_adaptation:" "$SHORT" && want=15
+[ "$md" = 0 ] && [ "$m" = "$want" ] || fail "stored model state differs ($md of $m rows, expected $want)"
+sums=$(sql "$T/h.db" "SELECT COUNT(*) FROM iterations a JOIN iterations b ON a.iteration = b.iteration WHERE a.run_id = 'killed' AND b.run_id = 'ref' AND a.checksum = b.checksum")
+[ "$sums" = 3 ] || fail "checksums differ from the uninterrupted run ($sums of 3 equal)"
 # With plant.measurement (FJM_TEST_SCENARIO=short_m1_T1_sensors.yaml) the lines carry the true-state figures.
 if grep -q "^  measurement:" "$SHORT"; then
   [ "$(grep -c '"J_true": ' "$T/sim.jsonl")" -eq 3 ] || fail "no true-state figures with plant.measurement"
 fi
-echo "ok: resumed at iteration 1; JSON lines and all $n stored learning samples equal the uninterrupted run"
+echo "ok: resumed at iteration 1; JSON lines and all $n stored learning samples and $m model_state rows equal the uninterrupted run"

@@ -76,6 +76,8 @@ inline constexpr const char* kMeasurementVelocityKey = "velocity";
 // VelocitySource's names in order (the first is the default).
 const std::vector<const char*>& measurement_velocity_choices();
 // --- end of measurement ------------------------------------------------------------------------
+// controller.model_adaptation block (issue 9, model error; fjm/identifier.hpp).
+const std::vector<Field<ModelAdaptation>>& model_adaptation_fields();
 // reference's keys before the terms sequence (offset).
 const std::vector<Field<ReferenceSpec>>& reference_fields();
 // the keys of one reference.terms[j].
