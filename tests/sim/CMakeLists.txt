@@ -19,3 +19,7 @@ set_tests_properties(sim.bad_input PROPERTIES LABELS "history" TIMEOUT 300
 if(NOT FJM_BUILD_SERVICES)
   add_subdirectory(${CMAKE_SOURCE_DIR}/tests/memory ${CMAKE_CURRENT_BINARY_DIR}/memory)
 endif()
+# controller.on_abort: last_completed: fjm-sim --db resumed after aborted iterations.
+add_test(NAME sim.on_abort_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/on_abort_resume.sh)
+set_tests_properties(sim.on_abort_resume PROPERTIES LABELS "history" TIMEOUT 120
+                     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")
