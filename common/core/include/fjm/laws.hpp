@@ -81,11 +81,13 @@ class ControlLaw {
   const double* prev_theta(int i) const { return prev_ ? prev_->theta_at(i) : zeros_.data(); }
 
   // One Euler step of theta_hat from tick i to i + 1, g = eta s rho (M1) or eta s (M2), with the
-  // options beyond the paper (ControllerParams: learning_form, theta_leakage, theta_max). With
-  // every option at its default this is the paper's law, operation for operation:
-  //   mixed:  (1 - zeta) theta' = -zeta theta + zeta theta_prev(t) + g phi - sigma theta
-  //   direct: theta(t) = Q[theta_prev](t) + D(t), (1 - zeta) D' = -zeta D + g phi - sigma theta
-  //   then, theta_max = R > 0: theta <- theta R / ||theta||_2 when ||theta||_2 > R
+  // options beyond the paper (ControllerParams: learning_form, theta_leakage (sigma),
+  // theta_leakage_perp (sigma_p), theta_max (R)). With every option at its default this is the
+  // paper's law, operation for operation:
+  //   leak = sigma theta + sigma_p (theta - (theta.phi / phi.phi) phi)
+  //   mixed:  (1 - zeta) theta' = -zeta theta + zeta theta_prev(t) + g phi - leak
+  //   direct: theta(t) = Q[theta_prev](t) + D(t), (1 - zeta) D' = -zeta D + g phi - leak, D(0) = 0
+  //   then, R > 0: theta <- theta R / ||theta||_2 when ||theta||_2 > R (direct: D = theta - Q)
   void advance_theta(int i, double g, const Basis& phi, double dt) {
     const double z = p_.zeta;
     if (plain_theta_) {

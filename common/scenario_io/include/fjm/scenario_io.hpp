@@ -37,6 +37,13 @@
 //                                     method M3": so is any key only other laws declare)
 //     switching: tanh | sign          optional, default tanh (accepted for M2, which ignores it)
 //     delta_law: abs | smooth         optional, default abs (only M1 uses it)
+//     options beyond the paper (README "Options beyond the paper"; written by the dump only when
+//     not at their default, so that scenarios without them keep their dump and hash):
+//     on_abort: hold | last_completed optional, default hold (every method)
+//     delta_max: number >= 0          optional, default 0 = no bound (M1, M2, M3)
+//     theta_max, theta_leakage, theta_leakage_perp: number >= 0   optional, default 0 (M1, M2)
+//     learning_form: mixed | direct   optional, default mixed (M1, M2)
+//     q_filter_tau: number > 0        optional, default 0.01 (M1, M2; used by direct)
 //
 // Every key is declared once (fjm/scenario_keys.hpp for the sections, each law's file for its
 // keys); the parser, validate() and the canonical dump below all walk those declarations.
