@@ -210,7 +210,8 @@ KeyInfo ScenarioTemplate::resolve(const std::string& key) const {
   YAML::Node cur;
   cur.reset(root);
   std::string path;
-  for (const Segment& s : segs) {
+  for (std::size_t at = 0; at < segs.size(); ++at) {
+    const Segment& s = segs[at];
     if (!cur.IsMap())
       throw SweepError(key + ": " + path + " is " + (cur.IsSequence() ? "a list" : "a number") +
                        ", not a section");
@@ -231,7 +232,8 @@ KeyInfo ScenarioTemplate::resolve(const std::string& key) const {
         }
         return std::nullopt;
       };
-      const bool indexed = std::any_of(segs.begin(), segs.end(),
+      // A list element that is not there cannot be made (only mapping entries are).
+      const bool indexed = std::any_of(segs.begin() + std::ptrdiff_t(at), segs.end(),
                                        [](const Segment& g) { return !g.index.empty(); });
       std::optional<ScenarioError> e;
       try {
