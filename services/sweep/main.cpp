@@ -72,18 +72,17 @@ int run(const Options& o) {
   // Every case is made and validated before anything runs.
   sw::Plan plan;
   try {
+    std::vector<sw::Axis> axes;
+    for (const std::string& v : o.vary) axes.push_back(sw::parse_vary(v, tmpl));
     if (o.random > 0) {
-      if (!o.vary.empty()) throw sw::SweepError("--vary and --random exclude each other");
       std::vector<sw::Spread> spreads;
       for (const std::string& s : o.spread)
         for (sw::Spread& x : sw::parse_spread(s, tmpl)) spreads.push_back(std::move(x));
-      plan = sw::random_plan(tmpl, spreads, o.random, o.seed);
+      plan = sw::random_plan(tmpl, spreads, o.random, o.seed, axes);
     } else {
       if (!o.spread.empty()) throw sw::SweepError("--spread needs --random N");
       if (o.vary.empty())
         throw sw::SweepError("nothing to vary: give --vary KEY=SPEC or --random N --spread KEY=W%");
-      std::vector<sw::Axis> axes;
-      for (const std::string& v : o.vary) axes.push_back(sw::parse_vary(v, tmpl));
       plan = sw::grid_plan(tmpl, axes);
     }
   } catch (const sw::SweepError& e) {
@@ -218,7 +217,9 @@ int main(int argc, char** argv) {
                  "--vary fastest)")
       ->allow_extra_args(false)
       ->take_all();
-  app.add_option("--random", o.random, "N Monte Carlo cases (with --spread)")
+  app.add_option("--random", o.random,
+                 "N Monte Carlo cases (with --spread); with --vary: N at every grid point, the "
+                 "same N draws at each (common random numbers)")
       ->check(CLI::Range(1, sw::kMaxCases));
   app.add_option("--spread", o.spread,
                  "KEY[,KEY...]=W%: uniform within base * (1 +- W/100); KEY[,KEY...]=W: "
@@ -251,6 +252,7 @@ int main(int argc, char** argv) {
                  "  fjm-sweep BASE.yaml --vary plant.M=-10%:+10%:5 --vary plant.K=-10%:+10%:5 --plot mk.png\n"
                  "  fjm-sweep BASE.yaml --vary controller.kc=0.05,0.07,0.1 --iterations 20\n"
                  "  fjm-sweep BASE.yaml --random 50 --spread plant.M,plant.K,plant.I=15% --seed 7 --csv mc.csv\n"
+                 "  fjm-sweep BASE.yaml --vary controller.kc=0.05,0.07 --random 20 --spread plant.M=5%\n"
                  "  fjm-sweep BASE.yaml --list-keys\n"
                  "Numbers in the CSV are the shortest decimals that read back as the same double\n"
                  "(fjm-sim --json's digits). Exit 0 when every case ran (aborted iterations are\n"

@@ -146,7 +146,7 @@ bad "--spread needs --random N" --spread plant.M=5%
 bad "--random needs --spread" --random 3
 bad "--spread plant.M=0%: the width must be > 0" --random 3 --spread plant.M=0%
 bad "nothing to vary" --iterations 1
-bad "--vary and --random exclude each other" --vary plant.M=1:2:3 --random 2 --spread plant.K=1%
+bad "--spread plant.M: the key is given twice (or also in --vary)" --vary plant.M=1.9,2.0 --random 2 --spread plant.M=1%
 bad "--random: Value 0 not in range" --random 0 --spread plant.K=1%
 echo "ok: bad keys, ranges and cases: one line, exit 2, nothing run"
 

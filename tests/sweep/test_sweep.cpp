@@ -430,3 +430,28 @@ TEST(SweepKeys, AnOptionalKeyTheBaseLeavesOutTakesAbsoluteValues) {
   EXPECT_EQ(error_of([&] { t.resolve("plant.initial_drift.std[0]"); }),
             "plant.initial_drift: not in the base scenario (write it in the base file to vary it)");
 }
+
+TEST(SweepPlan, GridTimesRandomDrawsTheSamePlantsAtEveryGridPoint) {
+  const sw::ScenarioTemplate t(short_scenario());
+  const std::vector<sw::Spread> sp = sw::parse_spread("plant.M,plant.K=10%", t);
+  const sw::Plan alone = sw::random_plan(t, sp, 4, 9);
+  const sw::Plan p = sw::random_plan(t, sp, 4, 9, {sw::parse_vary("controller.kc=0.05,0.07,0.09", t)});
+  ASSERT_EQ(p.cases.size(), 12u);
+  EXPECT_TRUE(p.random);
+  ASSERT_EQ(p.keys.size(), 3u);
+  EXPECT_EQ(p.keys[0].key, "controller.kc");
+  EXPECT_EQ(p.keys[2].key, "plant.K");
+  const double kc[] = {0.05, 0.07, 0.09};
+  for (int g = 0; g < 3; ++g)
+    for (int r = 0; r < 4; ++r) {
+      const sw::Case& c = p.cases[std::size_t(g * 4 + r)];
+      EXPECT_EQ(c.id, g * 4 + r);
+      EXPECT_EQ(c.values[0], kc[g]);
+      EXPECT_EQ(c.values[1], alone.cases[std::size_t(r)].values[0]);  // draw r: (seed, r) only
+      EXPECT_EQ(c.values[2], alone.cases[std::size_t(r)].values[1]);
+      EXPECT_EQ(*c.scenario.controller.kc, kc[g]);
+      EXPECT_EQ(c.scenario.plant.M, c.values[1]);
+    }
+  EXPECT_EQ(error_of([&] { sw::random_plan(t, sp, 4, 9, {sw::parse_vary("plant.M=1.9,2.0", t)}); }),
+            "--spread plant.M: the key is given twice (or also in --vary)");
+}

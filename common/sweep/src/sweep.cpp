@@ -419,11 +419,12 @@ double uniform01(std::uint64_t seed, int case_id, int key_index) {
   return double(splitmix64(st) >> 11) * 0x1.0p-53;
 }
 
-Plan grid_plan(const ScenarioTemplate& t, const std::vector<Axis>& axes) {
-  Plan p;
-  p.base_name = t.base().name;
+namespace {
+
+// The grid's keys into p (keys, axis, shape) and its points' values (last axis fastest).
+std::vector<std::vector<double>> grid_points(Plan& p, const std::vector<Axis>& axes,
+                                             std::set<std::string>& seen) {
   long total = 1;
-  std::set<std::string> seen;
   for (std::size_t ai = 0; ai < axes.size(); ++ai) {
     const Axis& a = axes[ai];
     for (const KeyInfo& k : a.keys) {
@@ -437,6 +438,7 @@ Plan grid_plan(const ScenarioTemplate& t, const std::vector<Axis>& axes) {
     if (total > kMaxCases)
       throw SweepError("the grid has more than " + std::to_string(kMaxCases) + " cases");
   }
+  std::vector<std::vector<double>> points;
   for (long id = 0; id < total; ++id) {
     std::vector<std::size_t> step(axes.size());
     long rest = id;
@@ -448,13 +450,25 @@ Plan grid_plan(const ScenarioTemplate& t, const std::vector<Axis>& axes) {
     std::vector<double> v;
     for (std::size_t j = 0; j < axes.size(); ++j)
       for (double x : axes[j].values[step[j]]) v.push_back(x);
-    p.cases.push_back(make_case(t, p.keys, int(id), std::move(v)));
+    points.push_back(std::move(v));
   }
+  return points;
+}
+
+}  // namespace
+
+Plan grid_plan(const ScenarioTemplate& t, const std::vector<Axis>& axes) {
+  Plan p;
+  p.base_name = t.base().name;
+  std::set<std::string> seen;
+  const std::vector<std::vector<double>> points = grid_points(p, axes, seen);
+  for (std::size_t id = 0; id < points.size(); ++id)
+    p.cases.push_back(make_case(t, p.keys, int(id), points[id]));
   return p;
 }
 
 Plan random_plan(const ScenarioTemplate& t, const std::vector<Spread>& spreads, int n,
-                 std::uint64_t seed) {
+                 std::uint64_t seed, const std::vector<Axis>& axes) {
   if (n < 1 || n > kMaxCases)
     throw SweepError("--random " + std::to_string(n) + ": the number of cases must be in 1.." +
                      std::to_string(kMaxCases));
@@ -463,20 +477,33 @@ Plan random_plan(const ScenarioTemplate& t, const std::vector<Spread>& spreads, 
   p.base_name = t.base().name;
   p.random = true;
   std::set<std::string> seen;
+  const std::vector<std::vector<double>> points = grid_points(p, axes, seen);
+  if (long(points.size()) * long(n) > kMaxCases)
+    throw SweepError(std::to_string(points.size()) + " grid points x " + std::to_string(n) +
+                     " random cases: more than " + std::to_string(kMaxCases) + " cases");
   for (const Spread& s : spreads) {
     if (!seen.insert(s.key.key).second)
-      throw SweepError("--spread " + s.key.key + ": the key is given twice");
+      throw SweepError("--spread " + s.key.key + ": the key is given twice" +
+                       (p.axis.empty() ? "" : " (or also in --vary)"));
     p.keys.push_back(s.key);
   }
-  for (int id = 0; id < n; ++id) {
+  // Draw r is the same at every grid point (common random numbers).
+  std::vector<std::vector<double>> draws;
+  for (int r = 0; r < n; ++r) {
     std::vector<double> v;
     for (std::size_t j = 0; j < spreads.size(); ++j) {
       const Spread& s = spreads[j];
-      const double r = 2.0 * uniform01(seed, id, int(j)) - 1.0;  // [-1, 1)
-      v.push_back(s.relative ? s.key.base * (1.0 + s.width / 100.0 * r) : s.key.base + s.width * r);
+      const double u = 2.0 * uniform01(seed, r, int(j)) - 1.0;  // [-1, 1)
+      v.push_back(s.relative ? s.key.base * (1.0 + s.width / 100.0 * u) : s.key.base + s.width * u);
     }
-    p.cases.push_back(make_case(t, p.keys, id, std::move(v)));
+    draws.push_back(std::move(v));
   }
+  for (std::size_t g = 0; g < points.size(); ++g)
+    for (int r = 0; r < n; ++r) {
+      std::vector<double> v = points[g];
+      v.insert(v.end(), draws[std::size_t(r)].begin(), draws[std::size_t(r)].end());
+      p.cases.push_back(make_case(t, p.keys, int(g) * n + r, std::move(v)));
+    }
   return p;
 }
 

@@ -111,7 +111,7 @@ struct Case {
 
 struct Plan {
   std::vector<KeyInfo> keys;  // every varied key (linked keys each)
-  std::vector<int> axis;      // grid: the axis of each key
+  std::vector<int> axis;      // grid: the axis of each grid key (the spread keys follow them)
   std::vector<Case> cases;
   bool random = false;
   std::vector<int> shape;  // grid: the number of steps of each axis (case id: last axis fastest)
@@ -124,9 +124,11 @@ constexpr int kMaxCases = 100000;
 // validated; the first one refused throws SweepError "case 3 (plant.M=-1, plant.K=10):
 // plant.M: must be > 0 (got -1)".
 Plan grid_plan(const ScenarioTemplate& t, const std::vector<Axis>& axes);
-// n cases, each key drawn uniformly within its spread (uniform01(seed, case, key index)).
+// n cases, each key drawn uniformly within its spread (uniform01(seed, r, key index) for draw
+// r). With axes: n cases at every grid point, draw r the same at each (common random numbers),
+// case id = grid point * n + r; keys: the grid's, then the spreads'.
 Plan random_plan(const ScenarioTemplate& t, const std::vector<Spread>& spreads, int n,
-                 std::uint64_t seed);
+                 std::uint64_t seed, const std::vector<Axis>& axes = {});
 
 struct CaseResult {
   std::vector<IterationFigures> figures;  // iterations 0.. (the last one invalid if invalid)
