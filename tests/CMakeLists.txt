@@ -1,12 +1,20 @@
 find_package(GTest REQUIRED)
-# The tests that run on a fixed DDS domain take it from this base: services base..base+9,
-# security base+10..base+19, soak base+20..base+29, history base+30 (Fast DDS allows ids up to
-# 232). Two checkouts can run their suites at once on one host with different bases
-# (e.g. -DFJM_TEST_DOMAIN_BASE=140); the other tests pick their domain from their pid.
+# The tests that run on a fixed DDS domain take the next free id with fjm_test_domain(VAR), from
+# FJM_TEST_DOMAIN_BASE on (200, 201, ... in the order the tests are declared). Two checkouts can run
+# their suites at once on one host with different bases (e.g. -DFJM_TEST_DOMAIN_BASE=140); the
+# other DDS tests pick their domain from their pid (memory 20..59, monitor 60..99, transport
+# 100..199). Ids stop at 230 (Fast DDS allows 232; Cyclone 0.10 refuses a governance naming 231).
 set(FJM_TEST_DOMAIN_BASE 200 CACHE STRING "first DDS domain id of the fixed-domain tests")
-if(FJM_TEST_DOMAIN_BASE GREATER 202 OR FJM_TEST_DOMAIN_BASE LESS 0)
-  message(FATAL_ERROR "FJM_TEST_DOMAIN_BASE must be 0..202 (got ${FJM_TEST_DOMAIN_BASE})")
-endif()
+set_property(GLOBAL PROPERTY FJM_NEXT_TEST_DOMAIN ${FJM_TEST_DOMAIN_BASE})
+function(fjm_test_domain var)
+  get_property(d GLOBAL PROPERTY FJM_NEXT_TEST_DOMAIN)
+  if(d GREATER 230 OR d LESS 0)
+    message(FATAL_ERROR "fixed-domain tests: id ${d} is out of 0..230 (FJM_TEST_DOMAIN_BASE ${FJM_TEST_DOMAIN_BASE})")
+  endif()
+  math(EXPR next "${d} + 1")
+  set_property(GLOBAL PROPERTY FJM_NEXT_TEST_DOMAIN ${next})
+  set(${var} ${d} PARENT_SCOPE)
+endfunction()
 include(GoogleTest)
 add_subdirectory(core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/CMakeLists.txt)
@@ -21,6 +29,7 @@ if(FJM_BUILD_SERVICES)
   add_subdirectory(memory)
   add_subdirectory(history)
   add_subdirectory(netns)
+  add_subdirectory(security)
 endif()
 add_subdirectory(container)
 add_subdirectory(sim)

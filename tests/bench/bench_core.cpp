@@ -50,6 +50,19 @@ BENCHMARK_CAPTURE(BM_Tick, M1, fjm::Method::M1)->Unit(benchmark::kMillisecond)->
 BENCHMARK_CAPTURE(BM_Tick, M2, fjm::Method::M2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Tick, M3, fjm::Method::M3)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// Runs the paper's 7 iterations of s in a loop; ns_per_tick compares directly with BM_Tick/M1.
+void time_iterations(benchmark::State& state, const fjm::Scenario& s) {
+  fjm::Simulator sim(s);
+  int k = 0;
+  const int ticks = s.timing.ticks() + 1;
+  for (auto _ : state) {
+    auto f = sim.run_iteration(k++ % 7);
+    benchmark::DoNotOptimize(f);
+  }
+  state.counters["ns_per_tick"] = benchmark::Counter(
+      ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 // M1 with plant.measurement (20-bit angles, velocity noise 1e-4 rad/s): the sensor model's cost
 // is the difference to BM_Tick/M1 (the same run, same binary).
 void BM_TickSensors(benchmark::State& state, fjm::VelocitySource v) {
@@ -60,15 +73,7 @@ void BM_TickSensors(benchmark::State& state, fjm::VelocitySource v) {
   m.seed = 1;
   m.velocity = v;
   s.plant.measurement = m;
-  fjm::Simulator sim(s);
-  int k = 0;
-  const int ticks = s.timing.ticks() + 1;
-  for (auto _ : state) {
-    auto f = sim.run_iteration(k++ % 7);
-    benchmark::DoNotOptimize(f);
-  }
-  state.counters["ns_per_tick"] = benchmark::Counter(
-      ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  time_iterations(state, s);
 }
 BENCHMARK_CAPTURE(BM_TickSensors, M1_measured, fjm::VelocitySource::Measured)
     ->Unit(benchmark::kMillisecond)->MinTime(2.0);
@@ -90,6 +95,27 @@ void BM_Sensor(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Sensor);
+
+// M1 with the lasting-learning options (README "Options beyond the paper"): `bounds` (delta_max,
+// theta_max, theta_leakage_perp on the paper's mixed law) and `robust` (the recommended settings
+// of deploy/scenarios/robust_m1.yaml: direct form with its Q filter, fuzzy_width 0.3, the bounds,
+// on_abort last_completed). Same task as BM_Tick/M1: ns_per_tick compares directly.
+void BM_TickOptions(benchmark::State& state, bool direct) {
+  fjm::Scenario s = paper(fjm::Method::M1);
+  auto& c = s.controller;
+  c.delta_max = 20;
+  c.theta_max = 50;
+  c.theta_leakage_perp = 1.0;
+  if (direct) {
+    c.learning_form = fjm::LearningForm::Direct;
+    c.q_filter_tau = 0.01;
+    c.fuzzy_width = 0.3;
+    c.on_abort = fjm::OnAbort::LastCompleted;
+  }
+  time_iterations(state, s);
+}
+BENCHMARK_CAPTURE(BM_TickOptions, M1_bounds, false)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_TickOptions, M1_robust, true)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_Basis(benchmark::State& state, bool fast) {
   const fjm::FuzzyBasis b;

@@ -1,7 +1,7 @@
 # fjm-history against a database made by a real distributed run (three processes over DDS on
-# this host, domain FJM_TEST_DOMAIN_BASE + 30, 230 by default): JSON identity, CSV export, figures, bad databases, read-only.
+# this host, its own fixed domain: fjm_test_domain): JSON identity, CSV export, figures, bad databases, read-only.
 find_program(SQLITE3 sqlite3 REQUIRED)
-math(EXPR history_domain "${FJM_TEST_DOMAIN_BASE} + 30")
+fjm_test_domain(history_domain)
 add_test(NAME history.distributed_db COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/history_db.sh)
 set_tests_properties(history.distributed_db PROPERTIES
   LABELS "history;dds"

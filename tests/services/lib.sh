@@ -13,8 +13,8 @@ SIM=$FJM_BIN/sim/fjm-sim
 MEMORY=$FJM_BIN/memory/fjm-memory
 PLANT=$FJM_BIN/plant/fjm-plant
 CONTROLLER=$FJM_BIN/controller/fjm-controller
-# FJM_TEST_SCENARIO: the same test on another 3-iteration T = 1 s scenario (CMake runs
-# lockstep_identity and resume_after_kill again with plant.measurement on).
+# FJM_TEST_SCENARIO: the same test on another short scenario (CMake runs lockstep_identity and
+# resume_after_kill again with plant.measurement on, and with the lasting-learning options on).
 SHORT=${FJM_TEST_SCENARIO:-$FJM_SRC/deploy/scenarios/short_m1_T1.yaml}
 
 cleanup() {
