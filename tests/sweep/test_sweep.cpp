@@ -455,3 +455,15 @@ TEST(SweepPlan, GridTimesRandomDrawsTheSamePlantsAtEveryGridPoint) {
   EXPECT_EQ(error_of([&] { sw::random_plan(t, sp, 4, 9, {sw::parse_vary("plant.M=1.9,2.0", t)}); }),
             "--spread plant.M: the key is given twice (or also in --vary)");
 }
+
+TEST(SweepKeys, OptionsDumpedOnlyAwayFromTheirDefaultAreStillKeys) {
+  // The lasting-learning options are left out of the dump at their defaults.
+  const sw::ScenarioTemplate t(short_scenario());
+  const sw::KeyInfo d = t.resolve("controller.delta_max");
+  EXPECT_FALSE(d.in_base);
+  EXPECT_FALSE(d.integer);
+  const sw::Plan p = sw::grid_plan(t, {sw::parse_vary("controller.delta_max=10,20", t)});
+  EXPECT_EQ(p.cases[1].scenario.controller.delta_max, 20.0);
+  EXPECT_EQ(error_of([&] { t.resolve("controller.learning_form"); }),
+            "controller.learning_form: not a number (unknown learning_form 'x' (expected mixed or direct))");
+}

@@ -235,9 +235,11 @@ KeyInfo ScenarioTemplate::resolve(const std::string& key) const {
       // A list element that is not there cannot be made (only mapping entries are).
       const bool indexed = std::any_of(segs.begin() + std::ptrdiff_t(at), segs.end(),
                                        [](const Segment& g) { return !g.index.empty(); });
+      // A value that is no number: a number key says "expected a number" (or an integer), any
+      // other key something else; unknown and unused keys are refused whatever the value.
       std::optional<ScenarioError> e;
       try {
-        e = probe("1");
+        e = probe("x");
       } catch (const std::exception&) {
         throw SweepError(here + ": " + reason);
       }
@@ -247,12 +249,13 @@ KeyInfo ScenarioTemplate::resolve(const std::string& key) const {
         reason = "unknown scenario key (fjm-sweep BASE --list-keys lists them)";
       else if (prefix && w.find("not used by method") != std::string::npos)
         reason = w.substr(e->key().size() + 2);
-      else if (!indexed && (!e || (e->key() == key && w.find("missing required key") == std::string::npos))) {
-        // Accepted on its own (or refused for its value only): absolute values can be given.
-        const std::optional<ScenarioError> half = probe("0.5");
-        const bool integer = half && half->key() == key &&
-                             std::string(half->what()).find("integer") != std::string::npos;
-        return KeyInfo{key, std::numeric_limits<double>::quiet_NaN(), integer, false};
+      else if (e && e->key() == key && !indexed) {
+        const std::string why = w.substr(key.size() + 2);
+        if (why.rfind("expected a number", 0) == 0)
+          return KeyInfo{key, std::numeric_limits<double>::quiet_NaN(), false, false};
+        if (why.rfind("expected an integer", 0) == 0 || why.rfind("expected an unsigned", 0) == 0)
+          return KeyInfo{key, std::numeric_limits<double>::quiet_NaN(), true, false};
+        throw SweepError(key + ": not a number (" + why + ")");
       }
       throw SweepError(here + ": " + reason);
     }
