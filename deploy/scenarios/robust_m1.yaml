@@ -1,15 +1,16 @@
 # The paper's task and plant (M1, kc = 0.07, the iteration-varying reference, 7 iterations of 6 s
-# at dt = 0.2 ms) with the controller's nominal model written explicitly and the recommended
-# options beyond the paper (README "Options beyond the paper"). Studies add a plant error, a
-# measurement section, more iterations (a fixed reference: amplitude/frequency_per_iteration 0).
+# at dt = 0.2 ms) with the controller's nominal model written explicitly (M 2.0, L 1.0, K 10,
+# I 0.5, J 2.0, g 9.8) and the options recommended for a plant that differs from that model
+# (README "Options beyond the paper"): controller.model_adaptation, delta_max 20 and
+# on_abort: last_completed, on the paper's mixed learning law. No measurement section: studies add
+# one, and a plant error (fjm-sweep robust_m1.yaml --vary plant.M=-10%:+10%:9).
 #
-# Lasting learning (measured with fjm-sim on the exact plant, perfect sensors):
-#   - learning_form: direct with the zero-phase Q filter (q_filter_tau 0.01 s) and fuzzy_width 0.3:
-#     J(k=5) = 7.1e-7 on a fixed reference (the paper's law: 1.9e-3), 2.0e-5 on this file's
-#     varying reference (the per-iteration change of the reference sets that floor; paper 2.0e-3);
-#   - delta_max 20, theta_max 50, theta_leakage_perp 1.0: 1000 iterations without an abort,
-#     J flat (max 1.2 x J(10)), delta_hat held at 20, theta_hat constant from k ~ 500;
-#   - on_abort: last_completed: an aborted trial teaches nothing.
+# Measured (fjm-sweep, 10 iterations, 20-bit angles, velocity noise 1e-4 rad/s; M, K, I, L, J off
+# by +-2.5, 5, 10, 20% one at a time and 50 random plants within +-15%): on the 60 plants where the
+# paper law with the exact model has no abort from k = 1 on, this file keeps that (and J(9) within
+# 2x that law's) on 55; iteration 0 does not abort on 57 of them (the exact-model law: 58).
+# The paper law with this nominal model aborts on almost all of them. For the lowest J on an exact
+# model (J(5) 7e-7 instead of 2e-3) see lasting_m1.yaml.
 name: robust-m1
 plant:
   M: 2.0
@@ -55,10 +56,8 @@ controller:
   beta: 2.0
   kc: 0.07
   switching: tanh
-  fuzzy_width: 0.3            # narrower memberships: the fuzzy basis resolves the state
-  learning_form: direct       # theta_k(t) = Q[theta_{k-1}](t) + D_k(t): no (1 - zeta) kc^2 / eta floor
-  q_filter_tau: 0.01          # zero-phase forward-backward first-order Q filter [s]
-  delta_max: 20.0             # delta_hat projected onto [0, 20] (beyond ~60 the loop chatters)
-  theta_max: 50.0             # ||theta_hat||_2 <= 50 (a safety bound; never reached here)
-  theta_leakage_perp: 1.0     # leakage of the part of theta_hat orthogonal to phi (stops its drift)
-  on_abort: last_completed    # an aborted iteration teaches nothing
+  delta_max: 20.0             # delta_hat projected onto [0, 20] (beyond ~60 the 0.2 ms loop chatters)
+  on_abort: last_completed    # an aborted trial teaches nothing: learn from the last completed one
+  model_adaptation:           # identify a = K/I and b = MgL/I online (state-variable filter + RLS),
+    filter_bandwidth: 300.0   # carried across iterations; the error coordinates use the estimates
+    reanchor_time: 0.034      # e_r rebuilt once at t = 0.034 s from the estimated error

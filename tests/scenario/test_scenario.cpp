@@ -311,7 +311,7 @@ TEST(ScenarioFiles, PaperM2AndM3Values) {
 
 TEST(ScenarioFiles, EveryDeployScenarioLoads) {
   const auto files = yaml_files(kScenarioDir);
-  EXPECT_EQ(files.size(), 11u);  // the paper's 8, short_m1_T1, robust_m1, paper_m1_kc0.07_sensors
+  EXPECT_EQ(files.size(), 12u);  // the paper's 8, short_m1_T1, lasting_m1, robust_m1, paper_m1_kc0.07_sensors
   for (const auto& f : files) {
     SCOPED_TRACE(f);
     EXPECT_NO_THROW(fjm::load_scenario_file(f));
@@ -532,7 +532,8 @@ TEST(ScenarioDump, PinnedHashesOfEveryRepositoryScenario) {
       {"deploy/scenarios/paper_m2_eta15.yaml", "9f564d1a266b8eb7", "09e33cca200755d8"},
       {"deploy/scenarios/paper_m2_eta20.yaml", "a93d684ae061e47f", "999b0c964678f9fc"},
       {"deploy/scenarios/paper_m3_robust.yaml", "5b7ae31b07a1e005", "16412b9f1a603c09"},
-      {"deploy/scenarios/robust_m1.yaml", "e67d06f6f1b1a206", "b2f2347090f72fb5"},
+      {"deploy/scenarios/lasting_m1.yaml", "e67d06f6f1b1a206", "b564a396d7bcb330"},
+      {"deploy/scenarios/robust_m1.yaml", "36a49e9811b6cc0f", "a8d550df9b94917c"},
       {"deploy/scenarios/short_m1_T1.yaml", "37d2a098a1b65ec3", "3ded085093999b91"},
       {"tests/golden/paper_m1.yaml", "669957bb6cbafc28", "5b50f5eae24b9847"},
       {"tests/golden/paper_m1_kc0.2.yaml", "c96e0a7d215e58cf", "5d1beb2b1f1dcf2c"},
