@@ -7,13 +7,13 @@
 # A full run (no arguments, as in CI) then builds again without DDS (-DFJM_BUILD_SERVICES=OFF,
 # into ${FJM_CORE_BUILD_DIR:-build-core}) and runs that build's tests: fjm-sim, fjm-history and
 # the libraries under them must build and pass with no Fast DDS at all. Last, the libFuzzer targets
-# (clang-14, ASan + UBSan, in build-fuzz) replay the committed corpora and crash reproducers
-# (deterministic: no exploration here; `bash tests/fuzz/run_fuzz.sh 60` explores).
+# (clang-14, ASan + UBSan, in build-fuzz) replay the committed crash reproducers and explore for
+# FJM_FUZZ_SECONDS (30) per target from the committed corpora, seeded (FJM_FUZZ_SEED, 1).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,
 # fastdds-tools (fast-discovery-server): the netns test; clang-14, libclang-rt-14-dev (libFuzzer,
-# sanitizer runtimes): the fuzz targets' replay.
+# sanitizer runtimes): the fuzz targets.
 bash "$top/deploy/install-deps.sh" podman buildah runc debootstrap docker-compose iproute2 nftables fastdds-tools \
   clang-14 libclang-rt-14-dev
 bash "$top/deploy/build.sh"
@@ -39,6 +39,15 @@ if [ $# -eq 0 ]; then
   done
   cd "$core_build"
   ctest --output-on-failure -j2 --timeout 900 -LE container
-  echo "tests/run.sh: fuzz targets: replaying the committed corpora and crash reproducers"
-  FJM_FUZZ_REPLAY=1 bash "$top/tests/fuzz/run_fuzz.sh"
+  # Fuzz targets: the committed crash reproducers, then a bounded exploration per target from the
+  # committed corpora (FJM_FUZZ_SECONDS, default 30; seeded, FJM_FUZZ_SEED, so a CI failure can
+  # be replayed; FJM_FUZZ_SECONDS=0 only replays the corpora).
+  fuzz_seconds=${FJM_FUZZ_SECONDS:-30}
+  if [ "$fuzz_seconds" = 0 ]; then
+    echo "tests/run.sh: fuzz targets: replaying the committed corpora and crash reproducers"
+    FJM_FUZZ_REPLAY=1 bash "$top/tests/fuzz/run_fuzz.sh"
+  else
+    echo "tests/run.sh: fuzz targets: committed reproducers, then $fuzz_seconds s of exploration per target"
+    FJM_FUZZ_SEED=${FJM_FUZZ_SEED:-1} bash "$top/tests/fuzz/run_fuzz.sh" "$fuzz_seconds"
+  fi
 fi

@@ -8,7 +8,7 @@
 #   tests/fuzz/run_fuzz.sh [SECONDS]
 #   env: FJM_FUZZ_BUILD (build dir, default build-fuzz), FJM_FUZZ_TARGETS (default: all five),
 #        FJM_FUZZ_JOBS (build jobs, default 2), FJM_FUZZ_STRICT=1 (extra oracles, see the
-#        targets), FJM_FUZZ_REPLAY=1 (only replay the committed corpora and crashes/, no fuzzing)
+#        targets), FJM_FUZZ_SEED (libFuzzer -seed; default 0 = random), FJM_FUZZ_REPLAY=1 (only replay the committed corpora and crashes/, no fuzzing)
 # Needs: clang-14 libclang-rt-14-dev (libFuzzer, the sanitizer runtimes), plus the project's
 # build dependencies (Fast DDS, fastcdr, fastddsgen, yaml-cpp, SQLiteCpp, spdlog, Eigen).
 set -euo pipefail
@@ -84,7 +84,8 @@ for t in $TARGETS; do
   if [ "${FJM_FUZZ_REPLAY:-0}" = 1 ]; then
     args=(-runs=0)
   else
-    args=(-max_total_time="$SECONDS_PER_TARGET" -use_value_profile=1)
+    # FJM_FUZZ_SEED: libFuzzer's -seed (default 0: a random seed, printed in the log).
+    args=(-max_total_time="$SECONDS_PER_TARGET" -use_value_profile=1 -seed="${FJM_FUZZ_SEED:-0}")
   fi
   if [ "$t" = fuzz_scenario ]; then args+=(-dict="$FUZZ/scenario.dict"); fi
   set +e
