@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The model-error study of README "Model error" (issue 9): SCENARIO (default
+# deploy/scenarios/robust_m1.yaml) against the paper's law run with the exact model, 10 iterations,
+# 20-bit angles and velocity noise 1e-4 rad/s, on each of M, K, I, L, J off by +-2.5, 5, 10, 20%
+# one at a time and 50 random plants within +-15% (seed 9). Prints the per-plant table (markdown)
+# and the counts. About 20 s on 2 cores.
+#   bash tests/bench/study_model_error.sh [SCENARIO] [BUILD_DIR]
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+scen=${1:-$top/deploy/scenarios/robust_m1.yaml}
+build=${2:-$top/build}
+SWEEP=$build/services/sweep/fjm-sweep
+SIM=$build/services/sim/fjm-sim
+T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+meas='  measurement: {angle_resolution: 5.992112452678286e-06, noise_std: [0.0, 1.0e-4, 0.0, 1.0e-4], seed: 1}'
+awk -v m="$meas" '{print} /^  initial_state:/{print m}' "$scen" >"$T/rob.yaml"
+awk -v m="$meas" '{print} /^  initial_state:/{print m}' "$top/deploy/scenarios/paper_m1_kc0.07.yaml" >"$T/exact.yaml"
+V="-20%,-10%,-5%,-2.5%,+2.5%,+5%,+10%,+20%"
+SP="plant.M,plant.K,plant.I,plant.L,plant.J=15%"
+for k in M K I L J; do
+  "$SWEEP" "$T/rob.yaml" --vary plant.$k=$V --iterations 10 -q --csv "$T/rob_$k.csv" >/dev/null
+  "$SWEEP" "$T/exact.yaml" --vary plant.$k,model.$k=$V --iterations 10 -q --csv "$T/ex_$k.csv" >/dev/null
+done
+"$SWEEP" "$T/rob.yaml" --random 50 --spread "$SP" --seed 9 --iterations 10 -q --csv "$T/rob_rand.csv" >/dev/null
+# The exact-model law on the same random plants: the cases' scenarios with their model section
+# removed (the model then defaults to the plant's).
+"$SWEEP" "$T/exact.yaml" --random 50 --spread "$SP" --seed 9 --iterations 1 -q \
+  --write-scenarios "$T/exsc" >/dev/null
+mkdir -p "$T/exj"
+for f in "$T"/exsc/case_*.yaml; do
+  b=$(basename "$f" .yaml)
+  sed -i -e '/^model:/,/^reference:/{/^reference:/!d}' -e 's/^  iterations: .*/  iterations: 10/' "$f"
+  "$SIM" "$f" --json -q >"$T/exj/$b.jsonl"
+done
+cd "$T" && python3 - <<'PY'
+import csv, json
+def summ(rs):
+    return dict(ab=[k for k, J, a in rs if a], J9=[J for k, J, a in rs if k == 9][0])
+def from_csv(p):
+    rows = {}
+    for r in csv.DictReader(open(p)):
+        rows.setdefault(int(r['case']), []).append((int(r['k']), float(r['J']), r['status'] == 'aborted'))
+    return {c: summ(v) for c, v in rows.items()}
+out, tot = [], dict(held=0, goal=0, no_abort_from_k1=0, no_abort_k0=0, exact_no_abort_k0=0)
+fmt = lambda a: 'none' if not a else ('k=%d..%d (%d)' % (a[0], a[-1], len(a)) if len(a) > 1 else 'k=%d' % a[0])
+def line(name, ex, rb):
+    exh = all(k == 0 for k in ex['ab']); rb1 = all(k == 0 for k in rb['ab'])
+    ratio = rb['J9'] / ex['J9']; goal = exh and rb1 and ratio <= 2
+    if exh:
+        tot['held'] += 1; tot['goal'] += goal; tot['no_abort_from_k1'] += rb1
+        tot['no_abort_k0'] += 0 not in rb['ab']; tot['exact_no_abort_k0'] += 0 not in ex['ab']
+    out.append('| %s | %s | %.3e | %s | %.3e | %.3f | %s |' % (name, fmt(ex['ab']), ex['J9'], fmt(rb['ab']), rb['J9'], ratio,
+               'yes' if goal else ('n/a' if not exh else 'NO')))
+V = ["-20%", "-10%", "-5%", "-2.5%", "+2.5%", "+5%", "+10%", "+20%"]
+for k in "MKILJ":
+    ex, rb = from_csv('ex_%s.csv' % k), from_csv('rob_%s.csv' % k)
+    for c in sorted(ex): line('%s %s' % (k, V[c]), ex[c], rb[c])
+rb = from_csv('rob_rand.csv')
+for c in sorted(rb):
+    js = [json.loads(l) for l in open('exj/case_%05d.jsonl' % c)]
+    line('rand%02d' % c, summ([(j['iteration'], j['J'], j.get('abort_tick', -1) >= 0) for j in js]), rb[c])
+print('| plant | exact-model paper law: aborts | J(9) | scenario: aborts | J(9) | ratio | goal |')
+print('|---|---|---|---|---|---|---|')
+print('\n'.join(out))
+print(tot)
+PY
