@@ -21,9 +21,11 @@ endforeach()
 # the plant service measures, the controller steps on the measured state), and with every
 # lasting-learning option on (README "Options beyond the paper"; iteration 0 aborts, so
 # on_abort: last_completed resumes from zero), and with a wrong nominal model and
-# controller.model_adaptation on (the identifier's state is stored and restored with the learning).
+# controller.model_adaptation on (the identifier's state is stored and restored with the learning),
+# and with all of these at once (short_m1_T1_all.yaml).
 foreach(t lockstep_identity resume_after_kill)
   fjm_service_test(${t}_sensors ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_sensors.yaml)
   fjm_service_test(${t}_options ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_options.yaml)
   fjm_service_test(${t}_adapt ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_adapt.yaml)
+  fjm_service_test(${t}_all ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_all.yaml)
 endforeach()
