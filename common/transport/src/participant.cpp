@@ -4,9 +4,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
@@ -28,7 +31,21 @@ void check_domain(int domain_id, const std::string& what) {
   }
 }
 
+// Fast DDS's own log (errors by default: a refused reader, a failed handshake, a bad XML file)
+// goes to stderr, never to stdout: fjm-controller --json and the test programs write their
+// results on stdout, and Fast DDS logs from its own thread, so its lines would interleave.
+void route_fastdds_log_to_stderr() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    fdds::Log::ClearConsumers();
+    auto consumer = std::make_unique<fdds::StdoutErrConsumer>();
+    consumer->stderr_threshold(fdds::Log::Kind::Info);
+    fdds::Log::RegisterConsumer(std::move(consumer));
+  });
+}
+
 fdds::DomainParticipantQos participant_qos(const ParticipantOptions& options) {
+  route_fastdds_log_to_stderr();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const std::string& file = options.profile_file;
   if (!file.empty()) {
