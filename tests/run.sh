@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test command: installs what it needs, builds, runs the whole suite with ctest.
-#   bash tests/run.sh                         # everything (about 10 min cold, 1 min warm)
+#   bash tests/run.sh                         # everything (about 20 min cold on 2 cores, builds included)
 #   bash tests/run.sh -LE "container|netns"   # extra arguments go to ctest: here without the
 #                                             # podman image test and the network-namespace test
 #   bash tests/run.sh -L core                 # only the numerical core
