@@ -32,25 +32,8 @@ fjm::Scenario paper(fjm::Method m) {
   return s;
 }
 
-// One benchmark iteration = one full trial iteration; the learning carries over, as in a run.
-void BM_Tick(benchmark::State& state, fjm::Method m) {
-  const fjm::Scenario s = paper(m);
-  fjm::Simulator sim(s);
-  int k = 0;
-  const int ticks = s.timing.ticks() + 1;
-  for (auto _ : state) {
-    auto f = sim.run_iteration(k++ % 7);
-    benchmark::DoNotOptimize(f);
-  }
-  // time / (iterations * ticks), in ns.
-  state.counters["ns_per_tick"] = benchmark::Counter(
-      ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-}
-BENCHMARK_CAPTURE(BM_Tick, M1, fjm::Method::M1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK_CAPTURE(BM_Tick, M2, fjm::Method::M2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK_CAPTURE(BM_Tick, M3, fjm::Method::M3)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-
-// Runs the paper's 7 iterations of s in a loop; ns_per_tick compares directly with BM_Tick/M1.
+// One benchmark iteration = one full trial iteration of s (its 7 iterations in turn); the learning
+// carries over, as in a run. ns_per_tick = time / (iterations * ticks), in ns.
 void time_iterations(benchmark::State& state, const fjm::Scenario& s) {
   fjm::Simulator sim(s);
   int k = 0;
@@ -62,6 +45,11 @@ void time_iterations(benchmark::State& state, const fjm::Scenario& s) {
   state.counters["ns_per_tick"] = benchmark::Counter(
       ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
+
+void BM_Tick(benchmark::State& state, fjm::Method m) { time_iterations(state, paper(m)); }
+BENCHMARK_CAPTURE(BM_Tick, M1, fjm::Method::M1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Tick, M2, fjm::Method::M2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Tick, M3, fjm::Method::M3)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // M1 with plant.measurement (20-bit angles, velocity noise 1e-4 rad/s): the sensor model's cost
 // is the difference to BM_Tick/M1 (the same run, same binary).
