@@ -13,7 +13,10 @@
 #                    no DDS entities).               [FJM_BUILD_SERVICES]
 #   fjm_nodes        the service logic (plant, controller, memory nodes) fed by events through
 #                    a port; its test double; the sample filter. No DDS entity. [FJM_BUILD_SERVICES]
+#   fjm_transport_qos  the vendor-neutral QoS table of the topics (no DDS).  [FJM_BUILD_SERVICES]
 #   fjm_transport    Fast DDS participant, typed readers and writers, topic QoS.  [FJM_BUILD_SERVICES]
+#   fjm_transport_cyclone  the same on Cyclone DDS (C API), with the converters of the wire types.
+#                                                    [FJM_BUILD_SERVICES, Cyclone DDS installed]
 #   fjm_security     the DDS-Security files of an identity and their start-up checks (OpenSSL).
 #                                                    [FJM_BUILD_SERVICES]
 #   fjm_app          flags, logging, QoS profile lookup, signals of the service programs.
@@ -28,6 +31,9 @@ if(FJM_BUILD_SERVICES)
   add_subdirectory(protocol)
   add_subdirectory(nodes)
   add_subdirectory(transport)
+  if(TARGET fjm_idl_cyclone_c)
+    add_subdirectory(transport_cyclone)
+  endif()
   add_subdirectory(security)
   add_subdirectory(app)
 endif()

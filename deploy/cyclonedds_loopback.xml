@@ -1,8 +1,12 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
-  Cyclone DDS (0.10) configuration of fjm-monitor for ONE HOST: all traffic on 127.0.0.1,
-  no multicast, unicast discovery of the local participants. Use it with
+  Cyclone DDS (0.10) configuration for ONE HOST: all traffic on 127.0.0.1, no multicast,
+  unicast discovery of the local participants. The default of the services with --dds cyclonedds
+  (when neither profile nor CYCLONEDDS_URI is given they load the installed copy,
+  share/fjm-ailc/cyclonedds/cyclonedds_loopback.xml, or this file in a source tree), and the
+  file to use for fjm-monitor on one host:
       CYCLONEDDS_URI=file:///path/to/deploy/cyclonedds_loopback.xml fjm-monitor ...
+  Other networks: cyclonedds_multicast.xml, cyclonedds_peers.xml (deploy/DEPLOYMENT.md).
   The Fast DDS participants must then announce a 127.0.0.1 locator: the builtin transports of
   deploy/qos/fjm_fastdds_profiles.xml (default profile) do on one host; its udp_only profile does
   not (Cyclone drops those participants: "no unicast address"); tests/monitor/fastdds_loopback.xml
@@ -12,7 +16,7 @@
   announcement (SPDP) to the unicast discovery port of every participant index
   0..MaxAutoParticipantIndex on that address (port 7400 + 250 * domain + 10 + 2 * index);
   every Fast DDS or Cyclone participant of the host listens on one of them. A participant that
-  starts later is found at our next announcement (SPDPInterval: 1 s here), or at once if it
+  starts later is found at our next announcement (SPDPInterval: 0.5 s here), or at once if it
   announces itself to us (Fast DDS initialPeersList 127.0.0.1 with a maxInitialPeersRange that
   covers our index). The tracking error is volatile: samples written before the match are not
   delivered (the summaries are transient local and arrive late, but arrive).
@@ -44,8 +48,11 @@
       <Peers>
         <Peer address="127.0.0.1"/>
       </Peers>
-      <!-- re-announce every second so that participants started after us find us quickly -->
-      <SPDPInterval>1s</SPDPInterval>
+      <!-- As the Fast DDS default profile: every participant announces itself every 0.5 s (a
+           restarted service is found within one period) and a dead one is dropped after 3 s
+           (Cyclone's default 10 s; a dead reader stays matched until then). -->
+      <SPDPInterval>0.5s</SPDPInterval>
+      <LeaseDuration>3s</LeaseDuration>
     </Discovery>
   </Domain>
 </CycloneDDS>

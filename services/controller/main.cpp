@@ -1,6 +1,6 @@
 // fjm-controller: the learning controller as a DDS service. The logic (resume handshake, lockstep
 // trials, the commit gate) is fjm::nodes::ControllerNode; this file parses the flags and wires the
-// node to Fast DDS (fjm/dds_ports.hpp): listeners call it under one mutex, a 20 ms timer loop
+// node to DDS, either vendor (fjm/backend.hpp): listeners call it under one mutex, a 20 ms timer loop
 // (woken at once when the node has pending work) drives it, and its exit code ends the program.
 #include <spdlog/spdlog.h>
 
@@ -11,17 +11,17 @@
 
 #include "fjm/app.hpp"
 #include "fjm/cli.hpp"
-#include "fjm/dds_ports.hpp"
+#include "fjm/backend.hpp"
 #include "fjm/nodes/controller_node.hpp"
 #include "fjm/report.hpp"
 #include "fjm/scenario_io.hpp"
-#include "fjmPubSubTypes.h"
+#include "fjm.h"
 
 using namespace std::chrono;
 using fjm::nodes::ControllerNode;
 using fjm::transport::qos_for_topic;
-template <class T, class P> using Out = fjm::app::DdsOutbox<T, P>;
-template <class T, class P> using In = fjm::app::DdsInbox<T, P>;
+template <class T> using Out = fjm::app::Outbox<T>;
+template <class T> using In = fjm::app::Inbox<T>;
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -70,24 +70,24 @@ int main(int argc, char** argv) {
     cfg.plant_timeout = milliseconds(plant_ms);
     cfg.commit_timeout = milliseconds(commit_ms);
     cfg.seed = (std::uint64_t(std::random_device{}()) << 32) ^ std::random_device{}();
-    auto part = fjm::app::make_participant(common, "fjm-controller");
+    auto part = fjm::app::make_backend(common, "fjm-controller");
     cfg.domain_id = part.domain_id();
-    Out<fjm::TrialCommand, fjm::TrialCommandPubSubType> trial(part, fjm::TOPIC_TRIAL_COMMAND);
-    Out<fjm::ControlCommand, fjm::ControlCommandPubSubType> cmd(
+    Out<fjm::TrialCommand> trial(part, fjm::TOPIC_TRIAL_COMMAND);
+    Out<fjm::ControlCommand> cmd(
         part, fjm::TOPIC_CONTROL_COMMAND, qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(milliseconds(1000)));
-    Out<fjm::TrackingError, fjm::TrackingErrorPubSubType> track(part, fjm::TOPIC_TRACKING_ERROR);
-    // The commit (summary + chunks) is written outside the node's mutex (fjm/dds_ports.hpp).
-    fjm::app::DeferredOutbox<fjm::IterationSummary, fjm::IterationSummaryPubSubType> summary(part, fjm::TOPIC_ITERATION_SUMMARY);
-    fjm::app::DeferredOutbox<fjm::LearningChunk, fjm::LearningChunkPubSubType> chunks(part, fjm::TOPIC_LEARNING_CHUNK);
-    Out<fjm::ResumeRequest, fjm::ResumeRequestPubSubType> req(part, fjm::TOPIC_RESUME_REQUEST);
+    Out<fjm::TrackingError> track(part, fjm::TOPIC_TRACKING_ERROR);
+    // The commit (summary + chunks) is written outside the node's mutex (fjm/backend.hpp).
+    fjm::app::DeferredOutbox<fjm::IterationSummary> summary(part, fjm::TOPIC_ITERATION_SUMMARY);
+    fjm::app::DeferredOutbox<fjm::LearningChunk> chunks(part, fjm::TOPIC_LEARNING_CHUNK);
+    Out<fjm::ResumeRequest> req(part, fjm::TOPIC_RESUME_REQUEST);
     fjm::app::NodeDriver<ControllerNode> drv({&summary, &chunks});
-    In<fjm::PlantState, fjm::PlantStatePubSubType> state(
+    In<fjm::PlantState> state(
         part, fjm::TOPIC_PLANT_STATE, drv.to<fjm::PlantState>(&ControllerNode::on_state));
-    In<fjm::LearningCommitted, fjm::LearningCommittedPubSubType> committed(
+    In<fjm::LearningCommitted> committed(
         part, fjm::TOPIC_LEARNING_COMMITTED, drv.to<fjm::LearningCommitted>(&ControllerNode::on_committed));
-    In<fjm::ResumeReply, fjm::ResumeReplyPubSubType> reply(
+    In<fjm::ResumeReply> reply(
         part, fjm::TOPIC_RESUME_REPLY, drv.to<fjm::ResumeReply>(&ControllerNode::on_reply));
-    In<fjm::LearningChunk, fjm::LearningChunkPubSubType> restore(
+    In<fjm::LearningChunk> restore(
         part, fjm::TOPIC_LEARNING_RESTORE, drv.to<fjm::LearningChunk>(&ControllerNode::on_restore));
     ControllerNode node(sc, cfg, {trial, cmd, track, summary, chunks, req, state, committed, reply, restore});
     const auto attached = drv.attach(node);

@@ -1,7 +1,7 @@
 // fjm-memory: the learning memory service. The logic is fjm::nodes::MemoryNode (common/nodes);
-// this is its DDS wiring: the listeners only queue the samples, one worker thread feeds them to
-// the node in arrival order (so a listener never waits, not even for a commit) and calls its
-// timer at its deadlines and when a reply/restore reader matches.
+// this is its DDS wiring (either vendor, fjm/backend.hpp): the listeners only queue the samples,
+// one worker thread feeds them to the node in arrival order (so a listener never waits, not even
+// for a commit) and calls its timer at its deadlines and when a reply/restore reader matches.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -12,15 +12,13 @@
 #include <thread>
 #include <variant>
 
-#include "fjm/dds_ports.hpp"
 #include "fjm.h"
-#include "fjmPubSubTypes.h"
 #include "fjm/app.hpp"
 #include "fjm/app/serial_worker.hpp"
+#include "fjm/backend.hpp"
 #include "fjm/cli.hpp"
 #include "fjm/nodes/memory_node.hpp"
 #include "fjm/store.hpp"
-#include "fjm/transport/reader.hpp"
 
 namespace {
 
@@ -29,11 +27,10 @@ using Event =
     std::variant<fjm::ResumeRequest, fjm::IterationSummary, fjm::LearningChunk, fjm::TrackingError>;
 using Worker = fjm::app::SerialWorker<Event>;
 
-template <class T, class PubSub>
-std::unique_ptr<ft::Reader<T, PubSub>> queue_reader(ft::Participant& p, const std::string& topic,
-                                                    Worker& worker) {
-  return std::make_unique<ft::Reader<T, PubSub>>(p, topic, ft::qos_for_topic(topic),
-                                                 [&worker](const T& s) { worker.push(s); });
+template <class T>
+std::unique_ptr<fjm::app::Inbox<T>> queue_reader(fjm::app::Backend& p, const std::string& topic,
+                                                 Worker& worker) {
+  return std::make_unique<fjm::app::Inbox<T>>(p, topic, [&worker](const T& s) { worker.push(s); });
 }
 
 // The store's open failures with the table's exit codes (a newer schema 8; damaged, not an
@@ -64,7 +61,7 @@ int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOp
   if (const auto from = store.upgraded_from())
     spdlog::info("{}: upgraded from schema version {} to {}", store.path(), *from, store.schema_version());
   spdlog::info("learning memory {} ({} runs stored)", store.path(), store.runs().size());
-  ft::Participant participant = fjm::app::make_participant(common, "fjm-memory");
+  fjm::app::Backend participant = fjm::app::make_backend(common, "fjm-memory");
 
   // The worker first: a reply/restore reader matching wakes the node's timer (held replies).
   std::optional<fjm::nodes::MemoryNode> node;
@@ -73,27 +70,27 @@ int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOp
   Worker worker({[&](Event& ev, auto now) { std::visit([&](auto& s) { node->handle(s, now); }, ev); },
                  [&](auto now) { node->on_timer(now); }, [&] { return node->next_deadline(); },
                  [&](auto now) { node->finish(now); }, &event_bytes});
-  ft::WriterEvents on_match{[&worker](const auto&) { worker.wake(); }, {}};
-  using fjm::app::DdsOutbox;
+  fjm::app::OutboxEvents on_match{[&worker](const auto&) { worker.wake(); }};
+  using fjm::app::Outbox;
   auto qos = [](const std::string& topic) { return ft::qos_for_topic(topic); };
-  DdsOutbox<fjm::ResumeReply, fjm::ResumeReplyPubSubType> reply(
+  Outbox<fjm::ResumeReply> reply(
       participant, fjm::TOPIC_RESUME_REPLY, qos(fjm::TOPIC_RESUME_REPLY), on_match);
-  DdsOutbox<fjm::LearningChunk, fjm::LearningChunkPubSubType> restore(
+  Outbox<fjm::LearningChunk> restore(
       participant, fjm::TOPIC_LEARNING_RESTORE, qos(fjm::TOPIC_LEARNING_RESTORE), on_match);
-  DdsOutbox<fjm::LearningCommitted, fjm::LearningCommittedPubSubType> committed(
+  Outbox<fjm::LearningCommitted> committed(
       participant, fjm::TOPIC_LEARNING_COMMITTED);
   fjm::nodes::MemoryNode::Options options;
   options.trace_grace = std::chrono::milliseconds(trace_grace_ms);
   node.emplace(store, reply, restore, committed, options);
   worker.start();
   {
-    auto requests = queue_reader<fjm::ResumeRequest, fjm::ResumeRequestPubSubType>(
+    auto requests = queue_reader<fjm::ResumeRequest>(
         participant, fjm::TOPIC_RESUME_REQUEST, worker);
-    auto summaries = queue_reader<fjm::IterationSummary, fjm::IterationSummaryPubSubType>(
+    auto summaries = queue_reader<fjm::IterationSummary>(
         participant, fjm::TOPIC_ITERATION_SUMMARY, worker);
-    auto chunks = queue_reader<fjm::LearningChunk, fjm::LearningChunkPubSubType>(
+    auto chunks = queue_reader<fjm::LearningChunk>(
         participant, fjm::TOPIC_LEARNING_CHUNK, worker);
-    auto traces = queue_reader<fjm::TrackingError, fjm::TrackingErrorPubSubType>(
+    auto traces = queue_reader<fjm::TrackingError>(
         participant, fjm::TOPIC_TRACKING_ERROR, worker);
     spdlog::info("ready");
     while (!fjm::app::stop_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -1,7 +1,7 @@
 // fjm-plant: the simulated flexible-joint manipulator as a DDS service. The logic (lockstep
 // trials, attempt ids, the command watchdog, the realtime zero-order hold) is
-// fjm::nodes::PlantNode; this file parses the flags and wires the node to Fast DDS
-// (fjm/dds_ports.hpp): listeners call it under one mutex, and a 20 ms timer loop (lockstep) or a
+// fjm::nodes::PlantNode; this file parses the flags and wires the node to DDS, either vendor
+// (fjm/backend.hpp): listeners call it under one mutex, and a 20 ms timer loop (lockstep) or a
 // clock_nanosleep loop at dt (--realtime) drives it.
 #include <spdlog/spdlog.h>
 #include <time.h>
@@ -10,10 +10,10 @@
 
 #include "fjm/app.hpp"
 #include "fjm/cli.hpp"
-#include "fjm/dds_ports.hpp"
+#include "fjm/backend.hpp"
 #include "fjm/nodes/plant_node.hpp"
 #include "fjm/scenario_io.hpp"
-#include "fjmPubSubTypes.h"
+#include "fjm.h"
 
 using namespace std::chrono;
 using fjm::nodes::PlantNode;
@@ -63,18 +63,18 @@ int main(int argc, char** argv) {
     const fjm::Scenario sc = fjm::app::load_scenario(scenario_path);
     cfg.run_id = o.run_id;
     cfg.command_timeout = milliseconds(timeout_ms);
-    auto part = fjm::app::make_participant(o, "fjm-plant");
-    fjm::app::DdsOutbox<fjm::PlantState, fjm::PlantStatePubSubType> state(
+    auto part = fjm::app::make_backend(o, "fjm-plant");
+    fjm::app::Outbox<fjm::PlantState> state(
         part, fjm::TOPIC_PLANT_STATE, qos_for_topic(fjm::TOPIC_PLANT_STATE));
     fjm::app::NodeDriver<PlantNode> drv;
-    fjm::app::DdsInbox<fjm::TrialCommand, fjm::TrialCommandPubSubType> trial(
+    fjm::app::Inbox<fjm::TrialCommand> trial(
         part, fjm::TOPIC_TRIAL_COMMAND, qos_for_topic(fjm::TOPIC_TRIAL_COMMAND),
         drv.to<fjm::TrialCommand>(&PlantNode::on_trial));
-    fjm::app::DdsInbox<fjm::ControlCommand, fjm::ControlCommandPubSubType> cmd(
+    fjm::app::Inbox<fjm::ControlCommand> cmd(
         part, fjm::TOPIC_CONTROL_COMMAND,
         qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(milliseconds(1000)),
         drv.to<fjm::ControlCommand>(&PlantNode::on_command),
-        {{}, [&](const eprosima::fastdds::dds::LivelinessChangedStatus& st) {
+        {{}, [&](const fjm::app::LivelinessStatus& st) {
            // Only when no live command writer is left: a dead controller's writer that is
            // dropped at its lease's end (or a second controller) must not abort the trial of
            // the controller that is alive.

@@ -12,7 +12,9 @@ kill -9 "$PID_plant_ref"
 
 start controller1 "$CONTROLLER" --scenario "$SHORT" --run-id killed --json --log-level debug
 wait_log "$T/plant.log" "iteration 1 started"
-sleep 0.1
+# FJM_TEST_KILL_DELAY: shorter on a faster transport (a Cyclone DDS iteration of this scenario
+# takes about 0.35 s, a Fast DDS one 0.5-0.9 s).
+sleep "${FJM_TEST_KILL_DELAY:-0.1}"
 kill -9 "$PID_controller1"
 note "controller killed"
 grep -q "iteration 1 done" "$T/plant.log" && fail "iteration 1 finished before the kill: not a mid-iteration kill"

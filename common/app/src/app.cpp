@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 
 #include "fjm/exit_codes.hpp"
 #include "fjm/security.hpp"
@@ -32,15 +33,33 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_option("--profile", o.profile,
                  "Fast DDS XML profiles file (default: $FJM_QOS_PROFILE, else the installed "
-                 "deploy/qos/fjm_fastdds_profiles.xml; 'none': Fast DDS defaults)");
+                 "deploy/qos/fjm_fastdds_profiles.xml; 'none': Fast DDS defaults). With --dds "
+                 "cyclonedds: a Cyclone DDS XML configuration (default: $CYCLONEDDS_URI, else the "
+                 "installed deploy/cyclonedds_loopback.xml; 'none': Cyclone's defaults)");
   app.add_option("--profile-name", o.profile_name,
                  "Participant profile in that file (default: the is_default_profile one)");
   app.add_flag("--udp-only", o.udp_only, "UDPv4 only, no shared memory (containers, netns)");
+  app.add_option("--dds", o.dds,
+                 "DDS vendor: fastdds (default) or cyclonedds (default: $FJM_DDS, else fastdds)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, Dds>{{"fastdds", Dds::FastDds}, {"cyclonedds", Dds::CycloneDds}},
+          CLI::ignore_case))
+      ->envname("FJM_DDS");
   app.add_option("--security", o.security,
                  "DDS-Security: the directory made by deploy/security/make-pki.sh (this "
                  "program's identity is DIR/ROLE) or one identity's directory (default: "
                  "$FJM_SECURITY; 'none' or unset: unauthenticated)")
       ->envname("FJM_SECURITY");
+}
+
+const char* to_string(Dds d) { return d == Dds::CycloneDds ? "cyclonedds" : "fastdds"; }
+
+bool have_cyclonedds() {
+#ifdef FJM_HAVE_CYCLONEDDS
+  return true;
+#else
+  return false;
+#endif
 }
 
 void setup_logging(const std::string& service, const std::string& level) {
@@ -62,6 +81,31 @@ std::string resolve_profile(const CommonOptions& o) {
   };
   for (const auto& c : candidates)
     if (std::filesystem::exists(c)) return c;
+  return "";
+}
+
+std::string resolve_cyclone_config(const CommonOptions& o) {
+  // Cyclone reads no configuration when it is given an explicit empty one: its defaults.
+  if (o.profile == "none") return "<CycloneDDS/>";
+  auto uri = [](const std::string& path) {
+    std::error_code ec;
+    const auto abs = std::filesystem::absolute(path, ec);
+    return "file://" + (ec ? path : abs.string());
+  };
+  if (!o.profile.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(o.profile, ec))
+      throw ExitError(kExitUsage, "Cyclone DDS configuration file not found: '" + o.profile + "'");
+    return uri(o.profile);
+  }
+  if (const char* env = std::getenv("CYCLONEDDS_URI"); env && *env) return "";
+  const std::string candidates[] = {
+      exe_dir() + "/../share/fjm-ailc/cyclonedds/cyclonedds_loopback.xml",
+      FJM_INSTALL_CYCLONE_CONFIG,
+      FJM_SOURCE_CYCLONE_CONFIG,
+  };
+  for (const auto& c : candidates)
+    if (std::filesystem::exists(c)) return uri(c);
   return "";
 }
 

@@ -1,5 +1,5 @@
 // Shared by the service executables: the common flags (--domain, --run-id, --log-level,
-// --profile, --udp-only), logging set-up, QoS profile lookup and SIGINT/SIGTERM handling.
+// --profile, --udp-only, --security, --dds), logging set-up, QoS profile lookup and SIGINT/SIGTERM handling.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -11,6 +11,12 @@
 
 namespace fjm::app {
 
+// The DDS vendor of a service (--dds, $FJM_DDS).
+enum class Dds { FastDds, CycloneDds };
+const char* to_string(Dds d);  // "fastdds", "cyclonedds"
+// Whether this build has the Cyclone DDS backend (Cyclone DDS was installed at build time).
+bool have_cyclonedds();
+
 struct CommonOptions {
   int domain = -1;  // -1: FJM_DOMAIN, else 0
   std::string run_id = "default";
@@ -20,6 +26,8 @@ struct CommonOptions {
   bool udp_only = false;
   // DDS-Security: the directory of make-pki.sh (or of this service's identity); empty: off.
   std::string security;  // --security DIR, else $FJM_SECURITY
+  // --dds fastdds|cyclonedds, else $FJM_DDS, else fastdds.
+  Dds dds = Dds::FastDds;
 };
 
 void add_common_options(CLI::App& app, CommonOptions& o);
@@ -30,6 +38,12 @@ void setup_logging(const std::string& service, const std::string& level);
 // --profile if given; else $FJM_QOS_PROFILE; else the installed or source-tree
 // deploy/qos/fjm_fastdds_profiles.xml; "" if none exists (Fast DDS defaults).
 std::string resolve_profile(const CommonOptions& o);
+
+// With --dds cyclonedds: the Cyclone configuration (what CYCLONEDDS_URI takes) of the
+// participant: --profile FILE (a Cyclone XML file; 'none': Cyclone's defaults), else "" when
+// $CYCLONEDDS_URI is set (Cyclone reads it itself), else the installed or source-tree
+// deploy/cyclonedds_loopback.xml. A --profile file that does not exist: ExitError kExitUsage.
+std::string resolve_cyclone_config(const CommonOptions& o);
 
 // Domain id from the options (or FJM_DOMAIN, else 0) and the participant with the profile.
 // With --security DIR: the role is `name` without "fjm-" ("fjm-plant" -> plant); its files are

@@ -1,8 +1,9 @@
 // The DDS implementation of the node port (fjm/nodes/port.hpp): DdsOutbox (an Outbox over a Fast
-// DDS writer), DeferredOutbox (the same, written outside the node's mutex: for bulk samples),
-// DdsInbox (a Link over a Fast DDS reader whose listener hands every sample to a callback), and
+// DDS writer), Deferred (an outbox written outside the node's mutex: for bulk samples; the
+// vendor-neutral DeferredOutbox<T> of fjm/backend.hpp), DdsInbox (a Link over a Fast DDS reader whose listener hands every sample to a callback), and
 // NodeDriver, which serialises every call into a node under one mutex and runs its timer loop.
-// The service programs (services/plant, services/controller) are these plus flags.
+// The service programs use them through fjm/backend.hpp (Outbox<T>, Inbox<T>, DeferredOutbox<T>
+// on Fast DDS or Cyclone DDS), plus flags.
 #pragma once
 
 #include <chrono>
@@ -70,28 +71,6 @@ class Deferred {
   virtual ~Deferred() = default;
   virtual void stage() = 0;  // under the node's mutex: take the queued samples
   virtual void send() = 0;   // outside it: write them
-};
-
-template <class T, class PubSub>
-class DeferredOutbox : public nodes::Outbox<T>, public Deferred {
- public:
-  DeferredOutbox(transport::Participant& p, const std::string& topic)
-      : out_(p, topic) {}
-  bool publish(const T& sample) override {
-    queued_.push_back(sample);
-    return true;
-  }
-  int matched() const override { return out_.matched(); }
-  void stage() override { staged_.swap(queued_); }
-  void send() override {
-    for (const T& s : staged_)
-      if (!out_.publish(s)) spdlog::warn("a sample on {} was not written", out_.writer().topic_name());
-    staged_.clear();
-  }
-
- private:
-  DdsOutbox<T, PubSub> out_;
-  std::vector<T> queued_, staged_;
 };
 
 // Owns the one mutex of a node: listeners call the node through call(); run() is the timer loop.

@@ -8,6 +8,8 @@
 
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "fjm/transport/qos_table.hpp"  // TransportError
+
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
 class Publisher;
@@ -16,12 +18,6 @@ class Topic;
 }  // namespace eprosima::fastdds::dds
 
 namespace fjm::transport {
-
-// Every failure of the DDS glue (missing profile file, entity not created, ...).
-class TransportError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // FJM_DOMAIN if set (0..232, else TransportError), otherwise `def`.
 int domain_from_env_or(int def);
