@@ -5,14 +5,22 @@ set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart scenari
     run_id_mismatch implausible_state)
 # fjm_service_test(NAME SCRIPT [SCENARIO]): tests/services/SCRIPT.sh as services.NAME, on its own
 # domain; SCENARIO replaces the short scenario the script runs (FJM_TEST_SCENARIO, lib.sh).
-function(fjm_service_test name script)
+# fjm_service_test_env(NAME SCRIPT SCENARIO ENV...): the same with a scenario ("" for the
+# script's own) and more environment (e.g. FJM_DDS=cyclonedds: every service on Cyclone DDS).
+function(fjm_service_test_env name script scenario)
   fjm_test_domain(domain)
   set(env "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain}")
-  if(ARGC GREATER 2)
-    set(env "${env};FJM_TEST_SCENARIO=${ARGV2}")
+  if(scenario)
+    set(env "${env};FJM_TEST_SCENARIO=${scenario}")
   endif()
+  foreach(e ${ARGN})
+    set(env "${env};${e}")
+  endforeach()
   add_test(NAME services.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh)
   set_tests_properties(services.${name} PROPERTIES LABELS "services;dds" TIMEOUT 300 ENVIRONMENT "${env}")
+endfunction()
+function(fjm_service_test name script)
+  fjm_service_test_env(${name} ${script} "${ARGV2}")
 endfunction()
 foreach(t ${FJM_SERVICE_TESTS})
   fjm_service_test(${t} ${t})
@@ -29,3 +37,15 @@ foreach(t lockstep_identity resume_after_kill)
   fjm_service_test(${t}_adapt ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_adapt.yaml)
   fjm_service_test(${t}_all ${t} ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_all.yaml)
 endforeach()
+# Cyclone DDS (--dds cyclonedds, FJM_DDS): the identity and the resume after SIGKILL with every
+# service on Cyclone, and the mixed-vendor runs (plant on one vendor, controller on the other,
+# memory on either: mixed_vendor.sh). A Cyclone iteration of the short scenario takes ~0.35 s:
+# the kill comes 20 ms after the start of iteration 1 instead of 100 ms.
+if(TARGET fjm_transport_cyclone)
+  fjm_service_test_env(lockstep_identity_cyclone lockstep_identity "" FJM_DDS=cyclonedds)
+  fjm_service_test_env(lockstep_identity_cyclone_all lockstep_identity
+                       ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_all.yaml FJM_DDS=cyclonedds)
+  fjm_service_test_env(resume_after_kill_cyclone resume_after_kill "" FJM_DDS=cyclonedds
+                       FJM_TEST_KILL_DELAY=0.02)
+  fjm_service_test_env(mixed_vendor mixed_vendor "")
+endif()
