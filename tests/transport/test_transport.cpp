@@ -1,5 +1,8 @@
-// fjm_transport: every topic type round-trips field by field; the XML profiles load and apply;
-// a missing or broken profile file gives a clear error.
+// fjm_transport and fjm_transport_cyclone: every topic type round-trips field by field on both
+// DDS vendors (typed tests: the backend is the type parameter, FastDds and CycloneDds run the
+// same tests); the converters fastddsgen C++ <-> idlc C round-trip every field; the QoS each
+// vendor applied (read back from the entities) is the one table's; the Fast DDS XML profiles load
+// and apply; a missing or broken profile file gives a clear error.
 #include <unistd.h>
 
 #include <chrono>
@@ -10,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <cstdio>
 #include <vector>
 
@@ -25,6 +29,12 @@
 #include "fjm/transport/qos.hpp"
 #include "fjm/transport/reader.hpp"
 #include "fjm/transport/writer.hpp"
+#ifdef FJM_HAVE_CYCLONEDDS
+#include "fjm/cyclone/convert.hpp"
+#include "fjm/cyclone/endpoints.hpp"
+#include "fjm/cyclone/participant.hpp"
+#include "fjm/cyclone/qos.hpp"
+#endif
 
 namespace ft = fjm::transport;
 using namespace std::chrono_literals;
@@ -51,14 +61,55 @@ struct Inbox {
   }
 };
 
+template <class T> struct PubSubOf;
+#define FJM_PUBSUB(T) template <> struct PubSubOf<fjm::T> { using type = fjm::T##PubSubType; };
+FJM_PUBSUB(TrialCommand)
+FJM_PUBSUB(PlantState)
+FJM_PUBSUB(ControlCommand)
+FJM_PUBSUB(TrackingError)
+FJM_PUBSUB(IterationSummary)
+FJM_PUBSUB(LearningChunk)
+FJM_PUBSUB(LearningCommitted)
+FJM_PUBSUB(ResumeRequest)
+FJM_PUBSUB(ResumeReply)
+#undef FJM_PUBSUB
+
+// The backends of the typed tests: a participant on the test domain, its Writer<T> / Reader<T>.
+struct FastDds {
+  using Participant = ft::Participant;
+  template <class T> using Writer = ft::Writer<T, typename PubSubOf<T>::type>;
+  template <class T> using Reader = ft::Reader<T, typename PubSubOf<T>::type>;
+  using ReaderEvents = ft::ReaderEvents;
+  static Participant make() { return Participant(test_domain()); }
+};
+#ifdef FJM_HAVE_CYCLONEDDS
+namespace fc = fjm::cyclone;
+struct CycloneDds {
+  using Participant = fc::Participant;
+  template <class T> using Writer = fc::Writer<T>;
+  template <class T> using Reader = fc::Reader<T>;
+  using ReaderEvents = fc::ReaderEvents;
+  static Participant make() { return Participant(test_domain(), "file://" FJM_CYCLONE_CONFIG); }
+};
+using Backends = ::testing::Types<FastDds, CycloneDds>;
+#else
+using Backends = ::testing::Types<FastDds>;
+#endif
+struct BackendName {
+  template <class B>
+  static std::string GetName(int) {
+    return std::is_same_v<B, FastDds> ? "FastDds" : "CycloneDds";
+  }
+};
+
 // One writer on `a`, one reader on `b`: write `sent`, return what arrives within 5 s.
-template <class T, class PST>
-std::optional<T> round_trip(ft::Participant& a, ft::Participant& b, const std::string& topic,
-                            const T& sent) {
+template <class B, class T>
+std::optional<T> round_trip(typename B::Participant& a, typename B::Participant& b,
+                            const std::string& topic, const T& sent) {
   const ft::Qos qos = ft::qos_for_topic(topic);
   Inbox<T> inbox;
-  ft::Reader<T, PST> reader(b, topic, qos, [&](const T& s) { inbox.push(s); });
-  ft::Writer<T, PST> writer(a, topic, qos);
+  typename B::template Reader<T> reader(b, topic, qos, [&](const T& s) { inbox.push(s); });
+  typename B::template Writer<T> writer(a, topic, qos);
   EXPECT_TRUE(writer.wait_for_matched(5s)) << topic;
   EXPECT_TRUE(reader.wait_for_matched(5s)) << topic;
   EXPECT_TRUE(writer.write(sent)) << topic;
@@ -68,11 +119,13 @@ std::optional<T> round_trip(ft::Participant& a, ft::Participant& b, const std::s
   return inbox.samples.front();
 }
 
+template <class B>
 class TransportTest : public ::testing::Test {
  protected:
-  ft::Participant a{test_domain()};
-  ft::Participant b{test_domain()};
+  typename B::Participant a = B::make();
+  typename B::Participant b = B::make();
 };
+TYPED_TEST_SUITE(TransportTest, Backends, BackendName);
 
 fjm::PlantState make_state() {
   fjm::PlantState s;
@@ -100,7 +153,7 @@ fjm::LearningChunk make_chunk(int32_t count) {
 
 }  // namespace
 
-TEST_F(TransportTest, TrialCommand) {
+TYPED_TEST(TransportTest, TrialCommand) {
   fjm::TrialCommand c;
   c.run_id("run-7f3a");
   c.iteration(4);
@@ -108,18 +161,16 @@ TEST_F(TransportTest, TrialCommand) {
   c.initial_state({0.1, 0.2, 0.3, 0.4});
   c.n_ticks(10000);
   c.dt(1e-3);
-  auto got = round_trip<fjm::TrialCommand, fjm::TrialCommandPubSubType>(
-      a, b, fjm::TOPIC_TRIAL_COMMAND, c);
+  auto got = round_trip<TypeParam>(this->a, this->b, fjm::TOPIC_TRIAL_COMMAND, c);
   ASSERT_TRUE(got);
   EXPECT_TRUE(*got == c);
   EXPECT_EQ(got->run_id().to_string(), "run-7f3a");
   EXPECT_EQ(got->initial_state()[3], 0.4);
 }
 
-TEST_F(TransportTest, PlantState) {
+TYPED_TEST(TransportTest, PlantState) {
   const fjm::PlantState s = make_state();
-  auto got = round_trip<fjm::PlantState, fjm::PlantStatePubSubType>(
-      a, b, fjm::TOPIC_PLANT_STATE, s);
+  auto got = round_trip<TypeParam>(this->a, this->b, fjm::TOPIC_PLANT_STATE, s);
   ASSERT_TRUE(got);
   EXPECT_TRUE(*got == s);
   EXPECT_EQ(got->x()[2], 0.30000000000000004);  // bit-exact doubles
@@ -128,19 +179,18 @@ TEST_F(TransportTest, PlantState) {
   EXPECT_EQ(got->x_true()[3], 5e-310);
 }
 
-TEST_F(TransportTest, ControlCommand) {
+TYPED_TEST(TransportTest, ControlCommand) {
   fjm::ControlCommand c;
   c.run_id("run-7f3a");
   c.iteration(2);
   c.tick(99);
   c.u(-17.25);
-  auto got = round_trip<fjm::ControlCommand, fjm::ControlCommandPubSubType>(
-      a, b, fjm::TOPIC_CONTROL_COMMAND, c);
+  auto got = round_trip<TypeParam>(this->a, this->b, fjm::TOPIC_CONTROL_COMMAND, c);
   ASSERT_TRUE(got);
   EXPECT_TRUE(*got == c);
 }
 
-TEST_F(TransportTest, TrackingError) {
+TYPED_TEST(TransportTest, TrackingError) {
   fjm::TrackingError e;
   e.run_id("run-7f3a");
   e.iteration(1);
@@ -156,13 +206,12 @@ TEST_F(TransportTest, TrackingError) {
   e.upper(0.2);
   e.u(11.0);
   e.u_sat(10.0);
-  auto got = round_trip<fjm::TrackingError, fjm::TrackingErrorPubSubType>(
-      a, b, fjm::TOPIC_TRACKING_ERROR, e);
+  auto got = round_trip<TypeParam>(this->a, this->b, fjm::TOPIC_TRACKING_ERROR, e);
   ASSERT_TRUE(got);
   EXPECT_TRUE(*got == e);
 }
 
-TEST_F(TransportTest, IterationSummary) {
+TYPED_TEST(TransportTest, IterationSummary) {
   fjm::IterationSummary s;
   s.run_id("run-7f3a");
   s.iteration(9);
@@ -174,17 +223,16 @@ TEST_F(TransportTest, IterationSummary) {
   for (int i = 0; i < 11; ++i) s.theta_T()[i] = i * 0.1;
   s.wall_time_s(2.5);
   s.ticks(10001);
-  auto got = round_trip<fjm::IterationSummary, fjm::IterationSummaryPubSubType>(
-      a, b, fjm::TOPIC_ITERATION_SUMMARY, s);
+  auto got = round_trip<TypeParam>(this->a, this->b, fjm::TOPIC_ITERATION_SUMMARY, s);
   ASSERT_TRUE(got);
   EXPECT_TRUE(*got == s);
   EXPECT_TRUE(got->violated());
 }
 
-TEST_F(TransportTest, LearningChunkSmallAndLarge) {
+TYPED_TEST(TransportTest, LearningChunkSmallAndLarge) {
   for (const char* topic : {fjm::TOPIC_LEARNING_CHUNK.c_str(), fjm::TOPIC_LEARNING_RESTORE.c_str()}) {
     const fjm::LearningChunk c = make_chunk(3);
-    auto got = round_trip<fjm::LearningChunk, fjm::LearningChunkPubSubType>(a, b, topic, c);
+    auto got = round_trip<TypeParam>(this->a, this->b, topic, c);
     ASSERT_TRUE(got) << topic;
     EXPECT_TRUE(*got == c) << topic;
   }
@@ -197,19 +245,18 @@ TEST_F(TransportTest, LearningChunkSmallAndLarge) {
     return c;
   };
   const fjm::LearningChunk big = with_model(make_chunk(500));
-  ft::Participant c{test_domain()};
-  ft::Participant d{test_domain()};
-  auto got = round_trip<fjm::LearningChunk, fjm::LearningChunkPubSubType>(
-      c, d, fjm::TOPIC_LEARNING_CHUNK, big);
+  auto c = TypeParam::make();
+  auto d = TypeParam::make();
+  auto got = round_trip<TypeParam>(c, d, fjm::TOPIC_LEARNING_CHUNK, big);
   ASSERT_TRUE(got);
   EXPECT_EQ(got->theta().size(), 5500u);
   EXPECT_TRUE(*got == big);
-  ft::Writer<fjm::LearningChunk, fjm::LearningChunkPubSubType> w(
+  typename TypeParam::template Writer<fjm::LearningChunk> w(
       c, fjm::TOPIC_LEARNING_CHUNK, ft::qos_for_topic(fjm::TOPIC_LEARNING_CHUNK));
   EXPECT_FALSE(w.write(with_model(make_chunk(501))));
 }
 
-TEST_F(TransportTest, LearningCommitted) {
+TYPED_TEST(TransportTest, LearningCommitted) {
   fjm::LearningCommitted c;
   c.run_id("run-7f3a");
   c.iteration(5);
@@ -217,21 +264,19 @@ TEST_F(TransportTest, LearningCommitted) {
   c.checksum(0xfedcba9876543210ULL);
   c.ok(true);
   c.message("committed in 3 ms");
-  auto got = round_trip<fjm::LearningCommitted, fjm::LearningCommittedPubSubType>(
-      a, b, fjm::TOPIC_LEARNING_COMMITTED, c);
+  auto got = round_trip<TypeParam>(this->a, this->b, fjm::TOPIC_LEARNING_COMMITTED, c);
   ASSERT_TRUE(got);
   EXPECT_TRUE(*got == c);
   EXPECT_EQ(got->checksum(), 0xfedcba9876543210ULL);
 }
 
-TEST_F(TransportTest, ResumeRequestAndReply) {
+TYPED_TEST(TransportTest, ResumeRequestAndReply) {
   fjm::ResumeRequest q;
   q.run_id("run-7f3a");
   q.scenario_hash("0123456789abcdef0123456789abcdef");  // 32 characters: the bound
   q.new_run(false);
   q.request_id(0x1122334455667788ULL);
-  auto got_q = round_trip<fjm::ResumeRequest, fjm::ResumeRequestPubSubType>(
-      a, b, fjm::TOPIC_RESUME_REQUEST, q);
+  auto got_q = round_trip<TypeParam>(this->a, this->b, fjm::TOPIC_RESUME_REQUEST, q);
   ASSERT_TRUE(got_q);
   EXPECT_TRUE(*got_q == q);
 
@@ -243,8 +288,7 @@ TEST_F(TransportTest, ResumeRequestAndReply) {
   r.last_iteration(5);
   r.message(std::string(256, 'm'));
   r.n_ticks(10001);
-  auto got_r = round_trip<fjm::ResumeReply, fjm::ResumeReplyPubSubType>(
-      b, a, fjm::TOPIC_RESUME_REPLY, r);
+  auto got_r = round_trip<TypeParam>(this->b, this->a, fjm::TOPIC_RESUME_REPLY, r);
   ASSERT_TRUE(got_r);
   EXPECT_TRUE(*got_r == r);
 }
@@ -261,17 +305,16 @@ TEST(TransportWire, PlantStateThroughShmAndUdp) {
     ft::Participant a(o);
     ft::Participant b(o);
     const fjm::PlantState s = make_state();
-    auto got = round_trip<fjm::PlantState, fjm::PlantStatePubSubType>(
-        a, b, fjm::TOPIC_PLANT_STATE, s);
+    auto got = round_trip<FastDds>(a, b, fjm::TOPIC_PLANT_STATE, s);
     ASSERT_TRUE(got) << "udp_only=" << udp_only;
     EXPECT_TRUE(*got == s);
   }
 }
 
-TEST_F(TransportTest, TransientLocalSummaryReachesLateReader) {
+TYPED_TEST(TransportTest, TransientLocalSummaryReachesLateReader) {
   const ft::Qos qos = ft::qos_for_topic(fjm::TOPIC_ITERATION_SUMMARY);
-  ft::Writer<fjm::IterationSummary, fjm::IterationSummaryPubSubType> writer(
-      a, fjm::TOPIC_ITERATION_SUMMARY, qos);
+  typename TypeParam::template Writer<fjm::IterationSummary> writer(
+      this->a, fjm::TOPIC_ITERATION_SUMMARY, qos);
   for (int k = 0; k < 3; ++k) {
     fjm::IterationSummary s;
     s.run_id("late");
@@ -279,28 +322,28 @@ TEST_F(TransportTest, TransientLocalSummaryReachesLateReader) {
     ASSERT_TRUE(writer.write(s));
   }
   Inbox<fjm::IterationSummary> inbox;
-  ft::Reader<fjm::IterationSummary, fjm::IterationSummaryPubSubType> reader(
-      b, fjm::TOPIC_ITERATION_SUMMARY, qos, [&](const auto& s) { inbox.push(s); });
+  typename TypeParam::template Reader<fjm::IterationSummary> reader(
+      this->b, fjm::TOPIC_ITERATION_SUMMARY, qos, [&](const auto& s) { inbox.push(s); });
   ASSERT_TRUE(inbox.wait_for(3, 5s));
   std::lock_guard<std::mutex> lock(inbox.mutex);
   EXPECT_EQ(inbox.samples[0].iteration(), 0);
   EXPECT_EQ(inbox.samples[2].iteration(), 2);
 }
 
-TEST_F(TransportTest, PollingReaderAndLivelinessEvents) {
+TYPED_TEST(TransportTest, PollingReaderAndLivelinessEvents) {
   const auto lease = 300ms;
   ft::Qos qos = ft::qos_keep_all_reliable().with_liveliness(lease);
   std::mutex mutex;
   int alive = -1;
-  ft::ReaderEvents events;
+  typename TypeParam::ReaderEvents events;
   events.on_liveliness_changed = [&](const auto& st) {
     std::lock_guard<std::mutex> lock(mutex);
     alive = st.alive_count;
   };
-  ft::Reader<fjm::ControlCommand, fjm::ControlCommandPubSubType> reader(
-      b, fjm::TOPIC_CONTROL_COMMAND, qos, {}, events);
-  ft::Writer<fjm::ControlCommand, fjm::ControlCommandPubSubType> writer(
-      a, fjm::TOPIC_CONTROL_COMMAND, qos);
+  typename TypeParam::template Reader<fjm::ControlCommand> reader(
+      this->b, fjm::TOPIC_CONTROL_COMMAND, qos, {}, events);
+  typename TypeParam::template Writer<fjm::ControlCommand> writer(
+      this->a, fjm::TOPIC_CONTROL_COMMAND, qos);
   ASSERT_TRUE(writer.wait_for_matched(5s));
   EXPECT_EQ(writer.matched_count(), 1);
   fjm::ControlCommand c;
@@ -444,3 +487,302 @@ TEST(TransportEnv, DomainFromEnv) {
   EXPECT_THROW(ft::domain_from_env_or(17), ft::TransportError);
   unsetenv("FJM_DOMAIN");
 }
+
+// ---- the QoS each vendor applied, read back from the entities, for every topic ----
+
+namespace {
+
+// What a writer or reader of a topic reports about its QoS, vendor-neutral.
+struct Applied {
+  bool reliable = false;
+  bool keep_all = false;
+  int depth = 0;
+  bool transient_local = false;
+  bool automatic_liveliness = false;
+  long long lease_ms = -1;  // -1: infinite
+  int max_samples = 0;      // resource limit; -1: unlimited
+  bool deadline_infinite = false;  // no topic of the table has a deadline
+  bool operator==(const Applied& o) const {
+    return reliable == o.reliable && keep_all == o.keep_all && depth == o.depth &&
+           deadline_infinite == o.deadline_infinite &&
+           transient_local == o.transient_local &&
+           automatic_liveliness == o.automatic_liveliness && lease_ms == o.lease_ms;
+  }
+};
+std::ostream& operator<<(std::ostream& os, const Applied& a) {
+  return os << "{reliable " << a.reliable << ", keep_all " << a.keep_all << ", depth " << a.depth
+            << ", transient_local " << a.transient_local << ", automatic " << a.automatic_liveliness
+            << ", lease_ms " << a.lease_ms << ", max_samples " << a.max_samples
+            << ", deadline_infinite " << a.deadline_infinite << "}";
+}
+
+// What the table asks for (keep all has no depth to compare).
+Applied expected(const ft::Qos& q) {
+  Applied a;
+  a.reliable = q.reliable;
+  a.keep_all = q.keep_all;
+  a.depth = q.keep_all ? 0 : q.depth;
+  a.transient_local = q.transient_local;
+  a.automatic_liveliness = true;  // both vendors' default, and what a lease asks for
+  a.lease_ms = q.liveliness_lease ? q.liveliness_lease->count() : -1;
+  a.deadline_infinite = true;
+  return a;
+}
+
+template <class EndpointQos>
+Applied from_fastdds(const EndpointQos& q) {
+  namespace fd = eprosima::fastdds::dds;
+  Applied a;
+  a.reliable = q.reliability().kind == fd::RELIABLE_RELIABILITY_QOS;
+  a.keep_all = q.history().kind == fd::KEEP_ALL_HISTORY_QOS;
+  a.depth = a.keep_all ? 0 : q.history().depth;
+  a.transient_local = q.durability().kind == fd::TRANSIENT_LOCAL_DURABILITY_QOS;
+  a.automatic_liveliness = q.liveliness().kind == fd::AUTOMATIC_LIVELINESS_QOS;
+  const auto& d = q.liveliness().lease_duration;
+  a.lease_ms = d == eprosima::fastrtps::c_TimeInfinite
+                   ? -1
+                   : static_cast<long long>(d.seconds) * 1000 + d.nanosec / 1000000;
+  a.max_samples = q.resource_limits().max_samples;
+  a.deadline_infinite = q.deadline().period == eprosima::fastrtps::c_TimeInfinite;
+  return a;
+}
+
+#ifdef FJM_HAVE_CYCLONEDDS
+Applied from_cyclone(dds_entity_t e) {
+  dds_qos_t* q = dds_create_qos();
+  EXPECT_EQ(dds_get_qos(e, q), DDS_RETCODE_OK);
+  Applied a;
+  dds_reliability_kind_t rel;
+  dds_duration_t blocking;
+  EXPECT_TRUE(dds_qget_reliability(q, &rel, &blocking));
+  a.reliable = rel == DDS_RELIABILITY_RELIABLE;
+  dds_history_kind_t hist;
+  int32_t depth;
+  EXPECT_TRUE(dds_qget_history(q, &hist, &depth));
+  a.keep_all = hist == DDS_HISTORY_KEEP_ALL;
+  a.depth = a.keep_all ? 0 : depth;
+  dds_durability_kind_t dur;
+  EXPECT_TRUE(dds_qget_durability(q, &dur));
+  a.transient_local = dur == DDS_DURABILITY_TRANSIENT_LOCAL;
+  dds_liveliness_kind_t live;
+  dds_duration_t lease;
+  EXPECT_TRUE(dds_qget_liveliness(q, &live, &lease));
+  a.automatic_liveliness = live == DDS_LIVELINESS_AUTOMATIC;
+  a.lease_ms = lease == DDS_INFINITY ? -1 : lease / DDS_NSECS_IN_MSEC;
+  int32_t max_samples, max_instances, max_per_instance;
+  EXPECT_TRUE(dds_qget_resource_limits(q, &max_samples, &max_instances, &max_per_instance));
+  a.max_samples = max_samples;
+  dds_duration_t deadline;
+  EXPECT_TRUE(dds_qget_deadline(q, &deadline));
+  a.deadline_infinite = deadline == DDS_INFINITY;
+  if (a.transient_local) {  // what a late reader gets: the table's depth (writer side)
+    dds_duration_t cleanup;
+    dds_history_kind_t k;
+    int32_t d, s1, s2, s3;
+    if (dds_qget_durability_service(q, &cleanup, &k, &d, &s1, &s2, &s3) && k == DDS_HISTORY_KEEP_LAST)
+      EXPECT_EQ(d, a.depth) << "durability service depth";
+  }
+  dds_delete_qos(q);
+  return a;
+}
+#endif
+
+// The QoS of every topic as the services use it (control_command with the plant's liveliness).
+ft::Qos service_qos(const std::string& topic) {
+  ft::Qos q = ft::qos_for_topic(topic);
+  if (topic == "fjm/control_command") q.with_liveliness(1000ms);
+  return q;
+}
+
+template <class T>
+void check_applied(const std::string& topic) {
+  SCOPED_TRACE(topic);
+  const ft::Qos q = service_qos(topic);
+  const Applied want = expected(q);
+  ft::Participant fp(test_domain());
+  FastDds::Writer<T> fw(fp, topic, q);
+  FastDds::Reader<T> fr(fp, topic, q);
+  const Applied fw_got = from_fastdds(fw.raw()->get_qos());
+  const Applied fr_got = from_fastdds(fr.raw()->get_qos());
+  EXPECT_EQ(fw_got, want) << "Fast DDS writer";
+  EXPECT_EQ(fr_got, want) << "Fast DDS reader";
+  if (q.keep_all) {
+    EXPECT_EQ(fw_got.max_samples, ft::kKeepAllMaxSamples);
+    EXPECT_EQ(fr_got.max_samples, ft::kKeepAllReaderMaxSamples);
+  }
+#ifdef FJM_HAVE_CYCLONEDDS
+  CycloneDds::Participant cp = CycloneDds::make();
+  CycloneDds::Writer<T> cw(cp, topic, q);
+  CycloneDds::Reader<T> cr(cp, topic, q);
+  const Applied cw_got = from_cyclone(cw.raw());
+  const Applied cr_got = from_cyclone(cr.raw());
+  EXPECT_EQ(cw_got, want) << "Cyclone DDS writer";
+  EXPECT_EQ(cr_got, want) << "Cyclone DDS reader";
+  EXPECT_EQ(cw_got, fw_got) << "the vendors' writers differ";
+  EXPECT_EQ(cr_got, fr_got) << "the vendors' readers differ";
+  if (q.keep_all) {
+    EXPECT_EQ(cw_got.max_samples, ft::kKeepAllMaxSamples);
+    EXPECT_EQ(cr_got.max_samples, ft::kKeepAllReaderMaxSamples);
+  }
+#endif
+}
+
+}  // namespace
+
+TEST(TransportQos, EveryTopicAppliedAlikeByBothVendors) {
+  int checked = 0;
+  for (const char* topic : ft::kTopicNames) {
+    const std::string t = topic;
+    if (t == "fjm/trial_command") check_applied<fjm::TrialCommand>(t);
+    else if (t == "fjm/plant_state") check_applied<fjm::PlantState>(t);
+    else if (t == "fjm/control_command") check_applied<fjm::ControlCommand>(t);
+    else if (t == "fjm/tracking_error") check_applied<fjm::TrackingError>(t);
+    else if (t == "fjm/iteration_summary") check_applied<fjm::IterationSummary>(t);
+    else if (t == "fjm/learning_chunk" || t == "fjm/learning_restore") check_applied<fjm::LearningChunk>(t);
+    else if (t == "fjm/learning_committed") check_applied<fjm::LearningCommitted>(t);
+    else if (t == "fjm/resume_request") check_applied<fjm::ResumeRequest>(t);
+    else if (t == "fjm/resume_reply") check_applied<fjm::ResumeReply>(t);
+    else ADD_FAILURE() << "no type for topic " << t;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 10);
+}
+
+#ifdef FJM_HAVE_CYCLONEDDS
+// ---- the converters fastddsgen C++ <-> idlc C ----
+
+namespace {
+template <class T>
+T through_c(const T& cpp) {
+  typename fc::CType<T>::type c;
+  std::memset(&c, 0x5a, sizeof c);  // every field must be written by to_c
+  fc::to_c(cpp, c);
+  T back;
+  fc::from_c(c, back);
+  return back;
+}
+}  // namespace
+
+TEST(CycloneConvert, EveryTypeRoundTripsThroughItsCType) {
+  const std::string run64(64, 'r');  // string<64> at its bound
+  fjm::TrialCommand tc;
+  tc.run_id(run64);
+  tc.iteration(-3);
+  tc.attempt(0xfffffffeu);
+  tc.command(fjm::TRIAL_STOP);
+  tc.initial_state({1e-310, -0.0, 3.5, -1e300});
+  tc.n_ticks(30000);
+  tc.dt(2e-4);
+  EXPECT_TRUE(through_c(tc) == tc);
+  EXPECT_EQ(through_c(tc).run_id().to_string(), run64);
+
+  fjm::PlantState ps = make_state();
+  ps.attempt(7);
+  EXPECT_TRUE(through_c(ps) == ps);
+
+  fjm::ControlCommand cc;
+  cc.run_id("x");
+  cc.attempt(123456789u);
+  cc.tick(5000);
+  cc.u(-0.1);
+  EXPECT_TRUE(through_c(cc) == cc);
+
+  fjm::TrackingError te;
+  te.run_id("");  // empty string
+  te.iteration(1);
+  te.tick(2);
+  te.t(3);
+  te.y_d(4);
+  te.x1(5);
+  te.e1(6);
+  te.e_r(7);
+  te.eps1(8);
+  te.s(9);
+  te.lower(10);
+  te.upper(11);
+  te.u(12);
+  te.u_sat(13);
+  EXPECT_TRUE(through_c(te) == te);
+
+  fjm::IterationSummary is;
+  is.run_id("run");
+  is.iteration(8);
+  is.J(0.1);
+  is.max_abs_e1_after_Ts(0.2);
+  is.violated(true);
+  is.abort_tick(77);
+  is.delta_T(0.3);
+  for (int i = 0; i < 11; ++i) is.theta_T()[i] = -i * 0.7;
+  is.wall_time_s(1.5);
+  is.ticks(30001);
+  EXPECT_TRUE(through_c(is) == is);
+
+  // Sequences at their bounds (theta 5500, delta 500, model 8) and empty.
+  fjm::LearningChunk lc = make_chunk(500);
+  lc.model(std::vector<double>(std::size_t(fjm::MODEL_DIM), -0.125));
+  EXPECT_TRUE(through_c(lc) == lc);
+  EXPECT_EQ(through_c(lc).theta().size(), 5500u);
+  fjm::LearningChunk empty;
+  EXPECT_TRUE(through_c(empty) == empty);
+
+  fjm::LearningCommitted lm;
+  lm.run_id(run64);
+  lm.iteration(4);
+  lm.samples(5001);
+  lm.checksum(0xfedcba9876543210ULL);
+  lm.ok(false);
+  lm.message(std::string(256, 'm'));  // string<256> at its bound
+  EXPECT_TRUE(through_c(lm) == lm);
+
+  fjm::ResumeRequest rq;
+  rq.run_id("run");
+  rq.scenario_hash("0123456789abcdef0123456789abcdef");
+  rq.new_run(true);
+  rq.request_id(0x1122334455667788ULL);
+  rq.scenario_yaml(std::string(100000, 'y') + "\n");  // unbounded
+  EXPECT_TRUE(through_c(rq) == rq);
+
+  fjm::ResumeReply rr;
+  rr.run_id("run");
+  rr.request_id(1);
+  rr.status(fjm::RESUME_RESUME);
+  rr.next_iteration(3);
+  rr.last_iteration(-1);
+  rr.message("");
+  rr.n_ticks(10001);
+  EXPECT_TRUE(through_c(rr) == rr);
+}
+
+// A Cyclone participant talks to a Fast DDS one (two vendors in one process, over the network:
+// Cyclone's loopback configuration and Fast DDS's default profile).
+TEST(TransportMixed, PlantStateFromCycloneToFastDdsAndBack) {
+  ft::Participant fp(test_domain(), FJM_PROFILE_FILE);
+  CycloneDds::Participant cp = CycloneDds::make();
+  const fjm::PlantState s = make_state();
+  const std::string topic = fjm::TOPIC_PLANT_STATE;
+  const ft::Qos qos = ft::qos_for_topic(topic);
+  {
+    Inbox<fjm::PlantState> inbox;
+    FastDds::Reader<fjm::PlantState> r(fp, topic, qos, [&](const auto& x) { inbox.push(x); });
+    CycloneDds::Writer<fjm::PlantState> w(cp, topic, qos);
+    ASSERT_TRUE(w.wait_for_matched(10s));
+    ASSERT_TRUE(r.wait_for_matched(10s));
+    ASSERT_TRUE(w.write(s));
+    ASSERT_TRUE(inbox.wait_for(1, 5s));
+    EXPECT_TRUE(inbox.samples.front() == s);
+  }
+  {
+    Inbox<fjm::LearningChunk> inbox;
+    fjm::LearningChunk c = make_chunk(500);  // 48 kB: fragmented on the wire
+    CycloneDds::Reader<fjm::LearningChunk> r(cp, fjm::TOPIC_LEARNING_CHUNK,
+                                             ft::qos_for_topic(fjm::TOPIC_LEARNING_CHUNK),
+                                             [&](const auto& x) { inbox.push(x); });
+    FastDds::Writer<fjm::LearningChunk> w(fp, fjm::TOPIC_LEARNING_CHUNK,
+                                          ft::qos_for_topic(fjm::TOPIC_LEARNING_CHUNK));
+    ASSERT_TRUE(w.wait_for_matched(10s));
+    ASSERT_TRUE(w.write(c));
+    ASSERT_TRUE(inbox.wait_for(1, 5s));
+    EXPECT_TRUE(inbox.samples.front() == c);
+  }
+}
+#endif

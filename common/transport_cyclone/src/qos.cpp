@@ -31,6 +31,12 @@ QosPtr to_writer_qos(const transport::Qos& q) {
   if (q.keep_all)
     dds_qset_resource_limits(p.get(), transport::kKeepAllMaxSamples, DDS_LENGTH_UNLIMITED,
                              transport::kKeepAllMaxSamples);
+  // What a late reader of a transient-local writer gets: Cyclone keeps the durability service's
+  // history for it (default: the last 1 sample), so the table's depth goes there too.
+  if (q.transient_local)
+    dds_qset_durability_service(p.get(), 0, q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+                                q.keep_all ? 0 : q.depth, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   return p;
 }
 
