@@ -1,4 +1,5 @@
-// fjm-bench-pingpong: round trip of the lockstep payload over Fast DDS between two processes.
+// fjm-bench-pingpong: round trip of the lockstep payload over DDS between two processes, on Fast
+// DDS or Cyclone DDS (--dds), or across vendors (--pong-dds: the pong on the other vendor).
 //
 // ping writes ControlCommand(tick) on fjm/control_command; pong answers PlantState(tick) on
 // fjm/plant_state from its listener callback (as the plant should); ping times write -> answer.
@@ -8,6 +9,7 @@
 //
 // Prints one JSON line:
 // {"bench":"fastdds_pingpong","payload":"PlantState/ControlCommand","n":..,"p50_us":..,...}
+// ("cyclonedds_pingpong", or "fastdds_to_cyclonedds_pingpong" across vendors: ping's vendor first).
 
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -33,6 +35,10 @@
 #include "fjm/transport/qos.hpp"
 #include "fjm/transport/reader.hpp"
 #include "fjm/transport/writer.hpp"
+#ifdef FJM_HAVE_CYCLONEDDS
+#include "fjm/cyclone/endpoints.hpp"
+#include "fjm/cyclone/participant.hpp"
+#endif
 
 namespace ft = fjm::transport;
 using Clock = std::chrono::steady_clock;
@@ -40,10 +46,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
-using CommandWriter = ft::Writer<fjm::ControlCommand, fjm::ControlCommandPubSubType>;
-using CommandReader = ft::Reader<fjm::ControlCommand, fjm::ControlCommandPubSubType>;
-using StateWriter = ft::Writer<fjm::PlantState, fjm::PlantStatePubSubType>;
-using StateReader = ft::Reader<fjm::PlantState, fjm::PlantStatePubSubType>;
+template <class T> struct fjm_pubsub;
+template <> struct fjm_pubsub<fjm::ControlCommand> { using type = fjm::ControlCommandPubSubType; };
+template <> struct fjm_pubsub<fjm::PlantState> { using type = fjm::PlantStatePubSubType; };
 
 constexpr int32_t kStopTick = -1;
 const char* kRunId = "bench-pingpong";
@@ -58,6 +63,9 @@ struct Options {
   bool udp_only = false;
   bool data_sharing = false;
   bool ping_callback = false;
+  std::string dds = "fastdds";       // ping's vendor
+  std::string pong_dds;              // pong's vendor (empty: --dds)
+  std::string cyclone_config;        // Cyclone configuration (empty: the loopback one)
 };
 
 ft::ParticipantOptions participant_options(const Options& o, const char* role) {
@@ -71,9 +79,45 @@ ft::ParticipantOptions participant_options(const Options& o, const char* role) {
   return p;
 }
 
+// The vendors: a participant, typed writers and readers, waiting for acknowledgements.
+struct FastDds {
+  using Participant = ft::Participant;
+  template <class T> using Writer = ft::Writer<T, typename fjm_pubsub<T>::type>;
+  template <class T> using Reader = ft::Reader<T, typename fjm_pubsub<T>::type>;
+  static Participant make(const Options& o, const char* role) {
+    return Participant(participant_options(o, role));
+  }
+  static bool data_sharing(const Participant& p) { return p.data_sharing(); }
+  template <class W>
+  static void wait_for_acks(W& w) {
+    w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  }
+};
+#ifdef FJM_HAVE_CYCLONEDDS
+struct CycloneDds {
+  using Participant = fjm::cyclone::Participant;
+  template <class T> using Writer = fjm::cyclone::Writer<T>;
+  template <class T> using Reader = fjm::cyclone::Reader<T>;
+  static Participant make(const Options& o, const char* role) {
+    fjm::cyclone::ParticipantOptions p;
+    p.domain_id = o.domain;
+    p.config = o.cyclone_config.empty() ? std::string("file://" FJM_CYCLONE_CONFIG)
+                                        : o.cyclone_config;
+    p.name = std::string("fjm_bench_") + role;
+    return Participant(p);
+  }
+  static bool data_sharing(const Participant&) { return false; }
+  template <class W>
+  static void wait_for_acks(W& w) { dds_wait_for_acks(w.raw(), DDS_SECS(2)); }
+};
+#endif
+
 // Answers every command from the listener callback until the stop tick.
+template <class B>
 int run_pong(const Options& o) {
-  ft::Participant participant(participant_options(o, "pong"));
+  using StateWriter = typename B::template Writer<fjm::PlantState>;
+  using CommandReader = typename B::template Reader<fjm::ControlCommand>;
+  typename B::Participant participant = B::make(o, "pong");
   const ft::Qos qos = ft::qos_keep_all_reliable();
   StateWriter states(participant, fjm::TOPIC_PLANT_STATE, qos);
 
@@ -111,8 +155,11 @@ struct PingResult {
   bool ok = false;
 };
 
+template <class B>
 PingResult run_ping(const Options& o) {
-  ft::Participant participant(participant_options(o, "ping"));
+  using CommandWriter = typename B::template Writer<fjm::ControlCommand>;
+  using StateReader = typename B::template Reader<fjm::PlantState>;
+  typename B::Participant participant = B::make(o, "ping");
   const ft::Qos qos = ft::qos_keep_all_reliable();
   const int total = o.warmup + o.n;
 
@@ -165,7 +212,7 @@ PingResult run_ping(const Options& o) {
   });
 
   PingResult result;
-  result.data_sharing = participant.data_sharing();
+  result.data_sharing = B::data_sharing(participant);
   if (!commands.wait_for_matched(20s) || !states.wait_for_matched(20s)) {
     std::fprintf(stderr, "ping: pong not matched within 20 s (same --domain?)\n");
     return result;
@@ -217,7 +264,7 @@ PingResult run_ping(const Options& o) {
   }
   command.tick(kStopTick);
   commands.write(command);
-  commands.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  B::wait_for_acks(commands);
   result.rtt_us = std::move(rtt_us);
   result.ok = true;
   return result;
@@ -233,32 +280,55 @@ void print_json(const Options& o, bool data_sharing, std::vector<double> v) {
   double sum = 0.0;
   for (double x : v) sum += x;
   // udp_only (forced), else the participant profile used, else Fast DDS builtin (SHM + UDPv4).
+  // (Cyclone DDS: its configuration, the shipped loopback one by default.)
   const std::string transport = o.udp_only                 ? "udp_only"
                                 : !o.profile_name.empty()  ? o.profile_name
                                 : !o.profile.empty()       ? "xml_default_profile"
                                                            : "builtin";
+  const std::string pong = o.pong_dds.empty() ? o.dds : o.pong_dds;
+  const std::string bench = pong == o.dds ? o.dds : o.dds + "_to_" + pong;
   std::printf(
-      "{\"bench\":\"fastdds_pingpong\",\"payload\":\"PlantState/ControlCommand\",\"n\":%zu,"
+      "{\"bench\":\"%s_pingpong\",\"payload\":\"PlantState/ControlCommand\",\"n\":%zu,"
       "\"p50_us\":%.1f,\"p90_us\":%.1f,\"p99_us\":%.1f,\"mean_us\":%.1f,\"max_us\":%.1f,"
       "\"transport\":\"%s\",\"data_sharing\":%s,\"ping_side\":\"%s\",\"domain\":%d}\n",
-      v.size(), percentile(v, 0.50), percentile(v, 0.90), percentile(v, 0.99),
+      bench.c_str(), v.size(), percentile(v, 0.50), percentile(v, 0.90), percentile(v, 0.99),
       sum / static_cast<double>(v.size()), v.back(), transport.c_str(),
       data_sharing ? "true" : "false", o.ping_callback ? "callback" : "thread", o.domain);
   std::fflush(stdout);
 }
 
+template <class B>
 int run_ping_and_print(const Options& o) {
-  PingResult r = run_ping(o);
+  PingResult r = run_ping<B>(o);
   if (!r.ok || r.rtt_us.empty()) return 1;
   print_json(o, r.data_sharing, std::move(r.rtt_us));
   return 0;
+}
+
+// The role on its vendor.
+int run_role(const Options& o, const std::string& role) {
+  const std::string& dds = role == "pong" && !o.pong_dds.empty() ? o.pong_dds : o.dds;
+  if (dds == "fastdds") return role == "pong" ? run_pong<FastDds>(o) : run_ping_and_print<FastDds>(o);
+#ifdef FJM_HAVE_CYCLONEDDS
+  return role == "pong" ? run_pong<CycloneDds>(o) : run_ping_and_print<CycloneDds>(o);
+#else
+  std::fprintf(stderr, "this build has no Cyclone DDS backend\n");
+  return 2;
+#endif
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"Fast DDS ping-pong round trip of the lockstep payload"};
+  CLI::App app{"DDS ping-pong round trip of the lockstep payload (Fast DDS, Cyclone DDS or across)"};
+  app.add_option("--dds", o.dds, "ping's vendor: fastdds (default) or cyclonedds")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--pong-dds", o.pong_dds, "pong's vendor (default: --dds)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--cyclone-config", o.cyclone_config,
+                 "Cyclone DDS configuration, as CYCLONEDDS_URI (default: "
+                 "file://.../deploy/cyclonedds_loopback.xml)");
   app.add_option("--role", o.role, "both (fork), ping or pong")
       ->check(CLI::IsMember({"both", "ping", "pong"}));
   app.add_option("--domain", o.domain,
@@ -266,7 +336,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 232));
   app.add_option("--n", o.n, "timed round trips")->check(CLI::PositiveNumber);
   app.add_option("--warmup", o.warmup, "untimed round trips first")->check(CLI::NonNegativeNumber);
-  app.add_option("--profile", o.profile, "Fast DDS XML profiles file")->check(CLI::ExistingFile);
+  app.add_option("--profile", o.profile, "Fast DDS XML profiles file (the Fast DDS side)")->check(CLI::ExistingFile);
   app.add_option("--profile-name", o.profile_name, "participant profile (default: the default one)");
   app.add_flag("--udp-only", o.udp_only, "UDPv4 transport only (no shared memory, no data-sharing)");
   app.add_flag("--data-sharing", o.data_sharing,
@@ -284,8 +354,7 @@ int main(int argc, char** argv) {
       }
       o.domain = 200 + static_cast<int>(std::random_device{}() % 33);
     }
-    if (o.role == "pong") return run_pong(o);
-    if (o.role == "ping") return run_ping_and_print(o);
+    if (o.role != "both") return run_role(o, o.role);
 
     // Fork before any DDS entity (and thread) exists.
     const pid_t child = fork();
@@ -293,8 +362,8 @@ int main(int argc, char** argv) {
       std::perror("fork");
       return 1;
     }
-    if (child == 0) _exit(run_pong(o));
-    const int rc = run_ping_and_print(o);
+    if (child == 0) _exit(run_role(o, "pong"));
+    const int rc = run_role(o, "ping");
     for (int i = 0; i < 100; ++i) {  // up to 5 s for the pong to see the stop tick
       int status = 0;
       if (waitpid(child, &status, WNOHANG) == child) {
