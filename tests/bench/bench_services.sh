@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Benchmarks of the distributed services (not a test: prints JSON lines, asserts nothing).
 #   bash tests/bench/bench_services.sh [BUILD_DIR]
-# - lockstep tick: wall time per tick of paper M1 iterations (30 001 ticks, dt = 0.2 ms), next to
-#   a raw Fast DDS ping-pong of the same payload and QoS (both ends answering from the listener),
-#   measured in the same run, and their ratio;
+# - lockstep tick, per DDS vendor (FJM_BENCH_VENDORS="fastdds cyclonedds"): wall time per tick of
+#   paper M1 iterations (30 001 ticks, dt = 0.2 ms), next to a raw ping-pong of the same vendor,
+#   payload and QoS (both ends answering from the listener), measured in the same run, and their
+#   ratio; and the raw ping-pong across vendors;
 # - commit time per iteration (the memory's SQLite transaction) against the iteration's wall time;
 # - resume load time (memory: DB read + publish; controller: request to restored trajectory);
 # - late-command rate of fjm-plant --realtime at 5 kHz (dt = 0.2 ms) and 1 kHz (dt = 1 ms).
@@ -13,6 +14,7 @@ build=${1:-$top/build}
 bin=$build/services
 export FJM_DOMAIN=${FJM_DOMAIN:-$((20 + $$ % 60))}
 export FJM_QOS_PROFILE=$top/deploy/qos/fjm_fastdds_profiles.xml
+pp_domain=${FJM_BENCH_PINGPONG_DOMAIN:-$((FJM_DOMAIN + 100))}  # the raw ping-pong's domain
 T=$(mktemp -d)
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; rm -rf "$T"; }
@@ -20,23 +22,41 @@ trap cleanup EXIT
 scen=$top/deploy/scenarios/paper_m1_kc0.07.yaml
 iters=${FJM_BENCH_ITERATIONS:-3}
 
+# 1-3 once per DDS vendor (FJM_BENCH_VENDORS, default "cyclonedds fastdds"; the services' --dds):
+# the raw ping-pong of that vendor, then the lockstep iterations on it, in the same run. The
+# memory of the last vendor (Fast DDS by default) stays up for 4.
+vendors=${FJM_BENCH_VENDORS:-cyclonedds fastdds}
+# Cross-vendor raw ping-pong (ping on one vendor, pong on the other), when both are benchmarked.
+if [[ " $vendors " == *" fastdds "* && " $vendors " == *" cyclonedds "* ]]; then
+  for pair in "fastdds cyclonedds" "cyclonedds fastdds"; do
+    set -- $pair
+    "$bin/bench_pingpong/fjm-bench-pingpong" --profile "$FJM_QOS_PROFILE" --ping-callback --n 20000 \
+      --domain "$pp_domain" --dds "$1" --pong-dds "$2"
+  done
+fi
+mem_pid=
+for dds in $vendors; do
+export FJM_DDS=$dds
+# One memory at a time: the previous vendor's would answer this vendor's controller too.
+if [ -n "$mem_pid" ]; then kill "$mem_pid"; wait "$mem_pid" 2>/dev/null || true; fi
+rm -f "$T/b.db"
 # 1. raw ping-pong, same payload and QoS, both sides answering from the listener.
 "$bin/bench_pingpong/fjm-bench-pingpong" --profile "$FJM_QOS_PROFILE" --ping-callback --n 20000 \
-  --domain $((FJM_DOMAIN + 100)) >"$T/pingpong.json"
+  --domain "$pp_domain" --dds "$dds" >"$T/pingpong.json"
 cat "$T/pingpong.json"
 
 # 2. lockstep iterations.
-"$bin/memory/fjm-memory" --db "$T/b.db" >"$T/memory.log" 2>&1 & pids+=($!)
+"$bin/memory/fjm-memory" --db "$T/b.db" >"$T/memory.log" 2>&1 & pids+=($!); mem_pid=$!
 "$bin/plant/fjm-plant" --scenario "$scen" --run-id bench >"$T/plant.log" 2>&1 & pids+=($!)
 "$bin/controller/fjm-controller" --scenario "$scen" --run-id bench --iterations "$iters" --json \
   >"$T/ctl.jsonl" 2>"$T/controller.log"
 # 3. resume: one more iteration on the same run id.
 "$bin/controller/fjm-controller" --scenario "$scen" --run-id bench --iterations $((iters + 1)) \
   >/dev/null 2>"$T/controller2.log"
-kill "${pids[1]}"
-python3 - "$T" "$iters" <<'PY'
+kill "${pids[-1]}"; wait "${pids[-1]}" 2>/dev/null || true
+python3 - "$T" "$iters" "$dds" <<'PY'
 import json, re, sqlite3, sys, statistics
-T, iters = sys.argv[1], int(sys.argv[2])
+T, iters, dds = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 pp = json.load(open(f"{T}/pingpong.json"))
 db = sqlite3.connect(f"{T}/b.db")
 rows = db.execute("SELECT iteration, wall_time_s, commit_time_s FROM iterations WHERE run_id='bench' ORDER BY iteration").fetchall()
@@ -44,22 +64,25 @@ n = db.execute("SELECT n_ticks FROM runs WHERE run_id='bench'").fetchone()[0] + 
 walls = [r[1] for r in rows]
 tick_us = [w / n * 1e6 for w in walls]
 best = min(tick_us)
-print(json.dumps({"bench": "lockstep_tick", "ticks_per_iteration": n, "iterations": len(rows),
+print(json.dumps({"bench": "lockstep_tick", "dds": dds, "ticks_per_iteration": n, "iterations": len(rows),
                   "iteration_wall_s": walls, "us_per_tick": [round(x, 1) for x in tick_us],
                   "us_per_tick_median": round(statistics.median(tick_us), 1),
+                  "iteration_wall_s_median": round(statistics.median(walls), 3),
                   "pingpong_p50_us": pp["p50_us"], "pingpong_mean_us": pp["mean_us"],
                   "ratio_median_tick_to_pingpong_mean": round(statistics.median(tick_us) / pp["mean_us"], 3),
                   "ratio_median_tick_to_pingpong_p50": round(statistics.median(tick_us) / pp["p50_us"], 3)}))
-print(json.dumps({"bench": "commit", "commit_ms": [round(r[2] * 1e3, 1) for r in rows],
+print(json.dumps({"bench": "commit", "dds": dds, "commit_ms": [round(r[2] * 1e3, 1) for r in rows],
                   "commit_share_of_iteration": [round(r[2] / r[1], 4) for r in rows]}))
 mem = open(f"{T}/memory.log").read()
 ctl = open(f"{T}/controller2.log").read()
 m = re.findall(r"resume.*?([0-9.]+) ms", mem)
 c = re.search(r"restored, \d+ samples, in ([0-9.]+) ms from the request; ([0-9.]+) ms with discovery", ctl)
-print(json.dumps({"bench": "resume", "memory_log": [l for l in mem.splitlines() if "restore" in l.lower()][-1:],
+print(json.dumps({"bench": "resume", "dds": dds, "memory_log": [l for l in mem.splitlines() if "restore" in l.lower()][-1:],
                   "controller_request_to_restored_ms": float(c.group(1)) if c else None,
                   "controller_start_to_restored_ms": float(c.group(2)) if c else None}))
 PY
+done
+unset FJM_DDS
 
 # 4. realtime plant at 5 kHz and 1 kHz (one 6 s iteration each).
 sed 's/dt: 0.0002/dt: 0.001/' "$scen" >"$T/paper_1khz.yaml"
