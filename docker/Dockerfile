@@ -43,7 +43,8 @@ FROM debian:bookworm-slim AS runtime
 ARG FJM_PREFIX
 ARG FJM_UID=10001
 ENV DEBIAN_FRONTEND=noninteractive
-# libfastrtps2.9 + libfastcdr1: Fast DDS; libddsc0debian: Cyclone DDS (fjm-monitor);
+# libfastrtps2.9 + libfastcdr1: Fast DDS; libddsc0debian: Cyclone DDS (fjm-monitor, and the
+# services with --dds cyclonedds: both vendors are linked into every service);
 # libsqlitecpp is a static library in Debian (no runtime package), libsqlite3-0 is what it needs;
 # CLI11, Eigen, nlohmann-json are header-only. sqlite3 (the CLI, 1.5 MB) to inspect the history.
 RUN apt-get update \

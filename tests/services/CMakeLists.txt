@@ -48,4 +48,5 @@ if(TARGET fjm_transport_cyclone)
   fjm_service_test_env(resume_after_kill_cyclone resume_after_kill "" FJM_DDS=cyclonedds
                        FJM_TEST_KILL_DELAY=0.02)
   fjm_service_test_env(mixed_vendor mixed_vendor "")
+  fjm_service_test_env(dds_flag dds_flag "")
 endif()
