@@ -49,6 +49,7 @@ rotate=0
 viewers=()
 rtps_protection=SIGN
 payload_protection=ENCRYPT
+metadata_protection=ENCRYPT
 while [ $# -gt 0 ]; do
   case "$1" in
     --days) [ $# -ge 2 ] || usage; days=$2; shift 2 ;;
@@ -56,6 +57,7 @@ while [ $# -gt 0 ]; do
     --viewer) [ $# -ge 2 ] || usage; viewers+=("$2"); shift 2 ;;
     --rtps-protection) [ $# -ge 2 ] || usage; rtps_protection=$2; shift 2 ;;
     --payload-protection) [ $# -ge 2 ] || usage; payload_protection=$2; shift 2 ;;
+    --metadata-protection) [ $# -ge 2 ] || usage; metadata_protection=$2; shift 2 ;;
     -h|--help) usage ;;
     -*) echo "make-pki.sh: unknown option $1" >&2; usage ;;
     *) [ -z "$out" ] || usage; out=$1; shift ;;
@@ -63,7 +65,7 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$out" ] || usage
 [[ "$days" =~ ^[1-9][0-9]*$ ]] || die "--days must be a positive integer, not '$days'"
-for k in "$rtps_protection" "$payload_protection"; do
+for k in "$rtps_protection" "$payload_protection" "$metadata_protection"; do
   case "$k" in NONE|SIGN|ENCRYPT) ;; *) die "protection kind must be NONE, SIGN or ENCRYPT, not '$k'" ;; esac
 done
 for v in "${viewers[@]}"; do
@@ -151,7 +153,8 @@ smime_sign() {  # XML P7S
 #    needs no secret beyond its identity, and the figures are not secret (they are printed);
 #  - read and write access control on every topic, including any topic not listed ("*").
 write_governance() {
-  local f=$1 topics_enc topics_sign
+  local f=$1 topics_enc topics_sign monitoring_metadata=SIGN
+  [ "$metadata_protection" = NONE ] && monitoring_metadata=NONE
   topics_enc="fjm/trial_command fjm/plant_state fjm/control_command fjm/learning_chunk fjm/learning_restore fjm/learning_committed fjm/resume_request fjm/resume_reply"
   topics_sign="fjm/tracking_error fjm/iteration_summary"
   {
@@ -179,7 +182,7 @@ EOF
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>SIGN</metadata_protection_kind>
+          <metadata_protection_kind>$monitoring_metadata</metadata_protection_kind>
           <data_protection_kind>SIGN</data_protection_kind>
         </topic_rule>
 EOF
@@ -192,7 +195,7 @@ EOF
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <metadata_protection_kind>$metadata_protection</metadata_protection_kind>
           <data_protection_kind>$payload_protection</data_protection_kind>
         </topic_rule>
 EOF

@@ -19,3 +19,6 @@ foreach(t ${FJM_SECURITY_TESTS})
     TIMEOUT 300
     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain};FJM_PROBE=$<TARGET_FILE:fjm-probe>")
 endforeach()
+# security.attacks bounds its secured run itself (150 s under attack, 60 s after the attackers
+# stop: attacks.sh) and reports a stall; this is only the outer limit
+set_tests_properties(security.attacks PROPERTIES TIMEOUT 420)

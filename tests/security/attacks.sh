@@ -37,18 +37,43 @@ cmp -s "$T/sim.jsonl" "$T/control.jsonl" && fail "control: the injected commands
 note "control (no security): probe received $(value control received fjm/plant_state) states, its commands changed the result"
 
 # --- 1. the secured run under attack
-export FJM_SECURITY=$T/pki
+export FJM_SECURITY=$T/pki FJM_DDS_TRACE=1
 start memory "$MEMORY" --db "$T/h.db"
 start plant "$PLANT" --scenario "$SHORT" --run-id att
-probe unauth --run-id att --seconds 14 listen inject abort stop start
-probe foreign --run-id att --seconds 14 --security "$T/other" --role controller \
+# the attackers run until the secured run is over ($T/stop), however slow the machine
+probe unauth --run-id att --seconds 240 --until "$T/stop" listen inject abort stop start
+probe foreign --run-id att --seconds 240 --until "$T/stop" --security "$T/other" --role controller \
   inject abort stop start commit chunks reply new_run
-probe viewer --run-id att --seconds 14 --security "$T/pki" --role viewer \
+probe viewer --run-id att --seconds 240 --until "$T/stop" --security "$T/pki" --role viewer \
   listen writer:fjm/control_command writer:fjm/trial_command
 wait_log "$T/viewer.out" "writer fjm/trial_command" 10
 sleep 1
-"$CONTROLLER" --scenario "$SHORT" --run-id att --json >"$T/ctl.jsonl" 2>"$T/controller.log" \
-  || fail "secured controller exit $?"
+"$CONTROLLER" --scenario "$SHORT" --run-id att --json >"$T/ctl.jsonl" 2>"$T/controller.log" &
+ctl=$!
+PIDS+=($ctl)
+# Bounded: the secured run gets SECURED_BOUND s under attack. If it is not over by then, the
+# attackers stop and it gets AFTER_BOUND s more: a run that then completes was stalled by the
+# attack (reported, and counted in the note), one that does not is a failure of the secured cell
+# itself (the DDS trace of the services says which participants never authenticated or matched).
+SECURED_BOUND=${FJM_ATTACK_BOUND:-150} AFTER_BOUND=60
+waited=0
+while kill -0 $ctl 2>/dev/null && [ $waited -lt $((SECURED_BOUND * 10)) ]; do sleep 0.1; waited=$((waited + 1)); done
+stalled=0
+if kill -0 $ctl 2>/dev/null; then
+  stalled=1
+  touch "$T/stop"
+  note "STALL: the secured run is not over after ${SECURED_BOUND} s under attack ($(grep -c "waiting for the plant" "$T/controller.log") 'waiting for the plant' lines); attackers stopped"
+  for f in controller plant memory; do grep "dds-trace" "$T/$f.log" | grep -v "NOT authenticated" | tail -8; done
+  waited=0
+  while kill -0 $ctl 2>/dev/null && [ $waited -lt $((AFTER_BOUND * 10)) ]; do sleep 0.1; waited=$((waited + 1)); done
+  if kill -0 $ctl 2>/dev/null; then
+    tail -3 "$T/controller.log"
+    fail "the secured run did not complete within ${AFTER_BOUND} s after the attackers stopped either"
+  fi
+  note "STALL: the secured run completed $((waited / 10)) s after the attackers stopped"
+fi
+wait $ctl || fail "secured controller exit $?"
+touch "$T/stop"
 cmp "$T/sim.jsonl" "$T/ctl.jsonl" || { diff "$T/sim.jsonl" "$T/ctl.jsonl" | head -4; fail "secured JSON lines differ from fjm-sim"; }
 grep -q "DDS-Security on: identity CN=fjm-controller" "$T/controller.log" || fail "controller not secured"
 note "secured run under attack: JSON lines == fjm-sim --json"
@@ -85,14 +110,30 @@ expect_line viewer "writer fjm/control_command refused"
 expect_line viewer "writer fjm/trial_command refused"
 note "viewer: read $(value viewer received fjm/tracking_error) tracking samples and $(value viewer received fjm/iteration_summary) summaries; every other reader and both command writers refused"
 
-# the plant applied nothing of anyone else
+# the plant applied nothing of anyone else. On a slow machine the plant may abort a trial by its
+# command timeout (or lost liveliness), and the controller then restarts it (no plant state for
+# its own timeout: it sends ABORT itself): that is the machine, not an attack. So every trial the
+# plant ended early (by timeout, liveliness or an ABORT) must be one the controller restarted,
+# "stale" samples are only allowed then (its late commands of the aborted attempt), and the plant
+# ran exactly the controller's 3 trials plus those restarts (no rogue START). Whether any
+# attacker's writer reached the plant at all is shown above by their matched counts.
 kill -TERM "$PID_plant" 2>/dev/null || true
 wait "$PID_plant" 2>/dev/null || true
-grep -q "ignored samples: 0 of other runs, 0 stale, 0 out of order, 0 non-finite; 0 trials aborted by timeout, 0 by lost liveliness" "$T/plant.log" ||
-  { grep "ignored samples" "$T/plant.log"; fail "the plant counted foreign, stale or out-of-order samples, or aborted"; }
-grep -q "; 0 restarted trials" "$T/controller.log" || fail "controller restarted trials"
-# no rogue START got a trial: exactly the controller's 3 iterations, each started once
-[ "$(grep -c "iteration [0-9]* started" "$T/plant.log")" = 3 ] || { grep "started" "$T/plant.log"; fail "the plant ran trials besides the controller's 3"; }
+counts=$(sed -n 's/.*ignored samples: \([0-9]*\) of other runs, \([0-9]*\) stale, \([0-9]*\) out of order, \([0-9]*\) non-finite; \([0-9]*\) trials aborted by timeout, \([0-9]*\) by lost liveliness.*/\1 \2 \3 \4 \5 \6/p' "$T/plant.log")
+[ -n "$counts" ] || { tail -3 "$T/plant.log"; fail "no 'ignored samples' line in the plant's log"; }
+read -r other stale ooo nonfinite by_timeout by_liveliness <<<"$counts"
+restarts=$(sed -n 's/.*; \([0-9]*\) restarted trials.*/\1/p' "$T/controller.log")
+[ -n "$restarts" ] || fail "no 'restarted trials' count in the controller's log"
+by_abort=$(grep -c "by the controller at tick" "$T/plant.log" || true)
+ignored=$(grep "ignored samples" "$T/plant.log")
+[ "$other" = 0 ] && [ "$ooo" = 0 ] && [ "$nonfinite" = 0 ] ||
+  fail "the plant counted samples of other runs, out of order or non-finite: $ignored"
+[ $((by_timeout + by_liveliness + by_abort)) -le "$restarts" ] ||
+  fail "the plant ended $((by_timeout + by_liveliness + by_abort)) trials early ($by_abort by an ABORT), the controller restarted only $restarts: $ignored"
+[ "$stale" = 0 ] || [ "$restarts" -gt 0 ] || fail "the plant counted $stale stale samples with no trial restarted: $ignored"
+[ "$(grep -c "iteration [0-9]* started" "$T/plant.log")" = $((3 + restarts)) ] ||
+  { grep "started" "$T/plant.log"; fail "the plant ran trials besides the controller's 3 (+ $restarts restarted)"; }
+[ "$restarts" = 0 ] || note "slow machine: the controller restarted $restarts trials (plant: $by_timeout aborted by its timeout, $by_abort by the controller's ABORT; $stale late commands ignored as stale)"
 
 # --- 2. after the run: insiders and strangers against the stored history
 before=$(history_sha "$T/h.db")

@@ -13,6 +13,9 @@
 //   new_run    a ResumeRequest with new_run for --run-id every 200 ms
 //   writer:TOPIC   only create a writer on TOPIC (and report whether that was allowed)
 //
+// The attacks run for --seconds, or with --until FILE until FILE exists (at most --seconds): the
+// test then stops the attackers when the run under attack is over, however slow the machine.
+//
 // Identity: none (unauthenticated), or --security DIR --role ROLE (DIR/ROLE or DIR itself, as
 // the services; the files are NOT pre-checked, so a foreign or broken identity reaches Fast DDS).
 // Prints one line per fact, for the test to grep:
@@ -91,7 +94,7 @@ struct Counter {
 int main(int argc, char** argv) {
   CLI::App app{"fjm-probe: the attacker of the security tests"};
   int domain = 0;
-  std::string security, role = "viewer", run_id = "default";
+  std::string security, role = "viewer", run_id = "default", until;
   double seconds = 5.0, dt = 0.0002;
   int n_ticks = 5000;
   std::vector<std::string> attacks;
@@ -99,7 +102,8 @@ int main(int argc, char** argv) {
   app.add_option("--security", security, "identity directory (none: unauthenticated)");
   app.add_option("--role", role, "identity inside --security DIR (default viewer)");
   app.add_option("--run-id", run_id);
-  app.add_option("--seconds", seconds);
+  app.add_option("--seconds", seconds, "how long to attack (with --until: at most)");
+  app.add_option("--until", until, "stop once this file exists");
   app.add_option("--n-ticks", n_ticks);
   app.add_option("--dt", dt);
   app.add_option("attacks", attacks, "listen inject abort stop start commit chunks reply new_run writer:TOPIC")
@@ -263,7 +267,13 @@ int main(int argc, char** argv) {
 
   const auto end = steady_clock::now() + duration_cast<steady_clock::duration>(duration<double>(seconds));
   int round = 0;
-  while (steady_clock::now() < end) {
+  auto stop_file = [&] {
+    if (until.empty()) return false;
+    std::FILE* f = std::fopen(until.c_str(), "r");
+    if (f != nullptr) std::fclose(f);
+    return f != nullptr;
+  };
+  while (steady_clock::now() < end && !(round % 10 == 0 && stop_file())) {
     int it;
     uint32_t att;
     int tick;

@@ -1,15 +1,19 @@
 #include "fjm/transport/participant.hpp"
 
 #include <cerrno>
+#include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
@@ -104,6 +108,49 @@ fdds::DomainParticipantQos participant_qos(const ParticipantOptions& options) {
   return qos;
 }
 
+// FJM_DDS_TRACE set (to anything but "" or 0): one stderr line per participant discovered,
+// changed, removed or dropped, and per authentication result (DDS-Security), with the time since
+// the process started: what to read when two services do not match.
+bool dds_trace_on() {
+  const char* v = std::getenv("FJM_DDS_TRACE");
+  return v != nullptr && *v != '\0' && std::string(v) != "0";
+}
+
+class TraceListener : public fdds::DomainParticipantListener {
+ public:
+  explicit TraceListener(std::string name) : name_(std::move(name)) {}
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using I = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const char* what = info.status == I::DISCOVERED_PARTICIPANT    ? "discovered"
+                       : info.status == I::CHANGED_QOS_PARTICIPANT ? "changed"
+                       : info.status == I::REMOVED_PARTICIPANT     ? "removed"
+                                                                   : "dropped (lease expired)";
+    if (info.status == I::CHANGED_QOS_PARTICIPANT) return;  // every announcement
+    line(std::string("participant ") + what + " " + guid(info.info.m_guid) + " '" +
+         info.info.m_participantName.to_string() + "'");
+  }
+  void onParticipantAuthentication(
+      fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using A = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    line(std::string("participant ") + guid(info.guid) +
+         (info.status == A::AUTHORIZED_PARTICIPANT ? " authenticated" : " NOT authenticated"));
+  }
+
+ private:
+  static std::string guid(const eprosima::fastrtps::rtps::GUID_t& g) {
+    std::ostringstream s;
+    s << g.guidPrefix;
+    return s.str();
+  }
+  void line(const std::string& text) {
+    static const auto t0 = std::chrono::steady_clock::now();
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "[dds-trace %8.3f %s] %s\n", t, name_.c_str(), text.c_str());
+  }
+  std::string name_;
+};
+
 bool is_loopback_address(const std::string& a) {
   return a.rfind("127.", 0) == 0 || a == "localhost" || a == "lo" || a == "::1";
 }
@@ -165,8 +212,10 @@ Participant::Participant(const ParticipantOptions& options)
   core_->loopback_only = transports_loopback_only(qos);
   core_->secured = options.security.enabled;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (dds_trace_on())
+    core_->listener = std::make_unique<TraceListener>(options.name.empty() ? "participant" : options.name);
   core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id),
-                                                   qos, nullptr, fdds::StatusMask::none());
+                                                   qos, core_->listener.get(), fdds::StatusMask::none());
   if (core_->participant == nullptr) {
     throw TransportError("Fast DDS could not create a participant on domain " +
                          std::to_string(options.domain_id) +

@@ -2,10 +2,12 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -21,6 +23,8 @@ struct ParticipantCore {
   bool secured = false;
   std::mutex mutex;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics;
+  // FJM_DDS_TRACE set: logs participant discovery and authentication events (participant.cpp)
+  std::unique_ptr<eprosima::fastdds::dds::DomainParticipantListener> listener;
 
   ParticipantCore() = default;
   ParticipantCore(const ParticipantCore&) = delete;
