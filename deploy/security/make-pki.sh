@@ -3,7 +3,7 @@
 # Access-Permissions, AES-GCM-GMAC), made with openssl.
 #
 #   make-pki.sh OUTDIR [--days N] [--rotate] [--viewer NAME]... [--rtps-protection KIND]
-#               [--payload-protection KIND]
+#               [--metadata-protection KIND] [--payload-protection KIND]
 #
 #   --days N       validity of the role certificates and permissions (default 365); the two CAs
 #                  are valid for max(N, 3650) days
@@ -15,12 +15,15 @@
 #                  repeated; a later run without it keeps that identity (the name gets a
 #                  suffix "-N" when needed for Cyclone DDS, see DEPLOYMENT.md section 10)
 #   --rtps-protection KIND      NONE, SIGN (default) or ENCRYPT: every RTPS message
-#   --payload-protection KIND   NONE, SIGN or ENCRYPT (default): the payload of the command,
-#                  state, learning and resume topics, on top of their submessage encryption
-#                  (metadata ENCRYPT, always). NONE for both halves the per-tick cost of the
-#                  lockstep (deploy/DEPLOYMENT.md section 10) and still encrypts and
-#                  authenticates every DATA, HEARTBEAT and ACKNACK of those topics
-#
+#   --metadata-protection KIND  NONE, SIGN or ENCRYPT (default): the submessages (DATA headers,
+#                  HEARTBEAT, ACKNACK, GAP) of the command, state, learning and resume topics;
+#                  NONE also drops the monitoring topics' submessage signature (their payload
+#                  stays signed)
+#   --payload-protection KIND   NONE, SIGN or ENCRYPT (default): the payload of those topics.
+#                  The per-tick cost of each choice: deploy/DEPLOYMENT.md section 10.5. The
+#                  lightest setting that keeps the commands, state and learning encrypted is
+#                  --rtps-protection NONE --metadata-protection NONE (payload ENCRYPT)
+
 # OUTDIR afterwards (one directory per identity, mounted read-only into its service):
 #   ca/                          identity_ca.{cert,key}.pem, permissions_ca.{cert,key}.pem:
 #                                the CA keys, never given to a service
@@ -40,7 +43,7 @@
 set -euo pipefail
 umask 077
 
-usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "make-pki.sh: $*" >&2; exit 1; }
 
 out=""

@@ -58,9 +58,7 @@ PIDS+=($ctl)
 SECURED_BOUND=${FJM_ATTACK_BOUND:-150} AFTER_BOUND=60
 waited=0
 while kill -0 $ctl 2>/dev/null && [ $waited -lt $((SECURED_BOUND * 10)) ]; do sleep 0.1; waited=$((waited + 1)); done
-stalled=0
 if kill -0 $ctl 2>/dev/null; then
-  stalled=1
   touch "$T/stop"
   note "STALL: the secured run is not over after ${SECURED_BOUND} s under attack ($(grep -c "waiting for the plant" "$T/controller.log") 'waiting for the plant' lines); attackers stopped"
   for f in controller plant memory; do grep "dds-trace" "$T/$f.log" | grep -v "NOT authenticated" | tail -8; done
@@ -77,7 +75,7 @@ touch "$T/stop"
 cmp "$T/sim.jsonl" "$T/ctl.jsonl" || { diff "$T/sim.jsonl" "$T/ctl.jsonl" | head -4; fail "secured JSON lines differ from fjm-sim"; }
 grep -q "DDS-Security on: identity CN=fjm-controller" "$T/controller.log" || fail "controller not secured"
 note "secured run under attack: JSON lines == fjm-sim --json"
-for p in unauth foreign viewer; do wait "$(eval echo \$PID_$p)" || fail "probe $p exit $?"; done
+for p in unauth foreign viewer; do wait_probe $p; done
 
 # the unauthenticated participant: nothing of any service topic; only its own samples
 for t in plant_state tracking_error iteration_summary learning_chunk learning_restore learning_committed resume_request resume_reply; do
@@ -141,7 +139,7 @@ rows=$(sql "$T/h.db" "SELECT COUNT(*) FROM learning")
 probe insider --run-id att --seconds 3 --security "$T/pki" --role controller \
   writer:fjm/learning_committed writer:fjm/resume_reply writer:fjm/learning_restore
 probe stranger --run-id att --seconds 3 new_run commit chunks reply
-wait "$PID_insider" "$PID_stranger" || fail "probe exit"
+wait_probe insider; wait_probe stranger
 expect_line insider "writer fjm/learning_committed refused"
 expect_line insider "writer fjm/resume_reply refused"
 expect_line insider "writer fjm/learning_restore refused"
