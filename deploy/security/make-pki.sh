@@ -14,15 +14,16 @@
 #                  subscribe fjm/tracking_error and fjm/iteration_summary, nothing else); may be
 #                  repeated; a later run without it keeps that identity (the name gets a
 #                  suffix "-N" when needed for Cyclone DDS, see DEPLOYMENT.md section 10)
-#   --rtps-protection KIND      NONE, SIGN (default) or ENCRYPT: every RTPS message
-#   --metadata-protection KIND  NONE, SIGN or ENCRYPT (default): the submessages (DATA headers,
+#   --rtps-protection KIND      NONE (default), SIGN or ENCRYPT: every RTPS message
+#   --metadata-protection KIND  NONE (default), SIGN or ENCRYPT: the submessages (DATA headers,
 #                  HEARTBEAT, ACKNACK, GAP) of the command, state, learning and resume topics;
-#                  NONE also drops the monitoring topics' submessage signature (their payload
-#                  stays signed)
+#                  SIGN or ENCRYPT also signs the monitoring topics' submessages
 #   --payload-protection KIND   NONE, SIGN or ENCRYPT (default): the payload of those topics.
-#                  The per-tick cost of each choice: deploy/DEPLOYMENT.md section 10.5. The
-#                  lightest setting that keeps the commands, state and learning encrypted is
-#                  --rtps-protection NONE --metadata-protection NONE (payload ENCRYPT)
+#                  The default encrypts (AES-GCM: also authenticates) every payload of them and
+#                  signs the monitoring payloads, at 1.2x the unsecured lockstep tick;
+#                  --rtps-protection SIGN --metadata-protection ENCRYPT adds integrity of the
+#                  RTPS messages and submessages against someone on the network (2-3x):
+#                  deploy/DEPLOYMENT.md section 10.5
 
 # OUTDIR afterwards (one directory per identity, mounted read-only into its service):
 #   ca/                          identity_ca.{cert,key}.pem, permissions_ca.{cert,key}.pem:
@@ -43,16 +44,16 @@
 set -euo pipefail
 umask 077
 
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "make-pki.sh: $*" >&2; exit 1; }
 
 out=""
 days=365
 rotate=0
 viewers=()
-rtps_protection=SIGN
+rtps_protection=NONE
 payload_protection=ENCRYPT
-metadata_protection=ENCRYPT
+metadata_protection=NONE
 while [ $# -gt 0 ]; do
   case "$1" in
     --days) [ $# -ge 2 ] || usage; days=$2; shift 2 ;;
@@ -148,16 +149,17 @@ smime_sign() {  # XML P7S
 # The governance: one document for the whole domain (deploy/DEPLOYMENT.md section 10).
 #  - no unauthenticated participant; join access control on (a participant must hold valid
 #    permissions for the domain);
-#  - discovery and liveliness messages encrypted; every RTPS message signed (rtps_protection
-#    SIGN: a message from a participant without the session keys is dropped before any
-#    submessage is read, whatever the topic);
-#  - commands, plant state, learning and resume topics: metadata and payload encrypted;
-#  - monitoring topics (tracking error, iteration summary): signed, not encrypted: a viewer
-#    needs no secret beyond its identity, and the figures are not secret (they are printed);
+#  - discovery and liveliness messages encrypted;
+#  - commands, plant state, learning and resume topics: payload encrypted (AES-GCM, which also
+#    authenticates it); their submessages and the RTPS messages unprotected by default
+#    (--metadata-protection, --rtps-protection: the cost of each is in DEPLOYMENT.md 10.5);
+#  - monitoring topics (tracking error, iteration summary): payload signed, not encrypted: a
+#    viewer needs no secret beyond its identity, and the figures are not secret (they are
+#    printed);
 #  - read and write access control on every topic, including any topic not listed ("*").
 write_governance() {
   local f=$1 topics_enc topics_sign monitoring_metadata=SIGN
-  [ "$metadata_protection" = NONE ] && monitoring_metadata=NONE
+  if [ "$metadata_protection" = NONE ]; then monitoring_metadata=NONE; fi
   topics_enc="fjm/trial_command fjm/plant_state fjm/control_command fjm/learning_chunk fjm/learning_restore fjm/learning_committed fjm/resume_request fjm/resume_reply"
   topics_sign="fjm/tracking_error fjm/iteration_summary"
   {

@@ -4,16 +4,19 @@
 # One paper M1 iteration (30 001 lockstep ticks, dt = 0.2 ms) per configuration, all in this one
 # run, each with a fresh memory, plant and controller on loopback:
 #   plain    no security;
-#   then each governance of FJM_BENCH_CONFIGS (default below: "NAME=make-pki.sh options", ";"
-#   between configurations), e.g.
-#   secured  make-pki.sh's default governance;
-#   light    --rtps-protection NONE --payload-protection NONE (submessages encrypted, payload not);
-#   payload  --rtps-protection NONE --metadata-protection NONE (payload encrypted, submessages
-#            and RTPS messages not protected; monitoring payload signed);
-#   ...
-# then plain again (drift of the machine). Prints wall time and us per tick of each (and the CPU
-# time of plant + controller per tick), and the ratios of each secured configuration to the mean
-# of the two plain runs.
+#   then each governance of FJM_BENCH_CONFIGS ("NAME=make-pki.sh options", ";" between
+#   configurations; the options are spelt out, so a NAME means the same whatever the default):
+#   hardened  --rtps-protection SIGN --metadata-protection ENCRYPT --payload-protection ENCRYPT
+#             (make-pki.sh's default until 2026-12-19)
+#   light     --rtps-protection NONE --metadata-protection ENCRYPT --payload-protection NONE
+#   payload_msign  --rtps-protection NONE --metadata-protection SIGN --payload-protection ENCRYPT
+#   payload   --rtps-protection NONE --metadata-protection NONE --payload-protection ENCRYPT
+#             (make-pki.sh's default: payload encrypted, monitoring payload signed)
+#   auth_only everything NONE (authentication and access control only: not the requirement)
+# FJM_BENCH_ROUNDS times (default 1) in turn, then plain once more (drift of the machine). Prints
+# wall time and us per tick of each run (and the CPU time of plant + controller per tick), and the
+# ratio of each configuration's median to the median of the plain runs (the wall-time ratio is
+# the goal's measure; on a loaded machine interleaved rounds and medians keep it comparable).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$top/build}
@@ -25,7 +28,8 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; rm -rf "$T"; }
 trap cleanup EXIT
 scen=${FJM_BENCH_SCENARIO:-$top/deploy/scenarios/paper_m1_kc0.07.yaml}
-configs=${FJM_BENCH_CONFIGS:-"secured=;light=--rtps-protection NONE --payload-protection NONE;payload_msign=--rtps-protection NONE --metadata-protection SIGN;payload=--rtps-protection NONE --metadata-protection NONE;auth_only=--rtps-protection NONE --metadata-protection NONE --payload-protection NONE"}
+k="--rtps-protection"; m="--metadata-protection"; p="--payload-protection"
+configs=${FJM_BENCH_CONFIGS:-"hardened=$k SIGN $m ENCRYPT $p ENCRYPT;light=$k NONE $m ENCRYPT $p NONE;payload_msign=$k NONE $m SIGN $p ENCRYPT;payload=$k NONE $m NONE $p ENCRYPT;auth_only=$k NONE $m NONE $p NONE"}
 names=()
 IFS=';' read -ra specs <<<"$configs"
 for spec in "${specs[@]}"; do
@@ -35,8 +39,9 @@ for spec in "${specs[@]}"; do
   names+=("$name")
 done
 
-one() {  # NAME SECURITY-DIR-or-none
-  local name=$1 sec=$2 rc=0
+one() {  # NAME SECURITY-DIR-or-none ROUND
+  local config=$1 sec=$2 round=$3 rc=0
+  local name=$config-r$round
   rm -f "$T/$name.db"*
   FJM_SECURITY=$sec "$bin/memory/fjm-memory" --db "$T/$name.db" >"$T/$name-memory.log" 2>&1 & pids+=($!)
   local m=$!
@@ -55,38 +60,44 @@ one() {  # NAME SECURITY-DIR-or-none
   plant_cpu=$(awk -v t="$tck" '{ print ($14 + $15) / t }' "/proc/$p/stat")
   ctl_cpu=$(awk '{ print $1 + $2 }' "$T/$name-controller.cpu")
   kill -TERM $m $p; wait $m $p 2>/dev/null || true
-  [ $rc = 0 ] || { tail -3 "$T/$name-controller.log" >&2; echo "{\"bench\": \"security\", \"config\": \"$name\", \"error\": $rc}"; return; }
-  python3 - "$T/$name.db" "$name" "$t0" "$t1" "$plant_cpu" "$ctl_cpu" <<'PY'
+  [ $rc = 0 ] || { tail -3 "$T/$name-controller.log" >&2; echo "{\"bench\": \"security\", \"config\": \"$config\", \"round\": $round, \"error\": $rc}"; return; }
+  python3 - "$T/$name.db" "$config" "$t0" "$t1" "$plant_cpu" "$ctl_cpu" "$round" <<'PY'
 import json, sqlite3, sys
 db, name, t0, t1 = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
 cpu = float(sys.argv[5]) + float(sys.argv[6])
+rnd = int(sys.argv[7])
 c = sqlite3.connect(db)
 wall, = c.execute("SELECT wall_time_s FROM iterations WHERE run_id='bench' AND iteration=0").fetchone()
 n = c.execute("SELECT n_ticks FROM runs WHERE run_id='bench'").fetchone()[0] + 1
-print(json.dumps({"bench": "security_lockstep", "config": name, "ticks": n,
+print(json.dumps({"bench": "security_lockstep", "config": name, "round": rnd, "ticks": n,
                   "iteration_wall_s": round(wall, 3), "us_per_tick": round(wall / n * 1e6, 1),
                   "controller_process_s": round(t1 - t0, 2),
                   "cpu_us_per_tick": round(cpu / n * 1e6, 1)}))
 PY
 }
+rounds=${FJM_BENCH_ROUNDS:-1}
 {
-  one plain none
-  for name in "${names[@]}"; do one "$name" "$T/$name"; done
-  one plain2 none
+  for r in $(seq 1 "$rounds"); do
+    one plain none "$r"
+    for name in "${names[@]}"; do one "$name" "$T/$name" "$r"; done
+  done
+  one plain none $((rounds + 1))  # the drift of the machine over the whole series
 } | tee "$T/all.jsonl"
 same=true
-for name in "${names[@]}"; do cmp -s "$T/plain.jsonl" "$T/$name.jsonl" || same=false; done
+for f in "$T"/*-r*.jsonl; do cmp -s "$T/plain-r1.jsonl" "$f" || same=false; done
 python3 - "$T/all.jsonl" "$same" <<'PY'
-import json, sys
-rows = {r["config"]: r for r in map(json.loads, open(sys.argv[1])) if "us_per_tick" in r}
-base = (rows["plain"]["us_per_tick"] + rows["plain2"]["us_per_tick"]) / 2
-cbase = (rows["plain"]["cpu_us_per_tick"] + rows["plain2"]["cpu_us_per_tick"]) / 2
-out = {"bench": "security_ratio", "plain_us_per_tick": round(base, 1),
-       "plain_cpu_us_per_tick": round(cbase, 1)}
-for name, r in rows.items():
-    if not name.startswith("plain"):
-        out[name + "_over_plain"] = round(r["us_per_tick"] / base, 2)
-        out[name + "_cpu_over_plain"] = round(r["cpu_us_per_tick"] / cbase, 2)
+import json, statistics, sys
+rows = [r for r in map(json.loads, open(sys.argv[1])) if "us_per_tick" in r]
+def med(config, key):
+    v = [r[key] for r in rows if r["config"] == config]
+    return statistics.median(v) if v else None
+base, cbase = med("plain", "us_per_tick"), med("plain", "cpu_us_per_tick")
+out = {"bench": "security_ratio", "rounds": max(r["round"] for r in rows),
+       "plain_us_per_tick": round(base, 1), "plain_cpu_us_per_tick": round(cbase, 1)}
+for name in dict.fromkeys(r["config"] for r in rows):
+    if name != "plain":
+        out[name + "_over_plain"] = round(med(name, "us_per_tick") / base, 2)
+        out[name + "_cpu_over_plain"] = round(med(name, "cpu_us_per_tick") / cbase, 2)
 out["json_identical"] = sys.argv[2] == "true"
 print(json.dumps(out))
 PY

@@ -25,10 +25,11 @@ n_ticks=5000
 # --- 0. control: no security
 start memory0 "$MEMORY" --db "$T/plain.db"
 start plant0 "$PLANT" --scenario "$SHORT" --run-id att
-probe control --run-id att --seconds 5 listen inject
+probe control --run-id att --seconds 120 --until "$T/stop0" listen inject
 sleep 0.5
-timeout 6 "$CONTROLLER" --scenario "$SHORT" --run-id att --json >"$T/control.jsonl" 2>"$T/controller0.log" || true
-wait "$PID_control" || true
+timeout 60 "$CONTROLLER" --scenario "$SHORT" --run-id att --json >"$T/control.jsonl" 2>"$T/controller0.log" || true
+touch "$T/stop0"
+wait_probe control
 kill "$PID_memory0" "$PID_plant0" 2>/dev/null || true
 wait "$PID_memory0" "$PID_plant0" 2>/dev/null || true
 [ "$(value control received fjm/plant_state)" -gt 0 ] || fail "control: the unsecured probe received no plant state"

@@ -27,6 +27,7 @@ namespace fjm::transport {
 namespace {
 
 constexpr int kMaxDomainId = 232;  // RTPS port mapping limit (ports must stay below 65536)
+constexpr int kSecuredLeaseSeconds = 10;  // the shortest participant lease under DDS-Security
 
 void check_domain(int domain_id, const std::string& what) {
   if (domain_id < 0 || domain_id > kMaxDomainId) {
@@ -104,6 +105,16 @@ fdds::DomainParticipantQos participant_qos(const ParticipantOptions& options) {
     set("dds.sec.access.builtin.Access-Permissions.governance", uri(sec.governance));
     set("dds.sec.access.builtin.Access-Permissions.permissions", uri(sec.permissions));
     set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+    // A secured participant keeps a silent peer for at least kSecuredLeaseSeconds. Fast DDS 2.9
+    // never authenticates again a peer it dropped (lease expired) and rediscovers under the same
+    // GUID while the peer still holds their completed handshake (deploy/DEPLOYMENT.md 10.8):
+    // the two stay unmatched for good. On a loaded host a participant busy with handshakes went
+    // more than 3 s (the default profile's lease) without processing its peer's messages
+    // (security.attacks), so the short lease, harmless without security (rediscovery just
+    // matches again), is lengthened here. A restarted service has a new GUID: not affected.
+    auto& lease = qos.wire_protocol().builtin.discovery_config.leaseDuration;
+    if (lease < eprosima::fastrtps::Duration_t(kSecuredLeaseSeconds, 0))
+      lease = eprosima::fastrtps::Duration_t(kSecuredLeaseSeconds, 0);
   }
   return qos;
 }
