@@ -16,8 +16,9 @@
 #                  suffix "-N" when needed for Cyclone DDS, see DEPLOYMENT.md section 10)
 #   --rtps-protection KIND      NONE (default), SIGN or ENCRYPT: every RTPS message
 #   --metadata-protection KIND  NONE (default), SIGN or ENCRYPT: the submessages (DATA headers,
-#                  HEARTBEAT, ACKNACK, GAP) of the command, state, learning and resume topics;
-#                  SIGN or ENCRYPT also signs the monitoring topics' submessages
+#                  HEARTBEAT, ACKNACK, GAP) of the command, state, learning and resume topics
+#                  (the monitoring topics' are always signed: Cyclone DDS 0.10 reads nothing of
+#                  them otherwise)
 #   --payload-protection KIND   NONE, SIGN or ENCRYPT (default): the payload of those topics.
 #                  The default encrypts (AES-GCM: also authenticates) every payload of them and
 #                  signs the monitoring payloads, at 1.2x the unsecured lockstep tick;
@@ -44,7 +45,7 @@
 set -euo pipefail
 umask 077
 
-usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "make-pki.sh: $*" >&2; exit 1; }
 
 out=""
@@ -153,13 +154,14 @@ smime_sign() {  # XML P7S
 #  - commands, plant state, learning and resume topics: payload encrypted (AES-GCM, which also
 #    authenticates it); their submessages and the RTPS messages unprotected by default
 #    (--metadata-protection, --rtps-protection: the cost of each is in DEPLOYMENT.md 10.5);
-#  - monitoring topics (tracking error, iteration summary): payload signed, not encrypted: a
-#    viewer needs no secret beyond its identity, and the figures are not secret (they are
-#    printed);
+#  - monitoring topics (tracking error, iteration summary): submessages and payload signed, not
+#    encrypted: a viewer needs no secret beyond its identity, and the figures are not secret
+#    (they are printed);
 #  - read and write access control on every topic, including any topic not listed ("*").
 write_governance() {
+  # the monitoring topics' submessages are always signed: with them unprotected and the payload
+  # signed, fjm-monitor (Cyclone DDS 0.10) matched the controller's writers but received nothing
   local f=$1 topics_enc topics_sign monitoring_metadata=SIGN
-  if [ "$metadata_protection" = NONE ]; then monitoring_metadata=NONE; fi
   topics_enc="fjm/trial_command fjm/plant_state fjm/control_command fjm/learning_chunk fjm/learning_restore fjm/learning_committed fjm/resume_request fjm/resume_reply"
   topics_sign="fjm/tracking_error fjm/iteration_summary"
   {
