@@ -120,7 +120,7 @@ fdds::DomainParticipantQos participant_qos(const ParticipantOptions& options) {
 }
 
 // FJM_DDS_TRACE set (to anything but "" or 0): one stderr line per participant discovered,
-// changed, removed or dropped, and per authentication result (DDS-Security), with the time since
+// removed or dropped, and per authentication result (DDS-Security), with the time since
 // the process started: what to read when two services do not match.
 bool dds_trace_on() {
   const char* v = std::getenv("FJM_DDS_TRACE");
