@@ -3,7 +3,7 @@
 # Access-Permissions, AES-GCM-GMAC), made with openssl.
 #
 #   make-pki.sh OUTDIR [--days N] [--rotate] [--viewer NAME]... [--rtps-protection KIND]
-#               [--payload-protection KIND]
+#               [--metadata-protection KIND] [--payload-protection KIND]
 #
 #   --days N       validity of the role certificates and permissions (default 365); the two CAs
 #                  are valid for max(N, 3650) days
@@ -14,13 +14,18 @@
 #                  subscribe fjm/tracking_error and fjm/iteration_summary, nothing else); may be
 #                  repeated; a later run without it keeps that identity (the name gets a
 #                  suffix "-N" when needed for Cyclone DDS, see DEPLOYMENT.md section 10)
-#   --rtps-protection KIND      NONE, SIGN (default) or ENCRYPT: every RTPS message
-#   --payload-protection KIND   NONE, SIGN or ENCRYPT (default): the payload of the command,
-#                  state, learning and resume topics, on top of their submessage encryption
-#                  (metadata ENCRYPT, always). NONE for both halves the per-tick cost of the
-#                  lockstep (deploy/DEPLOYMENT.md section 10) and still encrypts and
-#                  authenticates every DATA, HEARTBEAT and ACKNACK of those topics
-#
+#   --rtps-protection KIND      NONE (default), SIGN or ENCRYPT: every RTPS message
+#   --metadata-protection KIND  NONE (default), SIGN or ENCRYPT: the submessages (DATA headers,
+#                  HEARTBEAT, ACKNACK, GAP) of the command, state, learning and resume topics
+#                  (the monitoring topics' are always signed: Cyclone DDS 0.10 reads nothing of
+#                  them otherwise)
+#   --payload-protection KIND   NONE, SIGN or ENCRYPT (default): the payload of those topics.
+#                  The default encrypts (AES-GCM: also authenticates) every payload of them and
+#                  signs the monitoring payloads, at 1.2x the unsecured lockstep tick;
+#                  --rtps-protection SIGN --metadata-protection ENCRYPT adds integrity of the
+#                  RTPS messages and submessages against someone on the network (2-3x):
+#                  deploy/DEPLOYMENT.md section 10.5
+
 # OUTDIR afterwards (one directory per identity, mounted read-only into its service):
 #   ca/                          identity_ca.{cert,key}.pem, permissions_ca.{cert,key}.pem:
 #                                the CA keys, never given to a service
@@ -40,15 +45,16 @@
 set -euo pipefail
 umask 077
 
-usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "make-pki.sh: $*" >&2; exit 1; }
 
 out=""
 days=365
 rotate=0
 viewers=()
-rtps_protection=SIGN
+rtps_protection=NONE
 payload_protection=ENCRYPT
+metadata_protection=NONE
 while [ $# -gt 0 ]; do
   case "$1" in
     --days) [ $# -ge 2 ] || usage; days=$2; shift 2 ;;
@@ -56,6 +62,7 @@ while [ $# -gt 0 ]; do
     --viewer) [ $# -ge 2 ] || usage; viewers+=("$2"); shift 2 ;;
     --rtps-protection) [ $# -ge 2 ] || usage; rtps_protection=$2; shift 2 ;;
     --payload-protection) [ $# -ge 2 ] || usage; payload_protection=$2; shift 2 ;;
+    --metadata-protection) [ $# -ge 2 ] || usage; metadata_protection=$2; shift 2 ;;
     -h|--help) usage ;;
     -*) echo "make-pki.sh: unknown option $1" >&2; usage ;;
     *) [ -z "$out" ] || usage; out=$1; shift ;;
@@ -63,7 +70,7 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$out" ] || usage
 [[ "$days" =~ ^[1-9][0-9]*$ ]] || die "--days must be a positive integer, not '$days'"
-for k in "$rtps_protection" "$payload_protection"; do
+for k in "$rtps_protection" "$payload_protection" "$metadata_protection"; do
   case "$k" in NONE|SIGN|ENCRYPT) ;; *) die "protection kind must be NONE, SIGN or ENCRYPT, not '$k'" ;; esac
 done
 for v in "${viewers[@]}"; do
@@ -143,15 +150,18 @@ smime_sign() {  # XML P7S
 # The governance: one document for the whole domain (deploy/DEPLOYMENT.md section 10).
 #  - no unauthenticated participant; join access control on (a participant must hold valid
 #    permissions for the domain);
-#  - discovery and liveliness messages encrypted; every RTPS message signed (rtps_protection
-#    SIGN: a message from a participant without the session keys is dropped before any
-#    submessage is read, whatever the topic);
-#  - commands, plant state, learning and resume topics: metadata and payload encrypted;
-#  - monitoring topics (tracking error, iteration summary): signed, not encrypted: a viewer
-#    needs no secret beyond its identity, and the figures are not secret (they are printed);
+#  - discovery and liveliness messages encrypted;
+#  - commands, plant state, learning and resume topics: payload encrypted (AES-GCM, which also
+#    authenticates it); their submessages and the RTPS messages unprotected by default
+#    (--metadata-protection, --rtps-protection: the cost of each is in DEPLOYMENT.md 10.5);
+#  - monitoring topics (tracking error, iteration summary): submessages and payload signed, not
+#    encrypted: a viewer needs no secret beyond its identity, and the figures are not secret
+#    (they are printed);
 #  - read and write access control on every topic, including any topic not listed ("*").
 write_governance() {
-  local f=$1 topics_enc topics_sign
+  # the monitoring topics' submessages are always signed: with them unprotected and the payload
+  # signed, fjm-monitor (Cyclone DDS 0.10) matched the controller's writers but received nothing
+  local f=$1 topics_enc topics_sign monitoring_metadata=SIGN
   topics_enc="fjm/trial_command fjm/plant_state fjm/control_command fjm/learning_chunk fjm/learning_restore fjm/learning_committed fjm/resume_request fjm/resume_reply"
   topics_sign="fjm/tracking_error fjm/iteration_summary"
   {
@@ -179,7 +189,7 @@ EOF
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>SIGN</metadata_protection_kind>
+          <metadata_protection_kind>$monitoring_metadata</metadata_protection_kind>
           <data_protection_kind>SIGN</data_protection_kind>
         </topic_rule>
 EOF
@@ -192,7 +202,7 @@ EOF
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <metadata_protection_kind>$metadata_protection</metadata_protection_kind>
           <data_protection_kind>$payload_protection</data_protection_kind>
         </topic_rule>
 EOF
