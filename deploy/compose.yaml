@@ -5,6 +5,8 @@
 #   docker compose -f deploy/compose.yaml up --build            # build the image, run the demo
 #   docker compose -f deploy/compose.yaml logs -f controller    # per-iteration JSON lines
 #   docker compose -f deploy/compose.yaml --profile monitor up  # also the Cyclone DDS monitor
+#   docker compose -f deploy/compose.yaml --profile realtime up memory plant-rt controller-rt
+#                                                               # the real-time pair (SCHED_FIFO)
 #   docker compose -f deploy/compose.yaml down                  # keeps the history volume
 #
 # Environment (defaults in brackets):
@@ -128,6 +130,73 @@ services:
       - fjm-id-viewer:/security:ro
     profiles:
       - monitor
+
+  # Opt-in real-time pair (deploy/DEPLOYMENT.md section 11): fjm-plant --realtime at the
+  # scenario's dt and its controller, SCHED_FIFO with locked memory, each on its own CPU. Needs
+  # CAP_SYS_NICE (SCHED_FIFO), an rtprio limit >= the priority, CAP_IPC_LOCK or an unlimited
+  # memlock limit (mlockall), and the CPUs in the cpuset. Without them the services warn and run
+  # with normal scheduling. Its own run id, so it never meets the lockstep pair above:
+  #   docker compose -f deploy/compose.yaml --profile realtime up memory plant-rt controller-rt
+  # Environment: FJM_RT_PRIORITY [50], FJM_RT_PLANT_CPU [0], FJM_RT_CONTROLLER_CPU [1],
+  #   FJM_RT_RUN_ID [paper-m1-rt].
+  plant-rt:
+    <<: *fjm-service
+    command:
+      - plant
+      - --scenario
+      - "${FJM_SCENARIO:-/opt/fjm-ailc/share/fjm-ailc/scenarios/paper_m1_kc0.07.yaml}"
+      - --run-id
+      - "${FJM_RT_RUN_ID:-paper-m1-rt}"
+      - --domain
+      - "${FJM_DOMAIN:-0}"
+      - --profile-name
+      - udp_only
+      - --realtime
+      - --rt-priority
+      - "${FJM_RT_PRIORITY:-50}"
+    cap_add: [SYS_NICE, IPC_LOCK]
+    ulimits:
+      rtprio: 99
+      memlock: -1
+    cpuset: "${FJM_RT_PLANT_CPU:-0}"
+    volumes:
+      - fjm-id-plant:/security:ro
+    restart: unless-stopped
+    profiles:
+      - realtime
+
+  controller-rt:
+    <<: *fjm-service
+    command:
+      - controller
+      - --scenario
+      - "${FJM_SCENARIO:-/opt/fjm-ailc/share/fjm-ailc/scenarios/paper_m1_kc0.07.yaml}"
+      - --run-id
+      - "${FJM_RT_RUN_ID:-paper-m1-rt}"
+      - --domain
+      - "${FJM_DOMAIN:-0}"
+      - --profile-name
+      - udp_only
+      - --json
+      - --rt-priority
+      - "${FJM_RT_PRIORITY:-50}"
+    cap_add: [SYS_NICE, IPC_LOCK]
+    ulimits:
+      rtprio: 99
+      memlock: -1
+    cpuset: "${FJM_RT_CONTROLLER_CPU:-1}"
+    volumes:
+      - fjm-id-controller:/security:ro
+    depends_on:
+      pki:
+        condition: service_completed_successfully
+      memory:
+        condition: service_started
+      plant-rt:
+        condition: service_started
+    restart: on-failure
+    profiles:
+      - realtime
 
 networks:
   fjm:

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "fjm/app.hpp"
+#include "fjm/app/realtime.hpp"
 #include "fjm/cli.hpp"
 #include "fjm/dds_ports.hpp"
 #include "fjm/nodes/controller_node.hpp"
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   std::string scenario_path;
   bool json = false;
   int memory_ms = 10000, plant_ms = 2000, commit_ms = 5000;
+  fjm::app::rt::Options rt;
   app.add_option("--scenario", scenario_path, "Scenario YAML file")->required();
   fjm::app::add_common_options(app, common);
   app.add_option("--iterations", cfg.iterations, "Override timing.iterations")->check(CLI::PositiveNumber);
@@ -55,6 +57,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-velocity", cfg.max_velocity,
                  "Refuse plant states with |q1'| or |q2'| above this many rad/s, as --max-angle "
                  "(default 10000)");
+  fjm::app::rt::add_options(app, rt);
   fjm::add_exit_code_footer(app);
   if (const int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
   fjm::app::setup_logging("fjm-controller", common.log_level);
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
     cfg.plant_timeout = milliseconds(plant_ms);
     cfg.commit_timeout = milliseconds(commit_ms);
     cfg.seed = (std::uint64_t(std::random_device{}()) << 32) ^ std::random_device{}();
+    fjm::app::rt::apply(rt, "fjm-controller");  // before the participant: its threads inherit it
     auto part = fjm::app::make_participant(common, "fjm-controller");
     cfg.domain_id = part.domain_id();
     Out<fjm::TrialCommand, fjm::TrialCommandPubSubType> trial(part, fjm::TOPIC_TRIAL_COMMAND);

@@ -2,13 +2,11 @@
 // trials, attempt ids, the command watchdog, the realtime zero-order hold) is
 // fjm::nodes::PlantNode; this file parses the flags and wires the node to Fast DDS
 // (fjm/dds_ports.hpp): listeners call it under one mutex, and a 20 ms timer loop (lockstep) or a
-// clock_nanosleep loop at dt (--realtime) drives it.
+// periodic loop at dt (--realtime; --rt-priority, --cpu: fjm/app/realtime.hpp) drives it.
 #include <spdlog/spdlog.h>
-#include <time.h>
-
-#include <cmath>
 
 #include "fjm/app.hpp"
+#include "fjm/app/realtime.hpp"
 #include "fjm/cli.hpp"
 #include "fjm/dds_ports.hpp"
 #include "fjm/nodes/plant_node.hpp"
@@ -22,21 +20,15 @@ using fjm::transport::qos_for_topic;
 
 namespace {
 
-// --realtime: one on_period per dt on CLOCK_MONOTONIC; the grid restarts while no trial runs.
-void realtime_loop(fjm::app::NodeDriver<PlantNode>& drv, double dt) {
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  const long period_ns = std::lround(dt * 1e9);
+// --realtime: one on_period per dt on an absolute CLOCK_MONOTONIC grid (sleep, then a short
+// spin: fjm/app/realtime.hpp); the grid restarts while no trial runs.
+void realtime_loop(fjm::app::NodeDriver<PlantNode>& drv, double dt, const fjm::app::rt::Options& rt) {
+  fjm::app::rt::PeriodicTimer timer = fjm::app::rt::periodic_thread(rt, dt);
   while (!fjm::app::stop_requested()) {
-    next.tv_nsec += period_ns;
-    while (next.tv_nsec >= 1000000000L) {
-      next.tv_nsec -= 1000000000L;
-      ++next.tv_sec;
-    }
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    timer.wait();
     bool active = true;
     drv.call([&](PlantNode& n, TimePoint now) { active = n.on_period(now); });
-    if (!active) clock_gettime(CLOCK_MONOTONIC, &next);
+    if (!active) timer.restart();
   }
 }
 
@@ -48,6 +40,8 @@ int main(int argc, char** argv) {
   fjm::nodes::PlantConfig cfg;
   std::string scenario_path;
   int timeout_ms = 500;
+  fjm::app::rt::Options rt;
+  std::string latency_out;
   app.add_option("--scenario", scenario_path, "Scenario YAML file (plant section)")->required();
   fjm::app::add_common_options(app, o);
   app.add_option("--command-timeout", timeout_ms,
@@ -55,6 +49,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("--realtime", cfg.realtime,
                "Run on a wall-clock timer at dt, holding the latest command, and count late commands");
+  fjm::app::rt::add_options(app, rt, /*spin=*/true);
+  app.add_option("--latency-histogram", latency_out,
+                 "Realtime: at exit, write the command latency histogram to FILE ('us count' lines)");
   fjm::add_exit_code_footer(app);
   if (const int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
   fjm::app::setup_logging("fjm-plant", o.log_level);
@@ -63,6 +60,7 @@ int main(int argc, char** argv) {
     const fjm::Scenario sc = fjm::app::load_scenario(scenario_path);
     cfg.run_id = o.run_id;
     cfg.command_timeout = milliseconds(timeout_ms);
+    fjm::app::rt::apply(rt, "fjm-plant");  // before the participant: its threads inherit it
     auto part = fjm::app::make_participant(o, "fjm-plant");
     fjm::app::DdsOutbox<fjm::PlantState, fjm::PlantStatePubSubType> state(
         part, fjm::TOPIC_PLANT_STATE, qos_for_topic(fjm::TOPIC_PLANT_STATE));
@@ -85,10 +83,13 @@ int main(int argc, char** argv) {
     const auto attached = drv.attach(node);
     drv.call([](PlantNode& n, TimePoint now) { n.start(now); });
     if (cfg.realtime)
-      realtime_loop(drv, sc.timing.dt);
+      realtime_loop(drv, sc.timing.dt, rt);
     else
       drv.run(milliseconds(20), [](PlantNode&) { return fjm::app::stop_requested(); });
-    drv.call([](PlantNode& n, TimePoint) { n.stop(); });
+    drv.call([&](PlantNode& n, TimePoint) {
+      n.stop();
+      if (!latency_out.empty()) fjm::app::rt::write_histogram(latency_out, n.latency_total());
+    });
     return fjm::kExitOk;
   }, [](const std::string& m) { spdlog::error("{}", m); });
 }

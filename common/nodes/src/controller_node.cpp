@@ -199,6 +199,7 @@ void ControllerNode::begin_trial(TimePoint now) {
   ctrl_.begin_iteration(k_, has_prev_ ? &prev_ : nullptr);
   attempt_ = std::uint32_t(rng_());
   trace_.clear();
+  trace_.reserve(std::size_t(n_ / cfg_.trace_every + 2));  // no allocation in on_state
   phase_ = Phase::Trial;
   t_trial_ = last_progress_ = now;
   send_trial(TRIAL_START, k_, attempt_);
@@ -253,7 +254,7 @@ void ControllerNode::foreign_state(const std::string& run_id) {
 }
 
 void ControllerNode::on_state(const PlantState& s, TimePoint now) {
-  if (!state_filter_.same_run(proto::str(s.run_id()), cfg_.run_id))
+  if (!proto::same_id(s.run_id(), cfg_.run_id) && !state_filter_.same_run(proto::str(s.run_id()), cfg_.run_id))
     return foreign_state(proto::str(s.run_id()));
   if (!proto::all_finite(s)) {  // (the message only then: this is the per-tick path)
     state_filter_.finite(false, cfg_.run_id,

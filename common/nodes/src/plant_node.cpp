@@ -67,6 +67,7 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
     held_u_ = 0.0;
     cmd_tick_ = -1;
     plant_.reset(initial_state_for_iteration(sc_.plant, k_));
+    latency_.clear();
     active_ = true;
     t_start_ = last_cmd_time_ = now;
     spdlog::info("iteration {} started (attempt {:08x})", k_, attempt_);
@@ -82,7 +83,8 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
 }
 
 void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
-  if (!filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
+  if (!proto::same_id(c.run_id(), cfg_.run_id) && !filter_.same_run(proto::str(c.run_id()), cfg_.run_id))
+    return;
   if (!proto::all_finite(c)) {  // (the message only then: this is the per-tick path)
     filter_.finite(false, cfg_.run_id,
                    "command for tick " + std::to_string(c.tick()) + " of iteration " +
@@ -95,6 +97,8 @@ void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
       cmd_tick_ = c.tick();
       held_u_ = c.u();
       last_cmd_time_ = now;
+      if (c.tick() <= tick_ && tick_ - c.tick() < kPeriodRing)
+        latency_.add(std::chrono::nanoseconds(now - period_at_[std::size_t(c.tick() % kPeriodRing)]).count());
     } else {
       filter_.reject(Reject::OutOfOrder, cfg_.run_id);
     }
@@ -161,6 +165,7 @@ void PlantNode::publish(double applied, TimePoint now) {
   s.x_true({x[0], x[1], x[2], x[3]});
   s.applied_torque(applied);
   last_publish_ = now;
+  period_at_[std::size_t(tick_ % kPeriodRing)] = now;
   if (!out_.publish(s)) spdlog::error("state of tick {} could not be written", tick_);
 }
 
@@ -168,10 +173,15 @@ void PlantNode::finish(TimePoint now) {
   active_ = false;
   ++done_;
   const double wall = duration<double>(now - t_start_).count();
-  if (cfg_.realtime)
-    spdlog::info("iteration {} done: {} ticks in {:.3f} s, {} late commands ({:.2f}%)", k_, n_ + 1,
-                 wall, late_, 100.0 * double(late_) / double(n_));
-  else
+  if (cfg_.realtime) {
+    // (logged at the trial's end only: no period is due after its last state)
+    latency_total_.merge(latency_);
+    spdlog::info("iteration {} done: {} ticks in {:.3f} s, {} late commands ({:.2f}%); command "
+                 "latency p50 {:.0f} us, p99 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us",
+                 k_, n_ + 1, wall, late_, 100.0 * double(late_) / double(n_),
+                 latency_.quantile_us(0.5), latency_.quantile_us(0.99), latency_.quantile_us(0.999),
+                 latency_.max_us());
+  } else
     spdlog::info("iteration {} done: {} ticks in {:.3f} s", k_, n_ + 1, wall);
 }
 

@@ -77,4 +77,10 @@ std::string str(const eprosima::fastrtps::fixed_string<N>& s) {
   return s.to_string();
 }
 
+// s == id without building a std::string (the per-tick paths: no allocation for a long run id).
+template <std::size_t N>
+bool same_id(const eprosima::fastrtps::fixed_string<N>& s, const std::string& id) {
+  return s.size() == id.size() && s.compare(id) == 0;
+}
+
 }  // namespace fjm::protocol

@@ -11,15 +11,20 @@
 // writer lost liveliness) aborts it too. The plant then waits for a new START.
 // Realtime: on_period (one per dt of the owner's wall-clock timer) advances the plant with the
 // latest command held (zero-order hold), counts the periods whose command was late, and aborts
-// when no command came within command_timeout.
+// when no command came within command_timeout. It also measures the command latency (the time
+// from the start of period i, when state(i) is stamped and written, to the arrival of command(i))
+// into a fixed histogram: the realtime path neither allocates, logs nor waits per tick (it logs
+// when a trial ends, after its last state).
 #pragma once
 
 #include <chrono>
+#include <array>
 #include <cstdint>
 #include <set>
 #include <string>
 
 #include "fjm.h"
+#include "fjm/nodes/latency_histogram.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
 #include "fjm/plant.hpp"
@@ -60,6 +65,9 @@ class PlantNode {
   long timeouts() const { return timeouts_; }
   long liveliness_aborts() const { return liveliness_aborts_; }
   long late() const { return late_; }
+  // Realtime: the command latency of the current (or last) iteration, and of all finished ones.
+  const LatencyHistogram& latency() const { return latency_; }
+  const LatencyHistogram& latency_total() const { return latency_total_; }
   long trials_done() const { return done_; }
   // The other run ids whose START this plant ignored (each logged once, at warn, naming it and
   // this plant's run id): a plant started with another --run-id than its controller's says so at
@@ -89,6 +97,9 @@ class PlantNode {
   long late_ = 0;
   double held_u_ = 0;
   int cmd_tick_ = -1;
+  static constexpr int kPeriodRing = 64;  // the start times of the last periods, by tick
+  std::array<TimePoint, kPeriodRing> period_at_{};
+  LatencyHistogram latency_, latency_total_;
   TimePoint t_start_{}, last_publish_{}, last_cmd_time_{};
   long timeouts_ = 0, liveliness_aborts_ = 0, done_ = 0;
   std::set<std::string> foreign_starts_;
