@@ -27,7 +27,7 @@ void realtime_loop(fjm::app::NodeDriver<PlantNode>& drv, double dt, const fjm::a
   while (!fjm::app::stop_requested()) {
     timer.wait();
     bool active = true;
-    drv.call([&](PlantNode& n, TimePoint now) { active = n.on_period(now); });
+    drv.call([&](PlantNode& n, TimePoint now) { active = n.on_period(now, timer.due()); });
     if (!active) timer.restart();
   }
 }

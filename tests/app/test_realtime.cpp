@@ -251,6 +251,10 @@ TEST(Realtime, PeriodicTimerKeepsAnAbsoluteGrid) {
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_GE(timer.wait(), 3'000'000);
   EXPECT_EQ(diff_ns(timer.deadline(), start), 21 * 1'000'000LL);
+  // due(): the deadline on steady_clock (the nodes' clock).
+  timer.wait();
+  EXPECT_LT(std::chrono::steady_clock::now() - timer.due(), std::chrono::milliseconds(50));
+  EXPECT_GE(std::chrono::steady_clock::now() - timer.due(), std::chrono::nanoseconds(0));
   timer.restart();
   EXPECT_LT(diff_ns(monotonic_now(), timer.deadline()), 1'000'000);
 }

@@ -40,14 +40,19 @@ echo "load before: $(uptime)"
 for c in $cases; do
   rt=()
   [ "${c#*-}" = rt ] && rt=(--rt-priority "$prio")
+  prt=("${rt[@]}"); crt=("${rt[@]}")
+  # FJM_BENCH_PLANT_ARGS / FJM_BENCH_CONTROLLER_ARGS: more flags for the rt cases (e.g. --cpu 0)
+  if [ "${c#*-}" = rt ]; then
+    prt+=(${FJM_BENCH_PLANT_ARGS:-}); crt+=(${FJM_BENCH_CONTROLLER_ARGS:-})
+  fi
   for i in $(seq 1 "$trials"); do
     if [ "${c%-*}" = hog ]; then
       taskset -c 1 sh -c 'while :; do :; done' & hog=$!
     fi
-    "$bin/plant/fjm-plant" --scenario "$scen" --run-id "rt-$c-$i" --realtime "${rt[@]}" \
+    "$bin/plant/fjm-plant" --scenario "$scen" --run-id "rt-$c-$i" --realtime "${prt[@]}" \
       --latency-histogram "$T/h-$c-$i.txt" >"$T/plant-$c-$i.log" 2>&1 & p=$!
     "$bin/controller/fjm-controller" --scenario "$scen" --run-id "rt-$c-$i" --iterations 1 \
-      --new-run "${rt[@]}" >/dev/null 2>"$T/ctl-$c-$i.log" &
+      --new-run "${crt[@]}" >/dev/null 2>"$T/ctl-$c-$i.log" &
     ctl=$!
     sleep 2
     if [ "$c" = hog-rt ] && [ "$i" = 1 ]; then  # the threads' policy (CLS FF = SCHED_FIFO) and CPU
@@ -57,7 +62,7 @@ for c in $cases; do
     wait "$ctl" || echo "trial $c $i: controller exit $?"
     kill "$p"; wait "$p" 2>/dev/null || true
     if [ -n "$hog" ]; then kill "$hog"; wait "$hog" 2>/dev/null || true; hog=""; fi
-    grep -ho "realtime: .*\|SCHED_FIFO refused.*\|memory not locked.*" "$T/plant-$c-$i.log" | head -2 | sed "s/^/  $c $i plant: /"
+    grep -ho "realtime: .*\|SCHED_FIFO refused.*\|memory not locked.*" "$T/plant-$c-$i.log" | head -2 | sed "s/^/  $c $i plant: /" || true
     grep -o "iteration 0 done: .*" "$T/plant-$c-$i.log" | sed "s/^/  $c $i: /" || echo "  $c $i: no result"
   done
 done

@@ -136,10 +136,24 @@ TEST(RealtimePath, PlantMeasuresTheCommandLatencyFromThePeriodStart) {
   ASSERT_TRUE(node.on_period(clock.advance(1ms)));  // state(2): command(1) not there: late
   node.on_command(command(s1, 0.2), clock.now + 70us);  // command(1), 1.07 ms after state(1)
   EXPECT_EQ(node.late(), 1);
+  // command(2) arrives after period 3 was due, but before the delayed period ran: late too.
+  const PlantState s2 = out.last;
+  const TimePoint due3 = clock.advance(1ms);
+  node.on_command(command(s2, 0.3), due3 + 10us);
+  ASSERT_TRUE(node.on_period(due3 + 600us, due3));
+  EXPECT_EQ(node.late(), 2);
+  EXPECT_EQ(node.late_starts(), 1);  // 0.6 ms after it was due: over dt / 2 = 0.1 ms
+  const PlantState s3 = out.last;
+  node.on_command(command(s3, 0.3), due3 + 900us);  // before period 4 (due3 + 1 ms): on time
+  ASSERT_TRUE(node.on_period(due3 + 1ms + 20us, due3 + 1ms));
+  EXPECT_EQ(node.late(), 2);
+  EXPECT_EQ(node.late_starts(), 1);
   const LatencyHistogram& h = node.latency();
-  ASSERT_EQ(h.count(), 2);
+  ASSERT_EQ(h.count(), 4);
   EXPECT_EQ(h.bin(30), 1);
   EXPECT_EQ(h.bin(1070), 1);
+  EXPECT_EQ(h.bin(1010), 1);  // from period 2's start (due3 - 1 ms)
+  EXPECT_EQ(h.bin(300), 1);   // from period 3's actual start (due3 + 0.6 ms)
   EXPECT_DOUBLE_EQ(h.max_us(), 1070);
   // A new trial starts a new histogram; the finished ones are summed in latency_total.
   node.on_trial(start(sc, "a-run-id-longer-than-sso"), clock.advance(1ms));

@@ -63,7 +63,7 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
     k_ = c.iteration();
     attempt_ = c.attempt();
     tick_ = 0;
-    late_ = 0;
+    late_ = late_starts_ = 0;
     held_u_ = 0.0;
     cmd_tick_ = -1;
     plant_.reset(initial_state_for_iteration(sc_.plant, k_));
@@ -129,9 +129,12 @@ void PlantNode::on_timer(TimePoint now) {
   }
 }
 
-bool PlantNode::on_period(TimePoint now) {
+bool PlantNode::on_period(TimePoint now, TimePoint due) {
   if (!active_) return false;
-  if (cmd_tick_ != tick_) ++late_;  // the command of this tick has not arrived: hold the last
+  // The command of this tick has not arrived (the last one is held) or came after the period
+  // was due.
+  if (cmd_tick_ != tick_ || last_cmd_time_ > due) ++late_;
+  if (now - due > duration<double>(dt_ / 2)) ++late_starts_;
   if (now - last_cmd_time_ > cfg_.command_timeout) {
     ++timeouts_;
     spdlog::warn("no command within {} ms (realtime, tick {} of iteration {}): trial aborted",
@@ -177,10 +180,11 @@ void PlantNode::finish(TimePoint now) {
     // (logged at the trial's end only: no period is due after its last state)
     latency_total_.merge(latency_);
     spdlog::info("iteration {} done: {} ticks in {:.3f} s, {} late commands ({:.2f}%); command "
-                 "latency p50 {:.0f} us, p99 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us",
+                 "latency p50 {:.0f} us, p99 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us; {} "
+                 "periods started over dt/2 late",
                  k_, n_ + 1, wall, late_, 100.0 * double(late_) / double(n_),
                  latency_.quantile_us(0.5), latency_.quantile_us(0.99), latency_.quantile_us(0.999),
-                 latency_.max_us());
+                 latency_.max_us(), late_starts_);
   } else
     spdlog::info("iteration {} done: {} ticks in {:.3f} s", k_, n_ + 1, wall);
 }

@@ -17,6 +17,7 @@
 #include <sched.h>
 #include <time.h>
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -85,6 +86,11 @@ class PeriodicTimer {
   // Waits for the next deadline; returns how late the wake-up was, in ns (>= 0).
   std::int64_t wait();
   const timespec& deadline() const { return next_; }
+  // deadline() on std::chrono::steady_clock (CLOCK_MONOTONIC in libstdc++), as nodes take it.
+  std::chrono::steady_clock::time_point due() const {
+    return std::chrono::steady_clock::time_point(std::chrono::nanoseconds(
+        std::int64_t(next_.tv_sec) * kNsPerS + std::int64_t(next_.tv_nsec)));
+  }
 
  private:
   std::int64_t period_ns_, spin_ns_;

@@ -50,8 +50,11 @@ class PlantNode {
   void on_controller_lost(TimePoint now);
   void on_timer(TimePoint now);
   // Realtime: one period of the wall-clock timer. Returns false when no trial is active (the
-  // owner then restarts its period grid from now, as the plant waits for a START).
-  bool on_period(TimePoint now);
+  // owner then restarts its period grid from now, as the plant waits for a START). due: the
+  // period's time on the owner's grid (<= now): a command that arrived after it is late even when
+  // the period itself ran later (a delayed period thread never hides a late command).
+  bool on_period(TimePoint now) { return on_period(now, now); }
+  bool on_period(TimePoint now, TimePoint due);
   void stop();  // logs the counters
   // The plant never defers work to on_timer (for the owner's timer loop).
   bool has_pending_work() const { return false; }
@@ -65,6 +68,8 @@ class PlantNode {
   long timeouts() const { return timeouts_; }
   long liveliness_aborts() const { return liveliness_aborts_; }
   long late() const { return late_; }
+  // Realtime: the periods of this trial that ran more than half a period after they were due.
+  long late_starts() const { return late_starts_; }
   // Realtime: the command latency of the current (or last) iteration, and of all finished ones.
   const LatencyHistogram& latency() const { return latency_; }
   const LatencyHistogram& latency_total() const { return latency_total_; }
@@ -94,7 +99,7 @@ class PlantNode {
   int k_ = -1;
   std::uint32_t attempt_ = 0;
   int tick_ = 0;
-  long late_ = 0;
+  long late_ = 0, late_starts_ = 0;
   double held_u_ = 0;
   int cmd_tick_ = -1;
   static constexpr int kPeriodRing = 64;  // the start times of the last periods, by tick
