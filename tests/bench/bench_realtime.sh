@@ -7,7 +7,12 @@
 # x {normal scheduling, --rt-priority FJM_RT_PRIORITY (50)}. Per case: late commands (the periods
 # whose command had not arrived when the period began) and the command latency (from a period's
 # start, when the plant stamps and writes state(i), to the arrival of command(i) in the plant's
-# listener: p50, p99, p99.9, max over the trials' histograms).
+# listener: p50, p99, p99.9, max over the trials' histograms). A command is late when it had not
+# arrived when its period ran or arrived after the period was due (on the absolute grid). A trial
+# the controller aborts (M1: |eps1| >= kc, which late commands can cause) counts its periods up to
+# the abort and is marked in the table.
+# FJM_BENCH_DT (e.g. 0.001) runs the scenario at another step; FJM_BENCH_PLANT_ARGS /
+# FJM_BENCH_CONTROLLER_ARGS add flags in the rt cases (e.g. "--cpu 0", "--profile FILE").
 # Writes the table and the histograms into FJM_BENCH_OUT (default deploy/figures):
 #   realtime_latency.md (the table), realtime_latency.png (the histograms, gnuplot),
 #   realtime_latency.dat (us, then the count of each case).
@@ -34,6 +39,9 @@ cleanup() {
 }
 trap cleanup EXIT
 mkdir -p "$out"
+if [ -n "${FJM_BENCH_DT:-}" ]; then  # e.g. FJM_BENCH_DT=0.001: the same scenario at 1 kHz
+  sed "s/^\(  dt: \)[0-9.]*/\1$FJM_BENCH_DT/" "$scen" >"$T/scenario.yaml"; scen=$T/scenario.yaml
+fi
 
 echo "load before: $(uptime)"
 "$bin/memory/fjm-memory" --db "$T/rt.db" >"$T/memory.log" 2>&1 & pids+=($!)
@@ -51,7 +59,9 @@ for c in $cases; do
     fi
     "$bin/plant/fjm-plant" --scenario "$scen" --run-id "rt-$c-$i" --realtime "${prt[@]}" \
       --latency-histogram "$T/h-$c-$i.txt" >"$T/plant-$c-$i.log" 2>&1 & p=$!
-    "$bin/controller/fjm-controller" --scenario "$scen" --run-id "rt-$c-$i" --iterations 1 \
+    # A trial the controller cannot finish (it restarts the iteration after every plant timeout
+    # or M1 abort) is given up after FJM_BENCH_TRIAL_S (40) s: its periods still count.
+    timeout "${FJM_BENCH_TRIAL_S:-40}" "$bin/controller/fjm-controller" --scenario "$scen" --run-id "rt-$c-$i" --iterations 1 \
       --new-run "${crt[@]}" >/dev/null 2>"$T/ctl-$c-$i.log" &
     ctl=$!
     sleep 2
@@ -59,18 +69,21 @@ for c in $cases; do
       echo "threads of fjm-plant --rt-priority $prio (CLS, RTPRIO, CPU, name):"
       ps -L -o cls=,rtprio=,psr=,comm= -p "$p" | sort | uniq -c | sed 's/^/  /'
     fi
-    wait "$ctl" || echo "trial $c $i: controller exit $?"
+    wait "$ctl" || echo "  $c $i: controller exit $? (124: given up)"
     kill "$p"; wait "$p" 2>/dev/null || true
     if [ -n "$hog" ]; then kill "$hog"; wait "$hog" 2>/dev/null || true; hog=""; fi
     grep -ho "realtime: .*\|SCHED_FIFO refused.*\|memory not locked.*" "$T/plant-$c-$i.log" | head -2 | sed "s/^/  $c $i plant: /" || true
-    grep -o "iteration 0 done: .*" "$T/plant-$c-$i.log" | sed "s/^/  $c $i: /" || echo "  $c $i: no result"
+    grep -o "iteration 0 \(done\|aborted\|stopped\|realtime\): .*\|iteration 0 aborted by .*" \
+      "$T/plant-$c-$i.log" | sed "s/^/  $c $i: /" || echo "  $c $i: no result"
   done
 done
 echo "load after: $(uptime)"
 
-python3 - "$T" "$out" "$trials" "$cases" "$prio" <<'PY'
+dt=$(sed -n 's/^  dt: *\([0-9.e-]*\).*/\1/p' "$scen" | head -1)
+python3 - "$T" "$out" "$trials" "$cases" "$prio" "$dt" <<'PY'
 import json, re, sys, glob
-T, out, trials, cases, prio = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4].split(), sys.argv[5]
+T, out, trials, cases, prio, dt = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4].split(), sys.argv[5], float(sys.argv[6])
+rate, budget = f"{1 / dt / 1000:g} kHz", round(dt * 1e6)
 def quantile(h, n, q):
     want = max(1, int(q * n + 0.999999)); seen = 0
     for us in sorted(h):
@@ -79,28 +92,33 @@ def quantile(h, n, q):
     return None
 rows, hists = [], {}
 for c in cases:
-    late, ticks, h, mx, per = 0, 0, {}, 0.0, []
+    late, ticks, h, mx, per, aborted = 0, 0, {}, 0.0, [], 0
     for i in range(1, trials + 1):
         log = open(f"{T}/plant-{c}-{i}.log").read()
-        m = re.search(r"done: (\d+) ticks .*?, (\d+) late commands \(([0-9.]+)%\).*?max (\d+) us", log)
-        if not m:
+        # every attempt of the trial (the controller restarts an aborted one)
+        ms = re.findall(r"iteration 0 realtime: (\d+) periods, (\d+) late commands \(([0-9.]+)%\).*?max (\d+) us", log)
+        if not ms:
             per.append(None); continue
-        late += int(m.group(2)); ticks += int(m.group(1)) - 1; per.append(float(m.group(3)))
-        mx = max(mx, float(m.group(4)))
+        done = "iteration 0 done" in log
+        aborted += not done
+        p, l = sum(int(m[0]) for m in ms), sum(int(m[1]) for m in ms)
+        late += l; ticks += p
+        per.append(f"{100.0 * l / max(p, 1):.2f} %" + ("" if done and len(ms) == 1 else f" ({len(ms)} attempts{'' if done else ', none complete'})"))
+        mx = max(mx, max(float(m[3]) for m in ms))
         for line in open(f"{T}/h-{c}-{i}.txt"):
             us, n = map(int, line.split()); h[us] = h.get(us, 0) + n
     n = sum(h.values()); hists[c] = h
-    r = {"bench": "realtime", "case": c, "trials": trials, "ticks": ticks, "late": late,
+    r = {"bench": "realtime", "case": c, "trials": trials, "aborted_trials": aborted, "ticks": ticks, "late": late,
          "late_percent": round(100.0 * late / ticks, 4) if ticks else None, "late_percent_per_trial": per,
          "latency_us": {"p50": quantile(h, n, .5), "p99": quantile(h, n, .99),
                         "p99.9": quantile(h, n, .999), "max": mx}}
     rows.append(r); print(json.dumps(r))
 with open(f"{out}/realtime_latency.md", "w") as f:
-    f.write("| case | late commands (of %d periods) | late per trial | latency p50 | p99 | p99.9 | max |\n" % (rows[0]["ticks"] if rows else 0))
+    f.write("| case | late commands (periods run) | late per trial | latency p50 | p99 | p99.9 | max |\n")
     f.write("|---|---|---|---|---|---|---|\n")
     for r in rows:
         l = r["latency_us"]
-        f.write(f"| {r['case']} | {r['late']} ({r['late_percent']} %) | {', '.join(f'{p} %' for p in r['late_percent_per_trial'])} "
+        f.write(f"| {r['case']} | {r['late']} of {r['ticks']} ({r['late_percent']} %) | {', '.join(str(p) for p in r['late_percent_per_trial'])} "
                 f"| {l['p50']} us | {l['p99']} us | {l['p99.9']} us | {l['max']:.0f} us |\n")
 print(open(f"{out}/realtime_latency.md").read())
 top = max([max(h) for h in hists.values() if h] + [250])
@@ -114,15 +132,15 @@ plots = ", ".join(f"'{out}/realtime_latency.dat' using 1:($${k + 2}>0?$${k + 2}:
                   .replace("$$", "$") for k, c in enumerate(cases))
 open(f"{T}/plot.gp", "w").write(f"""set terminal pngcairo size 1000,560 font ',11'
 set output '{out}/realtime_latency.png'
-set title 'fjm-plant --realtime at 5 kHz: command latency, {trials} x 6 s per case (paper M1)'
+set title 'fjm-plant --realtime at {rate}: command latency, {trials} x 6 s per case (paper M1)'
 set xlabel 'command latency: period start (state i written) to command i received [us], 1 us bins'
 set ylabel 'periods'
 set logscale y
 set logscale x
-set xrange [10:{max(top + 50, 300)}]
+set xrange [10:{max(top + 50, 1.5 * budget)}]
 set grid
-set arrow from 200, graph 0 to 200, graph 1 nohead dt 2 lc rgb 'red'
-set label 'deadline (next period, 200 us)' at 205, graph 0.95 tc rgb 'red'
+set arrow from {budget}, graph 0 to {budget}, graph 1 nohead dt 2 lc rgb 'red'
+set label 'deadline (next period, {budget} us)' at {budget * 1.03}, graph 0.95 tc rgb 'red'
 plot {plots}
 """)
 PY

@@ -73,10 +73,11 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
     spdlog::info("iteration {} started (attempt {:08x})", k_, attempt_);
     publish(0.0, now);
   } else {
-    if (active_)
+    if (active_) {
       spdlog::info("iteration {} {} by the controller at tick {}", k_,
                    c.command() == TRIAL_ABORT ? "aborted" : "stopped", tick_);
-    else if (c.command() == TRIAL_STOP)
+      realtime_summary();
+    } else if (c.command() == TRIAL_STOP)
       spdlog::info("run '{}' finished (stop from the controller)", cfg_.run_id);
     active_ = false;
   }
@@ -116,6 +117,7 @@ void PlantNode::on_controller_lost(TimePoint) {
   ++liveliness_aborts_;
   spdlog::warn("controller's command writer lost liveliness: iteration {} aborted at tick {}", k_,
                tick_);
+  realtime_summary();
   active_ = false;
 }
 
@@ -139,6 +141,7 @@ bool PlantNode::on_period(TimePoint now, TimePoint due) {
     ++timeouts_;
     spdlog::warn("no command within {} ms (realtime, tick {} of iteration {}): trial aborted",
                  cfg_.command_timeout.count(), tick_, k_);
+    realtime_summary();
     active_ = false;
     return true;
   }
@@ -177,16 +180,24 @@ void PlantNode::finish(TimePoint now) {
   ++done_;
   const double wall = duration<double>(now - t_start_).count();
   if (cfg_.realtime) {
-    // (logged at the trial's end only: no period is due after its last state)
-    latency_total_.merge(latency_);
-    spdlog::info("iteration {} done: {} ticks in {:.3f} s, {} late commands ({:.2f}%); command "
-                 "latency p50 {:.0f} us, p99 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us; {} "
-                 "periods started over dt/2 late",
-                 k_, n_ + 1, wall, late_, 100.0 * double(late_) / double(n_),
-                 latency_.quantile_us(0.5), latency_.quantile_us(0.99), latency_.quantile_us(0.999),
-                 latency_.max_us(), late_starts_);
+    spdlog::info("iteration {} done: {} ticks in {:.3f} s, {} late commands ({:.2f}%)", k_, n_ + 1,
+                 wall, late_, 100.0 * double(late_) / double(n_));
+    realtime_summary();
   } else
     spdlog::info("iteration {} done: {} ticks in {:.3f} s", k_, n_ + 1, wall);
+}
+
+// Realtime, when a trial ends (done or aborted; no period is due after its last state): the late
+// commands and the latency of its periods, and the histogram into latency_total.
+void PlantNode::realtime_summary() {
+  if (!cfg_.realtime) return;
+  latency_total_.merge(latency_);
+  spdlog::info("iteration {} realtime: {} periods, {} late commands ({:.2f}%); command latency "
+               "p50 {:.0f} us, p99 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us; {} periods started "
+               "over dt/2 late",
+               k_, tick_, late_, tick_ ? 100.0 * double(late_) / double(tick_) : 0.0,
+               latency_.quantile_us(0.5), latency_.quantile_us(0.99), latency_.quantile_us(0.999),
+               latency_.max_us(), late_starts_);
 }
 
 std::string PlantNode::counters() const {

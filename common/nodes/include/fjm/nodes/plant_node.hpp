@@ -85,6 +85,7 @@ class PlantNode {
  private:
   void publish(double applied, TimePoint now);
   void finish(TimePoint now);
+  void realtime_summary();
   void foreign_start(const TrialCommand& c);
 
   Scenario sc_;
