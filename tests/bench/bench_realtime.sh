@@ -72,7 +72,7 @@ for c in $cases; do
     wait "$ctl" || echo "  $c $i: controller exit $? (124: given up)"
     kill "$p"; wait "$p" 2>/dev/null || true
     if [ -n "$hog" ]; then kill "$hog"; wait "$hog" 2>/dev/null || true; hog=""; fi
-    grep -ho "realtime: .*\|SCHED_FIFO refused.*\|memory not locked.*" "$T/plant-$c-$i.log" | head -2 | sed "s/^/  $c $i plant: /" || true
+    grep -ho "fjm-plant realtime: .*\|SCHED_FIFO refused.*\|memory not locked.*" "$T/plant-$c-$i.log" | head -2 | sed "s/^/  $c $i plant: /" || true
     grep -o "iteration 0 \(done\|aborted\|stopped\|realtime\): .*\|iteration 0 aborted by .*" \
       "$T/plant-$c-$i.log" | sed "s/^/  $c $i: /" || echo "  $c $i: no result"
   done
@@ -88,7 +88,7 @@ def quantile(h, n, q):
     want = max(1, int(q * n + 0.999999)); seen = 0
     for us in sorted(h):
         seen += h[us]
-        if seen >= want: return us + 1
+        if seen >= want: return us + 1 if us < 4999 else ">= 5000"
     return None
 rows, hists = [], {}
 for c in cases:
@@ -126,7 +126,7 @@ with open(f"{out}/realtime_latency.dat", "w") as f:
     f.write("# us " + " ".join(cases) + "\n")
     for us in range(0, min(top, 4999) + 1):
         f.write(f"{us} " + " ".join(str(hists[c].get(us, 0)) for c in cases) + "\n")
-labels = {"quiet-normal": "quiet, normal scheduling", "quiet-rt": f"quiet, --rt-priority {prio}",
+labels = {"quiet-normal": "no hog, normal scheduling", "quiet-rt": f"no hog, --rt-priority {prio}",
           "hog-normal": "CPU hog on CPU 1, normal scheduling", "hog-rt": f"CPU hog on CPU 1, --rt-priority {prio}"}
 plots = ", ".join(f"'{out}/realtime_latency.dat' using 1:($${k + 2}>0?$${k + 2}:NaN) with steps lw 2 title '{labels.get(c, c)}'"
                   .replace("$$", "$") for k, c in enumerate(cases))
