@@ -1,4 +1,4 @@
-// Linux real-time helpers of the services (fjm-plant, fjm-controller, fjm-memory):
+// Linux real-time helpers of the services (fjm-plant, fjm-controller):
 //   --rt-priority N  SCHED_FIFO at N for the process's threads, set before the DDS participant is
 //                    created so that Fast DDS's threads (receive, event) inherit it; with it,
 //                    mlockall(MCL_CURRENT | MCL_FUTURE) (skipped, with a warning, under a finite
