@@ -251,12 +251,20 @@ TEST(Realtime, PeriodicTimerKeepsAnAbsoluteGrid) {
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_GE(timer.wait(), 3'000'000);
   EXPECT_EQ(diff_ns(timer.deadline(), start), 21 * 1'000'000LL);
-  // due(): the deadline on steady_clock (the nodes' clock).
-  timer.wait();
-  EXPECT_LT(std::chrono::steady_clock::now() - timer.due(), std::chrono::milliseconds(50));
-  EXPECT_GE(std::chrono::steady_clock::now() - timer.due(), std::chrono::nanoseconds(0));
+  // due(): the deadline on steady_clock (the nodes' clock), which is CLOCK_MONOTONIC.
+  EXPECT_EQ(timer.due().time_since_epoch().count(),
+            std::int64_t(timer.deadline().tv_sec) * kNsPerS + timer.deadline().tv_nsec);
+  const timespec m0 = monotonic_now();
+  const auto s = std::chrono::steady_clock::now();
+  const timespec m1 = monotonic_now();
+  EXPECT_LE(std::int64_t(m0.tv_sec) * kNsPerS + m0.tv_nsec, s.time_since_epoch().count());
+  EXPECT_GE(std::int64_t(m1.tv_sec) * kNsPerS + m1.tv_nsec, s.time_since_epoch().count());
+  // restart(): the grid starts anew from now (bounded by two readings: no timing assumption).
+  const timespec r0 = monotonic_now();
   timer.restart();
-  EXPECT_LT(diff_ns(monotonic_now(), timer.deadline()), 1'000'000);
+  const timespec r1 = monotonic_now();
+  EXPECT_GE(diff_ns(timer.deadline(), r0), 0);
+  EXPECT_LE(diff_ns(timer.deadline(), r1), 0);
 }
 
 }  // namespace
