@@ -63,26 +63,29 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
     k_ = c.iteration();
     attempt_ = c.attempt();
     tick_ = 0;
-    late_ = 0;
+    late_ = late_starts_ = 0;
     held_u_ = 0.0;
     cmd_tick_ = -1;
     plant_.reset(initial_state_for_iteration(sc_.plant, k_));
+    latency_.clear();
     active_ = true;
     t_start_ = last_cmd_time_ = now;
     spdlog::info("iteration {} started (attempt {:08x})", k_, attempt_);
     publish(0.0, now);
   } else {
-    if (active_)
+    if (active_) {
       spdlog::info("iteration {} {} by the controller at tick {}", k_,
                    c.command() == TRIAL_ABORT ? "aborted" : "stopped", tick_);
-    else if (c.command() == TRIAL_STOP)
+      realtime_summary();
+    } else if (c.command() == TRIAL_STOP)
       spdlog::info("run '{}' finished (stop from the controller)", cfg_.run_id);
     active_ = false;
   }
 }
 
 void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
-  if (!filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
+  if (!proto::same_id(c.run_id(), cfg_.run_id) && !filter_.same_run(proto::str(c.run_id()), cfg_.run_id))
+    return;
   if (!proto::all_finite(c)) {  // (the message only then: this is the per-tick path)
     filter_.finite(false, cfg_.run_id,
                    "command for tick " + std::to_string(c.tick()) + " of iteration " +
@@ -95,6 +98,8 @@ void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
       cmd_tick_ = c.tick();
       held_u_ = c.u();
       last_cmd_time_ = now;
+      if (c.tick() <= tick_ && tick_ - c.tick() < kPeriodRing)
+        latency_.add(std::chrono::nanoseconds(now - period_at_[std::size_t(c.tick() % kPeriodRing)]).count());
     } else {
       filter_.reject(Reject::OutOfOrder, cfg_.run_id);
     }
@@ -112,6 +117,7 @@ void PlantNode::on_controller_lost(TimePoint) {
   ++liveliness_aborts_;
   spdlog::warn("controller's command writer lost liveliness: iteration {} aborted at tick {}", k_,
                tick_);
+  realtime_summary();
   active_ = false;
 }
 
@@ -125,13 +131,17 @@ void PlantNode::on_timer(TimePoint now) {
   }
 }
 
-bool PlantNode::on_period(TimePoint now) {
+bool PlantNode::on_period(TimePoint now, TimePoint due) {
   if (!active_) return false;
-  if (cmd_tick_ != tick_) ++late_;  // the command of this tick has not arrived: hold the last
+  // The command of this tick has not arrived (the last one is held) or came after the period
+  // was due.
+  if (cmd_tick_ != tick_ || last_cmd_time_ > due) ++late_;
+  if (now - due > duration<double>(dt_ / 2)) ++late_starts_;
   if (now - last_cmd_time_ > cfg_.command_timeout) {
     ++timeouts_;
     spdlog::warn("no command within {} ms (realtime, tick {} of iteration {}): trial aborted",
                  cfg_.command_timeout.count(), tick_, k_);
+    realtime_summary();
     active_ = false;
     return true;
   }
@@ -161,6 +171,7 @@ void PlantNode::publish(double applied, TimePoint now) {
   s.x_true({x[0], x[1], x[2], x[3]});
   s.applied_torque(applied);
   last_publish_ = now;
+  period_at_[std::size_t(tick_ % kPeriodRing)] = now;
   if (!out_.publish(s)) spdlog::error("state of tick {} could not be written", tick_);
 }
 
@@ -168,11 +179,25 @@ void PlantNode::finish(TimePoint now) {
   active_ = false;
   ++done_;
   const double wall = duration<double>(now - t_start_).count();
-  if (cfg_.realtime)
+  if (cfg_.realtime) {
     spdlog::info("iteration {} done: {} ticks in {:.3f} s, {} late commands ({:.2f}%)", k_, n_ + 1,
                  wall, late_, 100.0 * double(late_) / double(n_));
-  else
+    realtime_summary();
+  } else
     spdlog::info("iteration {} done: {} ticks in {:.3f} s", k_, n_ + 1, wall);
+}
+
+// Realtime, when a trial ends (done or aborted; no period is due after its last state): the late
+// commands and the latency of its periods, and the histogram into latency_total.
+void PlantNode::realtime_summary() {
+  if (!cfg_.realtime) return;
+  latency_total_.merge(latency_);
+  spdlog::info("iteration {} realtime: {} periods, {} late commands ({:.2f}%); command latency "
+               "p50 {:.0f} us, p99 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us; {} periods started "
+               "over dt/2 late",
+               k_, tick_, late_, tick_ ? 100.0 * double(late_) / double(tick_) : 0.0,
+               latency_.quantile_us(0.5), latency_.quantile_us(0.99), latency_.quantile_us(0.999),
+               latency_.max_us(), late_starts_);
 }
 
 std::string PlantNode::counters() const {
