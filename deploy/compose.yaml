@@ -131,7 +131,7 @@ services:
     profiles:
       - monitor
 
-  # Opt-in real-time pair (deploy/DEPLOYMENT.md section 11): fjm-plant --realtime at the
+  # Opt-in real-time pair (deploy/DEPLOYMENT.md section 12): fjm-plant --realtime at the
   # scenario's dt and its controller, SCHED_FIFO with locked memory, each on its own CPU. Needs
   # CAP_SYS_NICE (SCHED_FIFO), an rtprio limit >= the priority, CAP_IPC_LOCK or an unlimited
   # memlock limit (mlockall), and the CPUs in the cpuset. Without them the services warn and run
