@@ -30,6 +30,10 @@ add_custom_command(
   DEPENDS ${FJM_IDL_FILE}
   COMMENT "fastddsgen: generating Fast DDS types from fjm.idl"
   VERBATIM)
+# One target owns the generation: with the outputs only listed as sources of the two libraries,
+# a parallel make ran fastddsgen for both at once (-replace rewrites every file) and one failed
+# with "No rule to make target 'idl/fastdds/fjmPubSubTypes.cxx'" (seen with -j2 on a fresh tree).
+add_custom_target(fjm_idl_generate DEPENDS ${FJM_FASTDDS_GENERATED})
 
 # fjm_idl_types: the wire types as plain C++ value classes (fjm.h / fjm.cxx): serialisation with
 # fastcdr, and fastrtps' header-only fixed_string; no DDS entity, no libfastrtps. The service
@@ -40,11 +44,13 @@ get_target_property(FJM_FASTRTPS_INCLUDE_DIRS fastrtps INTERFACE_INCLUDE_DIRECTO
 target_include_directories(fjm_idl_types PUBLIC ${FJM_FASTDDS_DIR} ${FJM_FASTRTPS_INCLUDE_DIRS})
 target_link_libraries(fjm_idl_types PUBLIC fastcdr)
 set_target_properties(fjm_idl_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_dependencies(fjm_idl_types fjm_idl_generate)
 
 # fjm_idl_fastdds: the Fast DDS type supports (fjmPubSubTypes), for the transport.
 add_library(fjm_idl_fastdds STATIC ${FJM_FASTDDS_DIR}/fjmPubSubTypes.cxx ${FJM_FASTDDS_DIR}/fjmPubSubTypes.h)
 target_link_libraries(fjm_idl_fastdds PUBLIC fjm_idl_types fastrtps)
 set_target_properties(fjm_idl_fastdds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_dependencies(fjm_idl_fastdds fjm_idl_generate)
 
 find_package(CycloneDDS QUIET)
 if(CycloneDDS_FOUND)

@@ -9,6 +9,15 @@ set_tests_properties(soak.short PROPERTIES
   TIMEOUT 600
   ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${soak_domain}")
 
+# Recovery after a controller SIGKILL (kill -> the restarted controller's first command applied by
+# the plant), bounded relative to the same run's median trial time (controller_recovery.sh).
+fjm_test_domain(recovery_domain)
+add_test(NAME soak.controller_recovery COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/controller_recovery.sh)
+set_tests_properties(soak.controller_recovery PROPERTIES
+  LABELS "soak;dds"
+  TIMEOUT 300
+  ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${recovery_domain}")
+
 # fjm-flood writes junk samples to the topics of one service; flood_rss.sh floods all three
 # during a run and checks that their RSS stays below 64 MB and the run's history is unchanged.
 add_executable(fjm-flood fjm_flood.cpp)

@@ -378,6 +378,8 @@ void ControllerNode::on_timer(TimePoint now) {
         // repeat again, without acting twice) until the reply comes.
         phase_ = Phase::Requesting;
         t_request_ = now;
+        spdlog::info("learning memory found: resume request sent ({:.1f} ms after the start)",
+                     ms_between(t_start_, now));
         send_request(now);
       } else if (now > deadline_) {
         fail(kExitNoMemory, "no learning memory (fjm-memory) answered on domain " +

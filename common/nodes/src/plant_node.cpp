@@ -101,6 +101,9 @@ void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
     return;
   }
   if (!filter_.in_order(c.tick(), tick_, cfg_.run_id)) return;
+  if (tick_ == 0)  // one line per trial: the recovery after a controller restart ends here
+    spdlog::info("iteration {} (attempt {:08x}): first command applied, {:.1f} ms after the start",
+                 k_, attempt_, duration<double, std::milli>(now - t_start_).count());
   const double applied = plant_.step(c.u());
   ++tick_;
   publish(applied, now);
