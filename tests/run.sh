@@ -8,7 +8,9 @@
 # into ${FJM_CORE_BUILD_DIR:-build-core}) and runs that build's tests: fjm-sim, fjm-history and
 # the libraries under them must build and pass with no Fast DDS at all. Last, the libFuzzer targets
 # (clang-14, ASan + UBSan, in build-fuzz) replay the committed crash reproducers and explore for
-# FJM_FUZZ_SECONDS (30) per target from the committed corpora, seeded (FJM_FUZZ_SEED, 1).
+# FJM_FUZZ_SECONDS (30) per target from the committed corpora, seeded (FJM_FUZZ_SEED, 1). Then
+# an ASan + UBSan build (gcc, build-asan) runs the unit tests and the services' identity, resume,
+# soak and recovery tests (tests/sanitize.sh --ci; FJM_SANITIZE=0 skips it).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,
@@ -49,5 +51,12 @@ if [ $# -eq 0 ]; then
   else
     echo "tests/run.sh: fuzz targets: committed reproducers, then $fuzz_seconds s of exploration per target"
     FJM_FUZZ_SEED=${FJM_FUZZ_SEED:-1} bash "$top/tests/fuzz/run_fuzz.sh" "$fuzz_seconds"
+  fi
+  # ASan + UBSan (gcc, build-asan; tests/sanitize.sh --ci): the unit tests and the services'
+  # identity, resume, soak and recovery tests with every library and service sanitized; a
+  # sanitizer report fails the run. FJM_SANITIZE=0 skips it.
+  if [ "${FJM_SANITIZE:-1}" != 0 ]; then
+    echo "tests/run.sh: ASan + UBSan build and tests (tests/sanitize.sh --ci; FJM_SANITIZE=0 skips)"
+    bash "$top/tests/sanitize.sh" --ci
   fi
 fi

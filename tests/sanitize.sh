@@ -4,7 +4,12 @@
 #
 #   bash tests/sanitize.sh [ctest arguments]     e.g. bash tests/sanitize.sh -L nodes
 #   bash tests/sanitize.sh --core [ctest args]   the DDS-free build (-DFJM_BUILD_SERVICES=OFF:
-#        core, scenario, store, sim, history and their tests, in build-asan-core): the CI step
+#        core, scenario, store, sim, history and their tests, in build-asan-core)
+#   bash tests/sanitize.sh --ci     the CI step (tests/run.sh): only the targets of the unit tests
+#        (test_core test_scenario test_protocol test_store test_nodes) and the services
+#        (fjm-sim fjm-memory fjm-plant fjm-controller fjm-history), then the unit tests
+#        (labels core, scenario, protocol, nodes, memory without dds) and the service tests
+#        services.lockstep_identity, services.resume_after_kill, soak.short, soak.controller_recovery
 #   env: FJM_SAN_BUILD_DIR (default build-asan), FJM_SAN_CC / FJM_SAN_CXX (default gcc / g++),
 #        FJM_JOBS (default 2), FJM_SAN_TARGETS (build only these targets, e.g. the unit tests
 #        "test_core test_scenario test_protocol test_store test_nodes"; then pass the matching
@@ -18,10 +23,15 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 services=ON
 default_build=$top/build-asan
+ci=0
 if [ "${1:-}" = --core ]; then
   shift
   services=OFF
   default_build=$top/build-asan-core
+elif [ "${1:-}" = --ci ]; then
+  shift
+  ci=1
+  FJM_SAN_TARGETS=${FJM_SAN_TARGETS:-"test_core test_scenario test_protocol test_store test_nodes fjm-sim fjm-memory fjm-plant fjm-controller fjm-history"}
 fi
 build=${FJM_SAN_BUILD_DIR:-$default_build}
 jobs=${FJM_JOBS:-2}
@@ -46,17 +56,43 @@ t1=$(date +%s)
 echo "tests/sanitize.sh: build $((t1 - t0)) s"
 # new_delete_type_mismatch=0: Debian's libfastrtps 2.9 itself deletes an RTPSWriter member with the
 # wrong size (RTPSWriter::~RTPSWriter, 88 vs 56 bytes), in every test that deletes a DataWriter.
-export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:new_delete_type_mismatch=0:detect_stack_use_after_return=0}
-export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+# ASan has no suppression entry for this check (its suppressions file covers interceptors and
+# ODR only), so the check is off as a whole; every other ASan check stays on. The suppression
+# files (tests/sanitizers/*.supp) hold the reports of third-party code, one comment per entry.
+supp=$top/tests/sanitizers
+# Every report also goes into a file (log_path, one per process): a service the test stops with
+# SIGTERM (the plant, the memory) can report at its exit (LeakSanitizer) without the test seeing
+# its exit code; such files fail the run below.
+reports=$build/sanitizer-reports
+rm -rf "$reports"
+mkdir -p "$reports"
+export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:new_delete_type_mismatch=0:detect_stack_use_after_return=0:log_path=$reports/asan}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp:log_path=$reports/ubsan}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$supp/lsan.supp:print_suppressions=0}
 cd "$build"
 set +e
-if [ $# -eq 0 ]; then
+if [ $ci = 1 ]; then
+  # The unit tests (no DDS), then the service tests of the scope (one ctest call each: ctest
+  # cannot select "labels L or names R" in one).
+  ctest --output-on-failure -j"$jobs" --timeout 1800 -L "core|scenario|protocol|nodes|memory" -LE dds
+  rc=$?
+  ctest --output-on-failure -j"$jobs" --timeout 1800 \
+    -R '^(services\.lockstep_identity|services\.resume_after_kill|soak\.short|soak\.controller_recovery)$'
+  rc2=$?
+  [ $rc = 0 ] && rc=$rc2
+elif [ $# -eq 0 ]; then
   ctest --output-on-failure -j"$jobs" --timeout 1800 -LE "container|netns"
+  rc=$?
 else
   ctest --output-on-failure -j"$jobs" --timeout 1800 "$@"
+  rc=$?
 fi
-rc=$?
 set -e
 t2=$(date +%s)
+if compgen -G "$reports/*" >/dev/null; then
+  echo "tests/sanitize.sh: sanitizer reports (a test may have passed without seeing them):"
+  for f in "$reports"/*; do echo "== $f"; head -60 "$f"; done
+  [ $rc = 0 ] && rc=1
+fi
 echo "tests/sanitize.sh: ctest $((t2 - t1)) s (exit $rc)"
 exit $rc

@@ -203,19 +203,30 @@ TEST(ControllerNode, NoMemoryExitsWith4AfterTheTimeout) {
   EXPECT_TRUE(r.trial.sent_.empty());
 }
 
-TEST(ControllerNode, RequestRepeatedEverySecondWithTheSameIdUntilTheTimeout) {
+// The first repeats come soon (issue 10: a restarted controller's first request is often
+// answered to the dead controller's reader only; with a repeat every second, that second was in
+// every such recovery): after 250 ms, then 500 ms, then every second, always the same id.
+TEST(ControllerNode, RequestRepeatedSoonThenEverySecondWithTheSameIdUntilTheTimeout) {
   Rig r;
   r.node.start(r.clock.now);
   const auto id = r.node.request_id();
-  r.node.on_timer(r.clock.advance(999ms));
+  r.node.on_timer(r.clock.advance(249ms));
   EXPECT_EQ(r.req.sent_.size(), 1u);
   r.node.on_timer(r.clock.advance(1ms));
-  ASSERT_EQ(r.req.sent_.size(), 2u);
+  ASSERT_EQ(r.req.sent_.size(), 2u);  // 250 ms
+  r.node.on_timer(r.clock.advance(499ms));
+  EXPECT_EQ(r.req.sent_.size(), 2u);
+  r.node.on_timer(r.clock.advance(1ms));
+  ASSERT_EQ(r.req.sent_.size(), 3u);  // 750 ms
+  r.node.on_timer(r.clock.advance(999ms));
+  EXPECT_EQ(r.req.sent_.size(), 3u);
+  r.node.on_timer(r.clock.advance(1ms));
+  ASSERT_EQ(r.req.sent_.size(), 4u);  // 1.75 s: the wait is now request_repeat (1 s)
   for (int s = 0; s < 8; ++s) r.node.on_timer(r.clock.advance(1000ms));
-  ASSERT_EQ(r.req.sent_.size(), 10u);  // at 0, 1, ..., 9 s
+  ASSERT_EQ(r.req.sent_.size(), 12u);  // and 2.75, ..., 9.75 s
   for (const auto& q : r.req.sent_) EXPECT_EQ(q.request_id(), id);
   EXPECT_FALSE(r.node.finished());
-  r.node.on_timer(r.clock.advance(1000ms));  // 10 s: the deadline itself
+  r.node.on_timer(r.clock.advance(250ms));  // 10 s: the deadline itself
   EXPECT_FALSE(r.node.finished());
   r.node.on_timer(r.clock.advance(1ms));
   EXPECT_TRUE(r.node.finished());

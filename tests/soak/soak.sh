@@ -95,8 +95,21 @@ check_services() {
   fi
 }
 
-# Recovery times per kind, in ms: REC[kind] = "t1 t2 ...".
-declare -A REC
+# Recovery times per kind, in ms: REC[kind] = "t1 t2 ..." (to the next committed iteration),
+# APP[kind] (to the first command applied in a trial started after the fault).
+declare -A REC APP
+# A log line's time ([HH:MM:SS.mmm], local) as epoch ms; the soak must not cross midnight.
+DAY0=$(( $(date -d "$(date +%F)" +%s) * 1000 ))
+first_applied_after() {
+  local l h m s ms t
+  while read -r l; do
+    h=${l:1:2} m=${l:4:2} s=${l:7:2} ms=${l:10:3}
+    t=$(( DAY0 + ((10#$h * 60 + 10#$m) * 60 + 10#$s) * 1000 + 10#$ms ))
+    # (a trial started before the fault applies its first command within a tick: skip those)
+    [ "$t" -gt "$1" ] && { echo "$t"; return; }
+  done < <(cat "$T"/r$ROUND.plant.*.log | grep -o '^\[[0-9:.]*\].*first command applied' | sort)
+  return 0
+}
 KINDS=""
 SERVICES=(plant controller memory)
 
@@ -148,6 +161,10 @@ for ((ROUND = 1; ROUND <= ROUNDS; ROUND++)); do
     r=$(( $(now_ms) - t_fault ))
     case " $KINDS " in *" ${label// /_} "*) ;; *) KINDS="$KINDS ${label// /_}" ;; esac
     REC[${label// /_}]="${REC[${label// /_}]:-} $r"
+    # The other measure: from the fault to the first command a plant applied in a trial started
+    # after it (the redone trial not included); the plant logs it at the first tick of every trial.
+    a=$(first_applied_after "$t_fault")
+    [ -n "$a" ] && APP[${label// /_}]="${APP[${label// /_}]:-} $(( a - t_fault ))"
   done
   # The round ends with the controller's exit 0 (a resumed one finds the run complete).
   for ((i = 0; i < 3000; i++)); do check_services; [ $CONTROLLER_DONE = 1 ] && break; sleep 0.01; done
@@ -185,11 +202,23 @@ nw=$(echo "$walls" | grep -c . || true)
 echo "soak: $ROUNDS x $ITER iterations in $(( (T_END - T_START) / 1000 )) s; an iteration's trial takes $(echo "$walls" | sed -n "$(( (nw + 1) / 2 ))p") s (median of $nw)"
 total=0
 printf '%-20s %5s %9s %9s %9s  %s\n' "fault" count "min ms" "median ms" "max ms" "recovery: fault -> next iteration committed"
-for k in $KINDS; do
-  v=$(echo ${REC[$k]} | tr ' ' '\n' | sort -n)
+stats() {  # min median max of the numbers in $1
+  local v n
+  v=$(echo $1 | tr ' ' '\n' | sort -n)
   n=$(echo "$v" | grep -c .)
+  echo "$n $(echo "$v" | head -1) $(echo "$v" | sed -n "$(( (n + 1) / 2 ))p") $(echo "$v" | tail -1)"
+}
+for k in $KINDS; do
+  read -r n lo med hi <<<"$(stats "${REC[$k]}")"
   total=$((total + n))
-  printf '%-20s %5d %9d %9d %9d\n' "${k//_/ }" "$n" "$(echo "$v" | head -1)" "$(echo "$v" | sed -n "$(( (n + 1) / 2 ))p")" "$(echo "$v" | tail -1)"
+  printf '%-20s %5d %9d %9d %9d\n' "${k//_/ }" "$n" "$lo" "$med" "$hi"
+done
+printf '%-20s %5s %9s %9s %9s  %s\n' "fault" count "min ms" "median ms" "max ms" "fault -> first command applied in a new trial"
+for k in $KINDS; do
+  case $k in *SIGKILL) ;; *) continue ;; esac  # (after a SIGSTOP the same trial may go on)
+  [ -n "${APP[$k]:-}" ] || continue
+  read -r n lo med hi <<<"$(stats "${APP[$k]}")"
+  printf '%-20s %5d %9d %9d %9d\n' "${k//_/ }" "$n" "$lo" "$med" "$hi"
 done
 [ -n "${FJM_SOAK_KEEP:-}" ] && cp -r "$T" "$FJM_SOAK_KEEP" && echo "soak: logs copied to $FJM_SOAK_KEEP"
 echo "ok: seed $SEED, $total faults; every history equals fjm-sim, $((ROUNDS * ITER)) iterations with 501 trace and 5001 learning rows each, integrity_check ok"

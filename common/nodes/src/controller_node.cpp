@@ -378,6 +378,7 @@ void ControllerNode::on_timer(TimePoint now) {
         // repeat again, without acting twice) until the reply comes.
         phase_ = Phase::Requesting;
         t_request_ = now;
+        request_wait_ = std::min(cfg_.request_repeat_first, cfg_.request_repeat);
         spdlog::info("learning memory found: resume request sent ({:.1f} ms after the start)",
                      ms_between(t_start_, now));
         send_request(now);
@@ -391,8 +392,10 @@ void ControllerNode::on_timer(TimePoint now) {
       if (now > deadline_)
         return fail(kExitNoMemory, "the learning memory did not answer the resume request within " +
                                        std::to_string(cfg_.memory_timeout.count()) + " ms");
-      if (now - last_request_ >= cfg_.request_repeat) {
-        spdlog::info("no answer to the resume request yet: sending it again");
+      if (now - last_request_ >= request_wait_) {
+        spdlog::info("no answer to the resume request within {} ms: sending it again",
+                     request_wait_.count());
+        request_wait_ = std::min(2 * request_wait_, cfg_.request_repeat);
         send_request(now);
       }
       return;

@@ -5,7 +5,8 @@
 //   start(now)      looks for the learning memory (every memory link matched), up to
 //                   memory_timeout (then exit 4)
 //   resume          ResumeRequest with a random nonzero request id, repeated with the same id
-//                   every request_repeat until the ResumeReply with that id comes (within
+//                   after request_repeat_first, then after twice each wait up to every
+//                   request_repeat, until the ResumeReply with that id comes (within
 //                   memory_timeout, else exit 4); REFUSED: exit 3; NEW_RUN: iteration 0; RESUME:
 //                   the restore chunks of the last committed iteration (a malformed one of that
 //                   iteration: exit 5, saying why; a malformed one of another iteration, or
@@ -69,6 +70,13 @@ struct ControllerConfig {
   std::chrono::milliseconds memory_timeout{10000};
   std::chrono::milliseconds plant_timeout{2000};
   std::chrono::milliseconds commit_timeout{5000};
+  // The first repeat of an unanswered resume request comes after request_repeat_first, each
+  // next one after twice the wait before, up to request_repeat. A restarted controller's first
+  // request is often answered to nobody: the memory still sees the dead controller's reply
+  // reader matched (until its participant's lease ends) and replies at once, before it matched
+  // the new one (volatile: the new reader never gets that reply); a 1 s repeat made that 1 s of
+  // every such recovery.
+  std::chrono::milliseconds request_repeat_first{250};
   std::chrono::milliseconds request_repeat{1000};
   std::chrono::milliseconds plant_wait_log{10000};
   std::uint64_t seed = 0;  // request and attempt ids (the program seeds it from random_device)
@@ -186,6 +194,7 @@ class ControllerNode {
 
   // resume
   TimePoint t_start_{}, deadline_{}, last_request_{}, t_request_{}, restore_deadline_{};
+  std::chrono::milliseconds request_wait_{};  // until the next repeat of the request
   std::uint64_t request_id_ = 0;
   ResumeRequest request_;
   std::optional<ResumeReply> reply_;
