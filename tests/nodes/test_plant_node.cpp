@@ -253,15 +253,60 @@ TEST(PlantNode, CommandTimeoutAbortsTheTrial) {
   EXPECT_NE(r.node.counters().find("1 trials aborted by timeout"), std::string::npos);
 }
 
+// Issue 10: a restarted controller's command of tick 0 can come by the reliable repair, later
+// than command_timeout (its writer not yet matched by this plant's reader): the plant waits for
+// it up to first_command_timeout (2 s) and the trial goes on; before, it aborted at 500 ms and
+// the controller waited its plant timeout (2 s) to start the iteration again.
+TEST(PlantNode, TheFirstCommandOfATrialMayComeUpToTheFirstCommandTimeout) {
+  Rig r;
+  r.start();
+  ASSERT_EQ(r.out.take().size(), 1u);  // state(0)
+  r.node.on_timer(r.clock.advance(1200ms));
+  EXPECT_TRUE(r.node.active());
+  r.node.on_command(r.cmd(0, 1.0), r.clock.now);
+  auto s = r.out.take();
+  ASSERT_EQ(s.size(), 1u);  // state(1): the trial goes on
+  EXPECT_EQ(s[0].tick(), 1);
+  EXPECT_EQ(r.node.timeouts(), 0);
+  // A trial whose first command never comes is aborted at first_command_timeout.
+  r.start(0, 8);
+  r.node.on_timer(r.clock.advance(2000ms));
+  EXPECT_TRUE(r.node.active());
+  r.node.on_timer(r.clock.advance(1ms));
+  EXPECT_FALSE(r.node.active());
+  EXPECT_EQ(r.node.timeouts(), 1);
+}
+
 TEST(PlantNode, ControllerLostAbortsAnActiveTrialOnly) {
   Rig r;
   r.node.on_controller_lost(r.clock.now);
   EXPECT_EQ(r.node.liveliness_aborts(), 0);
   r.start();
-  r.node.on_controller_lost(r.clock.now);
+  r.node.on_command(r.cmd(0, 1.0), r.clock.advance(10ms));
+  r.node.on_controller_lost(r.clock.advance(1001ms));  // silent for more than the lease
   EXPECT_FALSE(r.node.active());
   EXPECT_EQ(r.node.liveliness_aborts(), 1);
   EXPECT_NE(r.node.counters().find("1 by lost liveliness"), std::string::npos);
+}
+
+// Issue 10: the dead controller's command writer loses liveliness about 1 s after a SIGKILL,
+// while the restarted controller's trial runs (or waits for its first command, not yet matched
+// by this plant's reader: no live writer seen). That trial heard from its controller within the
+// lease: it goes on (before, it was aborted, and the controller waited its plant timeout).
+TEST(PlantNode, ControllerLostDoesNotAbortATrialWhoseControllerWasHeardWithinTheLease) {
+  Rig r;
+  r.start();
+  r.node.on_controller_lost(r.clock.advance(1500ms));  // tick 0: within first_command_timeout
+  EXPECT_TRUE(r.node.active());
+  r.node.on_command(r.cmd(0, 1.0), r.clock.advance(100ms));
+  r.node.on_controller_lost(r.clock.advance(999ms));  // the last command 999 ms ago
+  EXPECT_TRUE(r.node.active());
+  EXPECT_EQ(r.node.liveliness_aborts(), 0);
+  r.node.on_command(r.cmd(1, 1.0), r.clock.now);
+  EXPECT_EQ(r.out.take().back().tick(), 2);
+  r.node.on_controller_lost(r.clock.advance(1000ms));  // silent for the whole lease
+  EXPECT_FALSE(r.node.active());
+  EXPECT_EQ(r.node.liveliness_aborts(), 1);
 }
 
 TEST(PlantNode, RealtimeHoldsTheLatestCommandAndCountsLateOnes) {

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fjm/protocol.hpp"
@@ -110,8 +111,18 @@ void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
   if (tick_ == n_) finish(now);
 }
 
-void PlantNode::on_controller_lost(TimePoint) {
+void PlantNode::on_controller_lost(TimePoint now) {
   if (!active_) return;
+  const TimePoint heard = cfg_.realtime ? last_cmd_time_ : last_publish_;
+  const auto window = !cfg_.realtime && tick_ == 0
+                          ? std::max(cfg_.liveliness_lease, cfg_.first_command_timeout)
+                          : cfg_.liveliness_lease;
+  if (now - heard < window) {
+    spdlog::info("a command writer lost liveliness; iteration {} goes on (its controller was heard "
+                 "{:.0f} ms ago: the lost writer is another one)",
+                 k_, duration<double, std::milli>(now - heard).count());
+    return;
+  }
   ++liveliness_aborts_;
   spdlog::warn("controller's command writer lost liveliness: iteration {} aborted at tick {}", k_,
                tick_);
@@ -120,10 +131,12 @@ void PlantNode::on_controller_lost(TimePoint) {
 
 void PlantNode::on_timer(TimePoint now) {
   if (cfg_.realtime) return;  // on_period watches the commands
-  if (active_ && now - last_publish_ > cfg_.command_timeout) {
+  const auto limit =
+      tick_ == 0 ? std::max(cfg_.command_timeout, cfg_.first_command_timeout) : cfg_.command_timeout;
+  if (active_ && now - last_publish_ > limit) {
     ++timeouts_;
     spdlog::warn("no command for tick {} of iteration {} within {} ms: trial aborted, waiting for a new start",
-                 tick_, k_, cfg_.command_timeout.count());
+                 tick_, k_, limit.count());
     active_ = false;
   }
 }

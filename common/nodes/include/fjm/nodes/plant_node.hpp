@@ -7,7 +7,8 @@
 // iteration and attempt, the expected tick) advances one RK4 tick and publishes state(i+1), up to
 // state(n) (with plant.measurement the published x is the sensor's measurement of the true state,
 // x_true the true state: fjm/sensor.hpp). ABORT / STOP end the trial. on_timer aborts the trial when no command came within
-// command_timeout after the last published state; on_controller_lost (the controller's command
+// command_timeout after the last published state (first_command_timeout after state(0));
+// on_controller_lost (the controller's command
 // writer lost liveliness) aborts it too. The plant then waits for a new START.
 // Realtime: on_period (one per dt of the owner's wall-clock timer) advances the plant with the
 // latest command held (zero-order hold), counts the periods whose command was late, and aborts
@@ -31,6 +32,18 @@ namespace fjm::nodes {
 struct PlantConfig {
   std::string run_id = "default";
   std::chrono::milliseconds command_timeout{500};
+  // Lockstep: the command of tick 0 may come later than command_timeout, up to this long (the
+  // controller's --plant-timeout). A restarted controller sees this plant's reader matched
+  // before this plant's reader has matched its command writer, and its command of tick 0 then
+  // comes by the reliable repair (measured under load: 0.5-3 s after the start); aborting at
+  // command_timeout dropped it and made the controller wait its plant timeout to start again.
+  std::chrono::milliseconds first_command_timeout{2000};
+  // The lease of the controller's command writer (services/plant/main.cpp asks for 1 s). A
+  // writer that lost liveliness was silent for a whole lease: when the active trial heard from
+  // its controller more recently (its start or a command; at tick 0: within
+  // first_command_timeout), the lost writer is another one (a dead controller, replaced by the
+  // one running this trial) and the trial goes on; the watchdog (on_timer) still aborts it.
+  std::chrono::milliseconds liveliness_lease{1000};
   bool realtime = false;
 };
 
