@@ -51,11 +51,10 @@ pid=$PID_controller1
 printf '%-5s %9s %9s %9s %9s %9s   %s\n' kill "up ms" "request" "resumed" "start" "applied" "(ms after the SIGKILL)"
 recs=() own=()
 for ((k = 1; k <= KILLS; k++)); do
-  # Kill during iteration k+1's trial: its start, then a third of the last trial's time.
+  # Kill during iteration k+1's trial: 150 ms after its start (a trial takes 0.5-3 s here).
   wait_log "$T/plant.log" "iteration $k done" 60
   wait_log "$T/plant.log" "iteration $((k + 1)) started" 60
-  half=$(grep -o "iteration $k done: [0-9]* ticks in [0-9.]*" "$T/plant.log" | tail -1 | awk '{print $NF / 3}')
-  sleep "$half"
+  sleep 0.15
   grep -q "iteration $((k + 1)) done" "$T/plant.log" && fail "iteration $((k + 1)) finished before the kill"
   starts_before=$(grep -c "iteration $((k + 1)) started" "$T/plant.log")
   t_kill=$(now_ms)
