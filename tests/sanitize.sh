@@ -89,10 +89,18 @@ else
 fi
 set -e
 t2=$(date +%s)
+# A file with an error report (ASan/LSan "ERROR:", UBSan "runtime error:") fails the run; a file
+# with warnings only (e.g. ASan's note on __asan_handle_no_return) is printed.
 if compgen -G "$reports/*" >/dev/null; then
-  echo "tests/sanitize.sh: sanitizer reports (a test may have passed without seeing them):"
-  for f in "$reports"/*; do echo "== $f"; head -60 "$f"; done
-  [ $rc = 0 ] && rc=1
+  for f in "$reports"/*; do
+    if grep -Eq "ERROR: (Address|Leak|UndefinedBehavior)Sanitizer|runtime error:" "$f"; then
+      echo "tests/sanitize.sh: sanitizer report (the test may have passed without seeing it): $f"
+      [ $rc = 0 ] && rc=1
+    else
+      echo "tests/sanitize.sh: sanitizer warnings only: $f"
+    fi
+    head -60 "$f"
+  done
 fi
 echo "tests/sanitize.sh: ctest $((t2 - t1)) s (exit $rc)"
 exit $rc
