@@ -13,7 +13,8 @@
 #   env: FJM_SAN_BUILD_DIR (default build-asan), FJM_SAN_CC / FJM_SAN_CXX (default gcc / g++),
 #        FJM_JOBS (default 2), FJM_SAN_TARGETS (build only these targets, e.g. the unit tests
 #        "test_core test_scenario test_protocol test_store test_nodes"; then pass the matching
-#        ctest arguments, e.g. -L "core|scenario|protocol|nodes|memory" -LE dds)
+#        ctest arguments, e.g. -L "core|scenario|protocol|nodes|memory" -LE dds),
+#        FJM_SAN_OPT (optimisation flags; --ci: "-O1 -g1", else RelWithDebInfo's -O2 -g)
 #
 # Every library and test is built with -fsanitize=address,undefined -fno-sanitize-recover=undefined
 # (RelWithDebInfo, no -ffast-math, no -march=native: the numbers are those of the Release build,
@@ -32,7 +33,14 @@ elif [ "${1:-}" = --ci ]; then
   shift
   ci=1
   FJM_SAN_TARGETS=${FJM_SAN_TARGETS:-"test_core test_scenario test_protocol test_store test_nodes fjm-sim fjm-memory fjm-plant fjm-controller fjm-history"}
+  # -O1 -g1 (line tables only): the usual ASan set-up, and the cheapest build that still gives
+  # file:line stack traces. Measured on controller_node.cpp: 29 s of CPU against 69 s with
+  # RelWithDebInfo's -O2 -g (Release -O3: 13 s). The numbers do not change with the optimisation
+  # level (-ffp-contract=off, no -ffast-math, SSE2: every operation is IEEE in the source order).
+  FJM_SAN_OPT=${FJM_SAN_OPT:-"-O1 -g1"}
 fi
+opt=()
+[ -n "${FJM_SAN_OPT:-}" ] && opt=(-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$FJM_SAN_OPT -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$FJM_SAN_OPT -DNDEBUG")
 build=${FJM_SAN_BUILD_DIR:-$default_build}
 jobs=${FJM_JOBS:-2}
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
@@ -45,7 +53,7 @@ CC=${FJM_SAN_CC:-gcc} CXX=${FJM_SAN_CXX:-g++} cmake -S "$top" -B "$build" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFJM_BUILD_BENCH=OFF -DFJM_BUILD_SERVICES=$services \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}" >/dev/null
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" "${opt[@]}" "${launcher[@]}" >/dev/null
 if [ -n "${FJM_SAN_TARGETS:-}" ]; then
   # shellcheck disable=SC2086
   cmake --build "$build" -j"$jobs" --target $FJM_SAN_TARGETS
