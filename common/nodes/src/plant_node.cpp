@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fjm/protocol.hpp"
@@ -106,14 +107,27 @@ void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
     return;
   }
   if (!filter_.in_order(c.tick(), tick_, cfg_.run_id)) return;
+  if (tick_ == 0)  // one line per trial: the recovery after a controller restart ends here
+    spdlog::info("iteration {} (attempt {:08x}): first command applied, {:.1f} ms after the start",
+                 k_, attempt_, duration<double, std::milli>(now - t_start_).count());
   const double applied = plant_.step(c.u());
   ++tick_;
   publish(applied, now);
   if (tick_ == n_) finish(now);
 }
 
-void PlantNode::on_controller_lost(TimePoint) {
+void PlantNode::on_controller_lost(TimePoint now) {
   if (!active_) return;
+  const TimePoint heard = cfg_.realtime ? last_cmd_time_ : last_publish_;
+  const auto window = !cfg_.realtime && tick_ == 0
+                          ? std::max(cfg_.liveliness_lease, cfg_.first_command_timeout)
+                          : cfg_.liveliness_lease;
+  if (now - heard < window) {
+    spdlog::info("a command writer lost liveliness; iteration {} goes on (its controller was heard "
+                 "{:.0f} ms ago: the lost writer is another one)",
+                 k_, duration<double, std::milli>(now - heard).count());
+    return;
+  }
   ++liveliness_aborts_;
   spdlog::warn("controller's command writer lost liveliness: iteration {} aborted at tick {}", k_,
                tick_);
@@ -123,10 +137,12 @@ void PlantNode::on_controller_lost(TimePoint) {
 
 void PlantNode::on_timer(TimePoint now) {
   if (cfg_.realtime) return;  // on_period watches the commands
-  if (active_ && now - last_publish_ > cfg_.command_timeout) {
+  const auto limit =
+      tick_ == 0 ? std::max(cfg_.command_timeout, cfg_.first_command_timeout) : cfg_.command_timeout;
+  if (active_ && now - last_publish_ > limit) {
     ++timeouts_;
     spdlog::warn("no command for tick {} of iteration {} within {} ms: trial aborted, waiting for a new start",
-                 tick_, k_, cfg_.command_timeout.count());
+                 tick_, k_, limit.count());
     active_ = false;
   }
 }
