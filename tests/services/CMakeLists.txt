@@ -2,7 +2,7 @@
 # (fjm_test_domain, tests/CMakeLists.txt).
 find_program(SQLITE3 sqlite3 REQUIRED)
 set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart scenario_mismatch foreign_run
-    run_id_mismatch implausible_state)
+    run_id_mismatch implausible_state multi_robot)
 # fjm_service_test(NAME SCRIPT [SCENARIO]): tests/services/SCRIPT.sh as services.NAME, on its own
 # domain; SCENARIO replaces the short scenario the script runs (FJM_TEST_SCENARIO, lib.sh).
 function(fjm_service_test name script)

@@ -1,0 +1,389 @@
+#!/usr/bin/env bash
+# Scale benchmark (not a test: it measures and reports; it fails only when a pair's JSON differs
+# from fjm-sim or a process fails). N independent robots -- N fjm-plant + fjm-controller pairs,
+# each pair with its own --run-id and its own scenario -- on one DDS domain with one fjm-memory
+# (one SQLite file), for each N of the list, one N after the other, in one run:
+#
+#   bash tests/bench/bench_scale.sh [-b BUILD_DIR] [-o OUT_DIR] [-s SCENARIO] [-i ITERATIONS] [N_LIST]
+#
+#   N_LIST      e.g. "1 2 4 8" (default) or 1,2,4,8
+#   SCENARIO    default deploy/scenarios/short_m1_T1.yaml: the paper's M1 (kc = 0.07) with T = 1 s
+#               (5001 ticks) instead of 6 s, for speed; e.g. -s deploy/scenarios/paper_m1_kc0.07.yaml
+#               for the paper's 30 001-tick iterations. Pair i runs the scenario with x(0)[0]
+#               raised by 0.002 i (kc and everything else unchanged), so the N pairs' JSON lines
+#               differ and a sample of another pair taken for one's own would show.
+#   ITERATIONS  iterations per pair (default: the scenario's)
+#   OUT_DIR     default build/bench_scale: scale.csv, scale.md (table), scale.png (gnuplot), and
+#               per N the logs, databases and JSON lines (N<k>/).
+#
+# Measured per N (one row of scale.csv / scale.md):
+#   - per-pair lockstep tick: an iteration's wall time (the controller's, stored with the
+#     iteration) / its ticks; median and max over every iteration of every pair (a per-tick p99
+#     needs per-tick times, which the services do not record);
+#   - throughput: the sum over pairs of ticks / (sum of that pair's iteration walls), and all
+#     ticks / the makespan (first process started to last controller done: discovery, resume
+#     requests and commits included);
+#   - commit latency, defined at the controller: from the end of the trial (the controller
+#     publishing the summary and the learning chunks) to the LearningCommitted it receives
+#     ("iteration k committed ... in X ms after the trial"); and the memory's own SQLite
+#     transaction time (iterations.commit_time_s);
+#   - start-up: from the launch to a pair's first trial start (discovery + resume request);
+#   - CPU seconds of every process (getrusage of the children: plants, controllers, memory) and
+#     their share of the machine's cores over the makespan; the load average before and after;
+#   - the foreign samples each plant and controller ignored (samples of other runs: every
+#     reader of a lockstep topic receives every pair's samples);
+#   - with root (unshare -n): the whole run in its own network namespace, loopback only, so the
+#     kernel's UDP counters count only this benchmark: datagrams to the RTPS metatraffic ports
+#     (even ports: discovery, builtin endpoints) and to the user-data ports (odd), per tick, and
+#     receive-buffer drops (Udp RcvbufErrors).
+#
+# Environment passed through to the services: FJM_DOMAIN (default 20 + pid % 60), FJM_QOS_PROFILE
+# (default deploy/qos/fjm_fastdds_profiles.xml), FJM_DDS (vendor: given as --dds to every service
+# when the services have that flag; without it the build's services speak Fast DDS only and the
+# value is recorded but has no effect), FJM_SCALE_NETNS=0 (do not use a network namespace).
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+build=$top/build
+out=
+scen=$top/deploy/scenarios/short_m1_T1.yaml
+iters=
+while getopts "b:o:s:i:h" opt; do
+  case $opt in
+    b) build=$(cd "$OPTARG" && pwd) ;;
+    o) out=$OPTARG ;;
+    s) scen=$(cd "$(dirname "$OPTARG")" && pwd)/$(basename "$OPTARG") ;;
+    i) iters=$OPTARG ;;
+    *) sed -n '2,40p' "$0"; exit 2 ;;
+  esac
+done
+shift $((OPTIND - 1))
+nlist=${*:-1 2 4 8}
+nlist=${nlist//,/ }
+out=${out:-$build/bench_scale}
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+export FJM_DOMAIN=${FJM_DOMAIN:-$((20 + $$ % 60))}
+export FJM_QOS_PROFILE=${FJM_QOS_PROFILE:-$top/deploy/qos/fjm_fastdds_profiles.xml}
+export FJM_DDS=${FJM_DDS:-}
+bin=$build/services
+for b in sim/fjm-sim memory/fjm-memory plant/fjm-plant controller/fjm-controller; do
+  [ -x "$bin/$b" ] || { echo "bench_scale: $bin/$b is not built" >&2; exit 2; }
+done
+
+run() {
+  python3 - "$bin" "$out" "$scen" "$iters" "$nlist" <<'PY'
+import datetime, json, os, re, signal, sqlite3, statistics, subprocess, sys, time
+
+bin_dir, out, scen, iters, nlist = sys.argv[1:6]
+nlist = [int(x) for x in nlist.split()]
+netns = os.environ.get("FJM_SCALE_IN_NETNS") == "1"
+dds = os.environ.get("FJM_DDS", "")
+help_text = subprocess.run([f"{bin_dir}/plant/fjm-plant", "--help"], capture_output=True, text=True).stdout
+dds_flag = []
+if dds:
+    if "--dds" in help_text:
+        dds_flag = ["--dds", dds]
+    else:
+        print(f"bench_scale: FJM_DDS={dds}, but this build's services have no --dds: they speak "
+              "Fast DDS (the value is passed on in the environment and recorded)", file=sys.stderr)
+vendor = dds if dds_flag else ("fastdds" + (f" (FJM_DDS={dds} ignored)" if dds else ""))
+ncores = os.cpu_count()
+SIM, MEM = f"{bin_dir}/sim/fjm-sim", f"{bin_dir}/memory/fjm-memory"
+PLANT, CTL = f"{bin_dir}/plant/fjm-plant", f"{bin_dir}/controller/fjm-controller"
+
+def load():
+    return open("/proc/loadavg").read().split()[0]
+
+def nft(*args):
+    return subprocess.run(["nft", *args], capture_output=True, text=True)
+
+counting = netns and nft("list", "tables").returncode == 0
+if counting:
+    nft("add", "table", "inet", "fjmscale")
+    nft("add", "chain", "inet", "fjmscale", "in", "{ type filter hook input priority 0; }")
+    nft("add", "rule", "inet", "fjmscale", "in", "udp", "dport", "&", "1", "==", "0", "counter")
+    nft("add", "rule", "inet", "fjmscale", "in", "udp", "dport", "&", "1", "==", "1", "counter")
+
+def counters():
+    if not counting:
+        return None
+    txt = nft("list", "chain", "inet", "fjmscale", "in").stdout
+    c = [int(x) for x in re.findall(r"counter packets (\d+) bytes \d+", txt)]
+    snmp = open("/proc/net/snmp").read().splitlines()
+    udp = [l.split() for l in snmp if l.startswith("Udp:")]
+    u = dict(zip(udp[0][1:], map(int, udp[1][1:])))
+    return {"meta": c[0], "user": c[1], "rcvbuf_errors": u["RcvbufErrors"]}
+
+def scenario_for(i, d):
+    text = open(scen).read()
+    m = re.search(r"initial_state:\s*\[\s*([-0-9.eE+]+)", text)
+    if not m:
+        raise SystemExit(f"bench_scale: {scen} has no initial_state: [..] line to vary")
+    q1 = float(m.group(1)) + 0.002 * i
+    text = text[:m.start(1)] + repr(q1) + text[m.end(1):]
+    path = f"{d}/scenario_{i}.yaml"
+    open(path, "w").write(text)
+    return path
+
+def ms_of(stamp):  # "[HH:MM:SS.mmm]" of the services' logs -> seconds since midnight
+    h, m, s = stamp.split(":")
+    return int(h) * 3600 + int(m) * 60 + float(s)
+
+def pct(v, p):
+    v = sorted(v)
+    return v[min(len(v) - 1, int(round(p * (len(v) - 1))))]
+
+rows = []
+failed = []
+for N in nlist:
+    d = f"{out}/N{N}"
+    os.makedirs(d, exist_ok=True)
+    for f in os.listdir(d):
+        os.remove(f"{d}/{f}")
+    load_before = load()
+    runs = [f"scale{N}-{i}" for i in range(N)]
+    scens = [scenario_for(i, d) for i in range(N)]
+    extra = ["--iterations", iters] if iters else []
+    sims = []
+    for i, s in enumerate(scens):
+        r = subprocess.run([SIM, s, "--json", "-q"] + extra, capture_output=True, text=True, check=True)
+        sims.append(r.stdout)
+    distinct = len(set(sims))
+    c0 = counters()
+    logs = []
+    def spawn(name, cmd, stdout=None):
+        f = open(f"{d}/{name}.log", "w")
+        logs.append(f)
+        return subprocess.Popen(cmd + dds_flag, stdout=stdout or f, stderr=f)
+    t0 = time.time()
+    midnight = datetime.datetime.now().replace(hour=0, minute=0, second=0, microsecond=0).timestamp()
+    t0_day = t0 - midnight
+    # debug: the memory logs when each iteration's summary arrives (the commit latency's parts)
+    mem = spawn("memory", [MEM, "--db", f"{d}/h.db", "--log-level", "debug"])
+    plants = [spawn(f"plant_{i}", [PLANT, "--scenario", s, "--run-id", r])
+              for i, (s, r) in enumerate(zip(scens, runs))]
+    jfiles = [open(f"{d}/ctl_{i}.jsonl", "w") for i in range(N)]
+    ctls = [spawn(f"controller_{i}", [CTL, "--scenario", s, "--run-id", r, "--json"] + extra,
+                  stdout=jfiles[i]) for i, (s, r) in enumerate(zip(scens, runs))]
+    cpu = {}
+    ends = []
+    for i, p in enumerate(ctls):
+        _, status, ru = os.wait4(p.pid, 0)
+        p.returncode = os.waitstatus_to_exitcode(status)
+        ends.append(time.time())
+        cpu[f"controller_{i}"] = ru.ru_utime + ru.ru_stime
+        if p.returncode != 0:
+            failed.append(f"N={N}: controller {i} exit {p.returncode}")
+    t_end = max(ends)
+    c1 = counters()
+    # UDP receive-buffer drops per process (the sockets' drop counters, /proc/net/udp, by inode)
+    drops = {}
+    if netns:
+        sock = {}
+        for l in open("/proc/net/udp").read().splitlines()[1:]:
+            f = l.split()
+            sock[f[9]] = int(f[-1])
+        for name, p in ([("memory", mem)] + [(f"plant_{i}", p) for i, p in enumerate(plants)]):
+            n = 0
+            for fd in os.listdir(f"/proc/{p.pid}/fd"):
+                try:
+                    link = os.readlink(f"/proc/{p.pid}/fd/{fd}")
+                except OSError:
+                    continue
+                if link.startswith("socket:["):
+                    n += sock.get(link[8:-1], 0)
+            drops[name] = n
+    load_after = load()
+    for name, p in [(f"plant_{i}", p) for i, p in enumerate(plants)] + [("memory", mem)]:
+        p.send_signal(signal.SIGTERM)
+        try:
+            _, status, ru = os.wait4(p.pid, 0)
+        except ChildProcessError:
+            continue
+        cpu[name] = ru.ru_utime + ru.ru_stime
+    for f in logs + jfiles:
+        f.close()
+
+    json_ok = 0
+    for i in range(N):
+        got = open(f"{d}/ctl_{i}.jsonl").read()
+        open(f"{d}/sim_{i}.jsonl", "w").write(sims[i])
+        if got == sims[i] and got:
+            json_ok += 1
+        else:
+            failed.append(f"N={N}: pair {i} JSON differs from fjm-sim ({d}/ctl_{i}.jsonl)")
+
+    db = sqlite3.connect(f"{d}/h.db")
+    n_ticks = {r: t + 1 for r, t in db.execute("SELECT run_id, n_ticks FROM runs")}
+    tick_us, pair_rate = [], []
+    ticks_total = 0
+    stored = {}
+    for r in runs:
+        its = db.execute("SELECT wall_time_s, commit_time_s FROM iterations WHERE run_id = ?", (r,)).fetchall()
+        stored[r] = len(its)
+        if not its:
+            continue
+        n = n_ticks[r]
+        tick_us += [w / n * 1e6 for w, _ in its]
+        ticks_total += n * len(its)
+        pair_rate.append(n * len(its) / sum(w for w, _ in its))
+    db.close()
+
+    commit_ms, first_trial, foreign_plant, foreign_ctl, restarts = [], [], [], [], 0
+    for i in range(N):
+        log = open(f"{d}/controller_{i}.log").read()
+        commit_ms += [float(x) for x in re.findall(r"committed \(\d+ samples\) in ([0-9.]+) ms after the trial", log)]
+        m = re.search(r"ignored plant states: (\d+) of other runs", log)
+        foreign_ctl.append(int(m.group(1)) if m else 0)
+        m = re.search(r"(\d+) restarted trials", log)
+        restarts += int(m.group(1)) if m else 0
+        plog = open(f"{d}/plant_{i}.log").read()
+        m = re.search(r"plant stops; ignored samples: (\d+) of other runs", plog)
+        foreign_plant.append(int(m.group(1)) if m else 0)
+        m = re.search(r"\[(\d\d:\d\d:\d\d\.\d+)\] \[fjm-plant\] \[info\] iteration 0 started", plog)
+        if m:
+            first_trial.append(ms_of(m.group(1)) - t0_day)
+    mlog = open(f"{d}/memory.log").read()
+    # the memory's SQLite commit (transaction and COMMIT), and from the summary's arrival to it
+    sql_ms, arrive_ms = [], []
+    summary_at = {}
+    for l in mlog.splitlines():
+        m = re.match(r"\[([0-9:.]+)\] .*run '([^']+)' iteration (\d+): summary", l)
+        if m:
+            summary_at[(m.group(2), m.group(3))] = ms_of(m.group(1))
+        m = re.match(r"\[([0-9:.]+)\] .*run '([^']+)' iteration (\d+) committed: .* commit ([0-9.]+) ms", l)
+        if m:
+            sql_ms.append(float(m.group(4)))
+            if (m.group(2), m.group(3)) in summary_at:
+                arrive_ms.append((ms_of(m.group(1)) - summary_at[(m.group(2), m.group(3))]) * 1e3)
+    m = re.search(r"(\d+) samples dropped because the worker's queue was full", mlog)
+    dropped = int(m.group(1)) if m else 0
+    makespan = t_end - t0
+    cpu_total = sum(cpu.values())
+    row = {
+        "N": N, "vendor": vendor, "load_before": load_before, "load_after": load_after,
+        "pairs_json_ok": json_ok, "distinct_scenarios": distinct,
+        "iterations_stored": sum(stored.values()),
+        "tick_us_median": statistics.median(tick_us), "tick_us_max": max(tick_us),
+        "pair_ticks_per_s_median": statistics.median(pair_rate),
+        "total_ticks_per_s": sum(pair_rate), "total_ticks_per_s_makespan": ticks_total / makespan,
+        "commit_ms_median": statistics.median(commit_ms) if commit_ms else float("nan"),
+        "commit_ms_max": max(commit_ms) if commit_ms else float("nan"),
+        "sqlite_commit_ms_median": statistics.median(sql_ms) if sql_ms else float("nan"),
+        "sqlite_commit_ms_max": max(sql_ms) if sql_ms else float("nan"),
+        "memory_summary_to_commit_ms_median": statistics.median(arrive_ms) if arrive_ms else float("nan"),
+        "startup_s_median": statistics.median(first_trial) if first_trial else float("nan"),
+        "startup_s_max": max(first_trial) if first_trial else float("nan"),
+        "makespan_s": makespan,
+        "cpu_s_plants": sum(v for k, v in cpu.items() if k.startswith("plant")),
+        "cpu_s_controllers": sum(v for k, v in cpu.items() if k.startswith("controller")),
+        "cpu_s_memory": cpu.get("memory", float("nan")),
+        "cpu_share_of_cores": cpu_total / (makespan * ncores),
+        "cpu_us_per_tick": cpu_total / ticks_total * 1e6,
+        "foreign_per_plant_median": statistics.median(foreign_plant),
+        "foreign_per_controller_median": statistics.median(foreign_ctl),
+        "restarted_trials": restarts, "memory_dropped": dropped,
+    }
+    if c0 and c1:
+        row["datagrams_meta"] = c1["meta"] - c0["meta"]
+        row["datagrams_user"] = c1["user"] - c0["user"]
+        row["datagrams_user_per_tick"] = row["datagrams_user"] / ticks_total
+        row["rcvbuf_errors"] = c1["rcvbuf_errors"] - c0["rcvbuf_errors"]
+        row["rcvbuf_drops_memory"] = drops.get("memory", 0)
+        row["rcvbuf_drops_plants"] = sum(v for k, v in drops.items() if k.startswith("plant"))
+    rows.append(row)
+    print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
+
+keys = list(dict.fromkeys(k for r in rows for k in r))
+with open(f"{out}/scale.csv", "w") as f:
+    f.write(",".join(keys) + "\n")
+    for r in rows:
+        f.write(",".join(f"{r.get(k, ''):.6g}" if isinstance(r.get(k), float) else str(r.get(k, "")) for k in keys) + "\n")
+
+base = rows[0]
+cols = [("N", "N", "{}"), ("load", None, None), ("tick us median (x N=%d)" % base["N"], "tick_us_median", "{:.0f}"),
+        ("tick us max", "tick_us_max", "{:.0f}"), ("total ticks/s", "total_ticks_per_s", "{:.0f}"),
+        ("ticks/s makespan", "total_ticks_per_s_makespan", "{:.0f}"),
+        ("commit ms median / max", None, None), ("SQLite ms median", "sqlite_commit_ms_median", "{:.1f}"),
+        ("start-up s", "startup_s_max", "{:.2f}"), ("CPU us/tick", "cpu_us_per_tick", "{:.0f}"),
+        ("share of cores", "cpu_share_of_cores", "{:.0%}"),
+        ("CPU s plants/ctl/mem", None, None), ("foreign per plant", "foreign_per_plant_median", "{:.0f}"),
+        ("user datagrams/tick", "datagrams_user_per_tick", "{:.1f}"),
+        ("UDP rcvbuf drops", "rcvbuf_errors", "{}"), ("JSON == sim", None, None)]
+lines = ["| " + " | ".join(c[0] for c in cols) + " |", "|" + "---|" * len(cols)]
+for r in rows:
+    cells = []
+    for title, key, fmt in cols:
+        if title == "load":
+            cells.append(f"{r['load_before']} -> {r['load_after']}")
+        elif title.startswith("tick us median"):
+            cells.append(f"{r['tick_us_median']:.0f} ({r['tick_us_median'] / base['tick_us_median']:.2f}x)")
+        elif title.startswith("commit ms"):
+            cells.append(f"{r['commit_ms_median']:.1f} / {r['commit_ms_max']:.1f}")
+        elif title.startswith("CPU s"):
+            cells.append(f"{r['cpu_s_plants']:.1f} / {r['cpu_s_controllers']:.1f} / {r['cpu_s_memory']:.1f}")
+        elif title.startswith("JSON"):
+            cells.append(f"{r['pairs_json_ok']}/{r['N']}")
+        elif key in r:
+            cells.append(fmt.format(r[key]))
+        else:
+            cells.append("-")
+    lines.append("| " + " | ".join(cells) + " |")
+note = (f"Scenario {os.path.basename(scen)}{' (' + iters + ' iterations)' if iters else ''}, vendor {vendor}, "
+        f"{ncores} cores, {'own network namespace' if netns else 'host network'}; "
+        f"load = 1-min load average before -> after each N.")
+open(f"{out}/scale.md", "w").write(note + "\n\n" + "\n".join(lines) + "\n")
+print(note)
+print("\n".join(lines))
+if failed:
+    print("FAILED:\n  " + "\n  ".join(failed), file=sys.stderr)
+    sys.exit(1)
+PY
+}
+
+if [ "${FJM_SCALE_NETNS:-1}" = 1 ] && [ -z "${FJM_SCALE_IN_NETNS:-}" ] && [ "$(id -u)" = 0 ] &&
+   command -v unshare >/dev/null && unshare -n true 2>/dev/null; then
+  # Our own network namespace (loopback only): nothing of other DDS users on this host is seen
+  # or counted, and the UDP counters count this benchmark alone.
+  export FJM_SCALE_IN_NETNS=1
+  export -f run
+  export bin out scen iters nlist
+  unshare -n bash -c 'set -euo pipefail; ip link set lo up; run'
+else
+  run
+fi
+
+# The plot: per-pair tick time and commit latency (left), throughput and CPU (right) against N.
+gnuplot <<EOF
+set terminal pngcairo size 1200,480 font ",10"
+set output "$out/scale.png"
+set datafile separator ","
+set key autotitle columnhead
+set multiplot layout 1,2 title "fjm-ailc: N robots (plant + controller pairs) on one domain, one memory ($(basename "$scen"), $(nproc) cores)"
+set xlabel "N (pairs)"
+set logscale x 2
+set xtics (1, 2, 4, 8, 16, 32)
+set grid
+set key top left
+set ylabel "per-pair lockstep tick [us]"
+set y2label "commit latency [ms]"
+set y2tics
+set ytics nomirror
+col(n) = column(n)
+plot "$out/scale.csv" using 1:(column("tick_us_median")) with linespoints lw 2 title "tick, median over iterations", \
+     "" using 1:(column("tick_us_max")) with linespoints dt 2 title "tick, slowest iteration", \
+     "" using 1:(column("commit_ms_median")) axes x1y2 with linespoints lw 2 title "commit latency (controller), median", \
+     "" using 1:(column("sqlite_commit_ms_median")) axes x1y2 with linespoints dt 3 title "SQLite transaction, median"
+unset y2label
+unset y2tics
+set ytics mirror
+set ylabel "ticks per second"
+set y2label "CPU [us per tick, all processes]"
+set y2tics
+set ytics nomirror
+plot "$out/scale.csv" using 1:(column("total_ticks_per_s")) with linespoints lw 2 title "all pairs: ticks/s (sum over pairs)", \
+     "" using 1:(column("pair_ticks_per_s_median")) with linespoints title "one pair: ticks/s (median)", \
+     "" using 1:(column("cpu_us_per_tick")) axes x1y2 with linespoints dt 2 lw 2 title "CPU per tick (all processes)"
+unset multiplot
+EOF
+echo "bench_scale: $out/scale.csv, $out/scale.md, $out/scale.png"

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Three robots on one domain with one memory: three plant + controller pairs with their own run
+# ids and three different short scenarios (the short paper M1; the same with plant.measurement;
+# kc = 0.09 and another initial state), all started at once and sharing one fjm-memory (one
+# SQLite file). No cross-talk: every pair's JSON lines equal fjm-sim's for its own scenario (the
+# three differ, so a sample of another pair taken for its own would show), the history holds the
+# three runs, each with all its iterations and samples under its own scenario, and every plant
+# counts the other runs' samples it ignored.
+source "$(dirname "$0")/lib.sh"
+sed -e 's/kc: 0.07/kc: 0.09/' -e 's/initial_state: \[0.5, /initial_state: [0.51, /' "$SHORT" >"$T/c.yaml"
+grep -q "kc: 0.09" "$T/c.yaml" && grep -q "initial_state: \[0.51, " "$T/c.yaml" || fail "c.yaml not derived"
+declare -A SCEN=([ra]="$SHORT" [rb]="$FJM_SRC/tests/services/short_m1_T1_sensors.yaml" [rc]="$T/c.yaml")
+RUNS=(ra rb rc)
+for r in "${RUNS[@]}"; do "$SIM" "${SCEN[$r]}" --json -q >"$T/sim_$r.jsonl"; done
+! cmp -s "$T/sim_ra.jsonl" "$T/sim_rb.jsonl" && ! cmp -s "$T/sim_ra.jsonl" "$T/sim_rc.jsonl" &&
+  ! cmp -s "$T/sim_rb.jsonl" "$T/sim_rc.jsonl" || fail "the three scenarios give the same JSON"
+
+start memory "$MEMORY" --db "$T/h.db"
+for r in "${RUNS[@]}"; do start "plant_$r" "$PLANT" --scenario "${SCEN[$r]}" --run-id "$r"; done
+for r in "${RUNS[@]}"; do
+  "$CONTROLLER" --scenario "${SCEN[$r]}" --run-id "$r" --json >"$T/ctl_$r.jsonl" 2>"$T/controller_$r.log" &
+  printf -v "CPID_$r" '%s' $!
+done
+for r in "${RUNS[@]}"; do
+  p=CPID_$r
+  wait "${!p}" || fail "controller $r exit $?"
+done
+for r in "${RUNS[@]}"; do
+  cmp "$T/sim_$r.jsonl" "$T/ctl_$r.jsonl" ||
+    { diff "$T/sim_$r.jsonl" "$T/ctl_$r.jsonl" | head; fail "run $r: JSON lines differ from fjm-sim"; }
+  [ "$(wc -l <"$T/ctl_$r.jsonl")" -eq 3 ] || fail "run $r: expected 3 iterations"
+done
+
+# The history: three runs, each with iterations 0..2, 3 x 5001 learning samples, and its own
+# scenario (the stored name; rc's stored kc).
+got=$(sql "$T/h.db" "SELECT run_id || ':' || COUNT(*) || ':' || MIN(iteration) || ':' || MAX(iteration)
+                     FROM iterations GROUP BY run_id ORDER BY run_id" | tr '\n' ' ')
+[ "$got" = "ra:3:0:2 rb:3:0:2 rc:3:0:2 " ] || fail "iterations per run: $got"
+for r in "${RUNS[@]}"; do
+  n=$(sql "$T/h.db" "SELECT COUNT(*) FROM learning WHERE run_id = '$r'")
+  [ "$n" -eq $((3 * 5001)) ] || fail "run $r: $n learning rows"
+done
+[ "$(sql "$T/h.db" "SELECT scenario_name FROM runs WHERE run_id = 'rb'")" = short-m1-T1-sensors ] ||
+  fail "run rb: stored scenario name"
+# (the canonical text writes 17 digits: 0.09 is 0.089999999999999997)
+sql "$T/h.db" "SELECT scenario_yaml FROM runs WHERE run_id = 'rc'" >"$T/rc_stored.yaml"
+grep -q "kc: 0.0899999" "$T/rc_stored.yaml" && grep -q "initial_state: \[0.5100000" "$T/rc_stored.yaml" ||
+  fail "run rc: stored scenario is not its own"
+sql "$T/h.db" "SELECT scenario_yaml FROM runs WHERE run_id = 'ra'" | grep -q "initial_state: \[0.5, " ||
+  fail "run ra: stored scenario is not its own"
+[ "$(sql "$T/h.db" 'PRAGMA integrity_check')" = ok ] || fail "integrity_check"
+"$FJM_BIN/history/fjm-history" --db "$T/h.db" runs >"$T/runs.txt" 2>&1 || fail "fjm-history runs"
+for r in "${RUNS[@]}"; do
+  grep -qE "^$r +M1 .* 3/3 " "$T/runs.txt" || { cat "$T/runs.txt"; fail "fjm-history: run $r not listed with 3/3 iterations"; }
+done
+
+# The plants' final lines count the other runs' samples they ignored (commands and trial
+# commands of the two other controllers: thousands each).
+for r in "${RUNS[@]}"; do
+  p=PID_plant_$r
+  kill -TERM "${!p}"; wait "${!p}" || fail "plant $r exit $?"
+  line=$(grep -o "plant stops; ignored samples: [0-9]* of other runs" "$T/plant_$r.log") ||
+    fail "plant $r: no final count of foreign samples"
+  foreign=$(echo "$line" | grep -o "[0-9]* of other" | cut -d' ' -f1)
+  [ "$foreign" -ge 5000 ] || fail "plant $r ignored only $foreign samples of other runs"
+  echo "plant $r: $foreign samples of other runs ignored"
+  grep -o "ignored plant states: [0-9]* of other runs" "$T/controller_$r.log" || fail "controller $r: no count"
+done
+kill -TERM "$PID_memory"; wait "$PID_memory" || fail "memory exit $?"
+grep -q "totals: 9 iterations committed" "$T/memory.log" || fail "memory: not 9 commits"
+! grep -q "dropped because the worker's queue was full" "$T/memory.log" || fail "memory dropped samples"
+echo "ok: 3 robots on one domain and one memory: 3 x JSON == fjm-sim, 3 runs x 3 iterations stored"
