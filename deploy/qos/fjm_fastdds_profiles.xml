@@ -38,6 +38,14 @@
       <transport_descriptor>
         <transport_id>fjm_udpv4_loopback</transport_id>
         <type>UDPv4</type>
+        <!-- 1 MiB socket buffers (Linux default 208 KiB): with several robots on one domain every
+             plant and controller receives every pair's lockstep samples, and a process that is
+             not scheduled for ~70 ms overflowed the default buffer (tests/bench/bench_scale.sh:
+             ~10^5 UDP receive-buffer drops at the plants with 4 pairs, each one a repair and a
+             stall; 8 pairs never finished an iteration). With 1 MiB: no drop with 8 pairs.
+             Linux caps the request at net.core.rmem_max / wmem_max. -->
+        <sendBufferSize>1048576</sendBufferSize>
+        <receiveBufferSize>1048576</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
