@@ -19,8 +19,25 @@ start memory "$MEMORY" --db "$T/h.db"
 for r in "${RUNS[@]}"; do start "plant_$r" "$PLANT" --scenario "${SCEN[$r]}" --run-id "$r"; done
 for r in "${RUNS[@]}"; do
   "$CONTROLLER" --scenario "${SCEN[$r]}" --run-id "$r" --json >"$T/ctl_$r.jsonl" 2>"$T/controller_$r.log" &
+  PIDS+=($!)  # killed on exit when the test fails
   printf -v "CPID_$r" '%s' $!
 done
+# The default profile's 1 MiB socket buffers are applied: every socket of a plant on this
+# domain's ports receives into 2 x 1 MiB (Linux doubles it; capped by net.core.rmem_max). The
+# 208 KiB default overflowed with 4 robots (tests/bench/bench_scale.sh: ~10^5 drops, restarts).
+if command -v ss >/dev/null; then
+  wait_log "$T/plant_ra.log" "plant ready"
+  want=$((2 * 1048576)); max=$((2 * $(cat /proc/sys/net/core/rmem_max)))
+  [ "$max" -lt "$want" ] && want=$max
+  base=$((7400 + 250 * FJM_DOMAIN))
+  got=$(ss -u -a -m -p -n | awk -v pid="pid=$PID_plant_ra," -v lo=$base -v hi=$((base + 249)) -v want=$want '
+    index($0, pid) { n_ = split($4, a, ":"); port = a[n_] + 0; mine = port >= lo && port <= hi; getline
+                     if (mine) { match($0, /rb[0-9]+/); rb = substr($0, RSTART + 2, RLENGTH - 2) + 0
+                                 n++; if (rb < want) bad++ } }
+    END { print n + 0, bad + 0 }')
+  [ "${got% *}" -ge 2 ] && [ "${got#* }" -eq 0 ] ||
+    { ss -u -a -m -p -n | grep -A1 "pid=$PID_plant_ra,"; fail "plant sockets (count, below $want bytes): $got"; }
+fi
 for r in "${RUNS[@]}"; do
   p=CPID_$r
   wait "${!p}" || fail "controller $r exit $?"
