@@ -15,6 +15,7 @@
 #   ITERATIONS  iterations per pair (default: the scenario's)
 #   OUT_DIR     default build/bench_scale: scale.csv, scale.md (table), scale.png (gnuplot), and
 #               per N the logs, databases and JSON lines (N<k>/).
+#   -p          only draw OUT_DIR/scale.png again from OUT_DIR/scale.csv
 #
 # Measured per N (one row of scale.csv / scale.md):
 #   - per-pair lockstep tick: an iteration's wall time (the controller's, stored with the
@@ -26,7 +27,8 @@
 #   - commit latency, defined at the controller: from the end of the trial (the controller
 #     publishing the summary and the learning chunks) to the LearningCommitted it receives
 #     ("iteration k committed ... in X ms after the trial"); and the memory's own SQLite
-#     transaction time (iterations.commit_time_s);
+#     commit (transaction and COMMIT: "commit X ms" of its log) and its time from the summary's
+#     arrival to the commit (its debug log);
 #   - start-up: from the launch to a pair's first trial start (discovery + resume request);
 #   - CPU seconds of every process (getrusage of the children: plants, controllers, memory) and
 #     their share of the machine's cores over the makespan; the load average before and after;
@@ -40,15 +42,19 @@
 # Environment passed through to the services: FJM_DOMAIN (default 20 + pid % 60), FJM_QOS_PROFILE
 # (default deploy/qos/fjm_fastdds_profiles.xml), FJM_DDS (vendor: given as --dds to every service
 # when the services have that flag; without it the build's services speak Fast DDS only and the
-# value is recorded but has no effect), FJM_SCALE_NETNS=0 (do not use a network namespace).
+# value is recorded but has no effect), FJM_SCALE_NETNS=0 (do not use a network namespace),
+# FJM_SCALE_TIMEOUT (seconds per N before the controllers still running are stopped and the row
+# is marked "stopped"; default 60 + 30 N).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=$top/build
 out=
 scen=$top/deploy/scenarios/short_m1_T1.yaml
 iters=
-while getopts "b:o:s:i:h" opt; do
+plot_only=
+while getopts "b:o:s:i:ph" opt; do
   case $opt in
+    p) plot_only=1 ;;
     b) build=$(cd "$OPTARG" && pwd) ;;
     o) out=$OPTARG ;;
     s) scen=$(cd "$(dirname "$OPTARG")" && pwd)/$(basename "$OPTARG") ;;
@@ -167,13 +173,30 @@ for N in nlist:
                   stdout=jfiles[i]) for i, (s, r) in enumerate(zip(scens, runs))]
     cpu = {}
     ends = []
-    for i, p in enumerate(ctls):
-        _, status, ru = os.wait4(p.pid, 0)
-        p.returncode = os.waitstatus_to_exitcode(status)
+    # A collapse (trials aborted by timeouts again and again) must not hang the benchmark: after
+    # FJM_SCALE_TIMEOUT seconds (default 60 + 30 N) the controllers left are stopped (SIGTERM)
+    # and the row says how far the pairs got.
+    limit = t0 + float(os.environ.get("FJM_SCALE_TIMEOUT", 60 + 30 * N))
+    left = {p.pid: i for i, p in enumerate(ctls)}
+    timed_out = False
+    while left:
+        pid, status, ru = os.wait4(-1, os.WNOHANG)
+        if pid == 0:
+            if time.time() > limit and not timed_out:
+                timed_out = True
+                failed.append(f"N={N}: {len(left)} controllers not done within {limit - t0:.0f} s (stopped)")
+                for q in left:
+                    os.kill(q, signal.SIGTERM)
+            time.sleep(0.02)
+            continue
+        if pid not in left:
+            continue
+        i = left.pop(pid)
         ends.append(time.time())
         cpu[f"controller_{i}"] = ru.ru_utime + ru.ru_stime
-        if p.returncode != 0:
-            failed.append(f"N={N}: controller {i} exit {p.returncode}")
+        code = os.waitstatus_to_exitcode(status)
+        if code != 0 and not timed_out:
+            failed.append(f"N={N}: controller {i} exit {code}")
     t_end = max(ends)
     c1 = counters()
     # UDP receive-buffer drops per process (the sockets' drop counters, /proc/net/udp, by inode)
@@ -210,7 +233,7 @@ for N in nlist:
         open(f"{d}/sim_{i}.jsonl", "w").write(sims[i])
         if got == sims[i] and got:
             json_ok += 1
-        else:
+        elif not sims[i].startswith(got):  # a stopped pair: its lines so far must be sim's
             failed.append(f"N={N}: pair {i} JSON differs from fjm-sim ({d}/ctl_{i}.jsonl)")
 
     db = sqlite3.connect(f"{d}/h.db")
@@ -235,8 +258,7 @@ for N in nlist:
         commit_ms += [float(x) for x in re.findall(r"committed \(\d+ samples\) in ([0-9.]+) ms after the trial", log)]
         m = re.search(r"ignored plant states: (\d+) of other runs", log)
         foreign_ctl.append(int(m.group(1)) if m else 0)
-        m = re.search(r"(\d+) restarted trials", log)
-        restarts += int(m.group(1)) if m else 0
+        restarts += log.count("aborting the trial and starting iteration")
         plog = open(f"{d}/plant_{i}.log").read()
         m = re.search(r"plant stops; ignored samples: (\d+) of other runs", plog)
         foreign_plant.append(int(m.group(1)) if m else 0)
@@ -260,10 +282,13 @@ for N in nlist:
     dropped = int(m.group(1)) if m else 0
     makespan = t_end - t0
     cpu_total = sum(cpu.values())
+    if not tick_us:
+        tick_us, pair_rate = [float("nan")], [0.0]
     row = {
         "N": N, "vendor": vendor, "load_before": load_before, "load_after": load_after,
         "pairs_json_ok": json_ok, "distinct_scenarios": distinct,
         "iterations_stored": sum(stored.values()),
+        "iterations_planned": sum(len(x.splitlines()) for x in sims), "timed_out": int(timed_out),
         "tick_us_median": statistics.median(tick_us), "tick_us_max": max(tick_us),
         "pair_ticks_per_s_median": statistics.median(pair_rate),
         "total_ticks_per_s": sum(pair_rate), "total_ticks_per_s_makespan": ticks_total / makespan,
@@ -279,7 +304,7 @@ for N in nlist:
         "cpu_s_controllers": sum(v for k, v in cpu.items() if k.startswith("controller")),
         "cpu_s_memory": cpu.get("memory", float("nan")),
         "cpu_share_of_cores": cpu_total / (makespan * ncores),
-        "cpu_us_per_tick": cpu_total / ticks_total * 1e6,
+        "cpu_us_per_tick": cpu_total / ticks_total * 1e6 if ticks_total else float("nan"),
         "foreign_per_plant_median": statistics.median(foreign_plant),
         "foreign_per_controller_median": statistics.median(foreign_ctl),
         "restarted_trials": restarts, "memory_dropped": dropped,
@@ -287,7 +312,7 @@ for N in nlist:
     if c0 and c1:
         row["datagrams_meta"] = c1["meta"] - c0["meta"]
         row["datagrams_user"] = c1["user"] - c0["user"]
-        row["datagrams_user_per_tick"] = row["datagrams_user"] / ticks_total
+        row["datagrams_user_per_tick"] = row["datagrams_user"] / ticks_total if ticks_total else float("nan")
         row["rcvbuf_errors"] = c1["rcvbuf_errors"] - c0["rcvbuf_errors"]
         row["rcvbuf_drops_memory"] = drops.get("memory", 0)
         row["rcvbuf_drops_plants"] = sum(v for k, v in drops.items() if k.startswith("plant"))
@@ -309,7 +334,8 @@ cols = [("N", "N", "{}"), ("load", None, None), ("tick us median (x N=%d)" % bas
         ("share of cores", "cpu_share_of_cores", "{:.0%}"),
         ("CPU s plants/ctl/mem", None, None), ("foreign per plant", "foreign_per_plant_median", "{:.0f}"),
         ("user datagrams/tick", "datagrams_user_per_tick", "{:.1f}"),
-        ("UDP rcvbuf drops", "rcvbuf_errors", "{}"), ("JSON == sim", None, None)]
+        ("UDP rcvbuf drops", "rcvbuf_errors", "{}"), ("trials restarted", "restarted_trials", "{}"),
+        ("iterations stored", None, None), ("JSON == sim", None, None)]
 lines = ["| " + " | ".join(c[0] for c in cols) + " |", "|" + "---|" * len(cols)]
 for r in rows:
     cells = []
@@ -322,6 +348,8 @@ for r in rows:
             cells.append(f"{r['commit_ms_median']:.1f} / {r['commit_ms_max']:.1f}")
         elif title.startswith("CPU s"):
             cells.append(f"{r['cpu_s_plants']:.1f} / {r['cpu_s_controllers']:.1f} / {r['cpu_s_memory']:.1f}")
+        elif title.startswith("iterations stored"):
+            cells.append(f"{r['iterations_stored']}/{r['iterations_planned']}" + (" (stopped)" if r["timed_out"] else ""))
         elif title.startswith("JSON"):
             cells.append(f"{r['pairs_json_ok']}/{r['N']}")
         elif key in r:
@@ -341,28 +369,33 @@ if failed:
 PY
 }
 
-if [ "${FJM_SCALE_NETNS:-1}" = 1 ] && [ -z "${FJM_SCALE_IN_NETNS:-}" ] && [ "$(id -u)" = 0 ] &&
+rc=0
+if [ -n "$plot_only" ]; then
+  :
+elif [ "${FJM_SCALE_NETNS:-1}" = 1 ] && [ -z "${FJM_SCALE_IN_NETNS:-}" ] && [ "$(id -u)" = 0 ] &&
    command -v unshare >/dev/null && unshare -n true 2>/dev/null; then
   # Our own network namespace (loopback only): nothing of other DDS users on this host is seen
   # or counted, and the UDP counters count this benchmark alone.
   export FJM_SCALE_IN_NETNS=1
   export -f run
   export bin out scen iters nlist
-  unshare -n bash -c 'set -euo pipefail; ip link set lo up; run'
+  unshare -n bash -c 'set -euo pipefail; ip link set lo up; run' || rc=$?
 else
-  run
+  run || rc=$?
 fi
 
+maxn=$(awk -F, 'NR > 1 && $1 > m { m = $1 } END { print m + 0 }' "$out/scale.csv")
 # The plot: per-pair tick time and commit latency (left), throughput and CPU (right) against N.
 gnuplot <<EOF
-set terminal pngcairo size 1200,480 font ",10"
+set terminal pngcairo size 1200,480 font ",10" noenhanced
 set output "$out/scale.png"
 set datafile separator ","
 set key autotitle columnhead
 set multiplot layout 1,2 title "fjm-ailc: N robots (plant + controller pairs) on one domain, one memory ($(basename "$scen"), $(nproc) cores)"
 set xlabel "N (pairs)"
 set logscale x 2
-set xtics (1, 2, 4, 8, 16, 32)
+set xrange [0.8:$((maxn * 4 / 3 + 1))]
+set xtics (1, 2, 4, 8, 16, 32, 64)
 set grid
 set key top left
 set ylabel "per-pair lockstep tick [us]"
@@ -387,3 +420,4 @@ plot "$out/scale.csv" using 1:(column("total_ticks_per_s")) with linespoints lw 
 unset multiplot
 EOF
 echo "bench_scale: $out/scale.csv, $out/scale.md, $out/scale.png"
+exit $rc
