@@ -44,7 +44,7 @@
 # when the services have that flag; without it the build's services speak Fast DDS only and the
 # value is recorded but has no effect), FJM_SCALE_NETNS=0 (do not use a network namespace),
 # FJM_SCALE_TIMEOUT (seconds per N before the controllers still running are stopped and the row
-# is marked "stopped"; default 60 + 30 N).
+# is marked "stopped"; default (60 + 30 N) s per 15 003 ticks of a pair's run, at least that).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=$top/build
@@ -131,6 +131,12 @@ def scenario_for(i, d):
     open(path, "w").write(text)
     return path
 
+def n_ticks_of(path):  # ticks of an iteration: T / dt + 1 (the scenario's timing)
+    text = open(path).read()
+    T = float(re.search(r"\bT:\s*([0-9.eE+-]+)", text).group(1))
+    dt = float(re.search(r"\bdt:\s*([0-9.eE+-]+)", text).group(1))
+    return round(T / dt) + 1
+
 def ms_of(stamp):  # "[HH:MM:SS.mmm]" of the services' logs -> seconds since midnight
     h, m, s = stamp.split(":")
     return int(h) * 3600 + int(m) * 60 + float(s)
@@ -176,9 +182,11 @@ for N in nlist:
     # A collapse (trials aborted by timeouts again and again) must not hang the benchmark: after
     # FJM_SCALE_TIMEOUT seconds (default 60 + 30 N) the controllers left are stopped (SIGTERM)
     # and the row says how far the pairs got.
-    limit = t0 + float(os.environ.get("FJM_SCALE_TIMEOUT", 60 + 30 * N))
+    work = max(1.0, len(sims[0].splitlines()) * n_ticks_of(scens[0]) / 15003.0)
+    limit = t0 + float(os.environ.get("FJM_SCALE_TIMEOUT", (60 + 30 * N) * work))
     left = {p.pid: i for i, p in enumerate(ctls)}
     timed_out = False
+    early = {}
     while left:
         pid, status, ru = os.wait4(-1, os.WNOHANG)
         if pid == 0:
@@ -189,7 +197,8 @@ for N in nlist:
                     os.kill(q, signal.SIGTERM)
             time.sleep(0.02)
             continue
-        if pid not in left:
+        if pid not in left:  # a plant or the memory ended early
+            early[pid] = ru
             continue
         i = left.pop(pid)
         ends.append(time.time())
@@ -217,13 +226,29 @@ for N in nlist:
                     n += sock.get(link[8:-1], 0)
             drops[name] = n
     load_after = load()
+    # SIGTERM, then SIGKILL after 10 s: Fast DDS 2.9.1 can deadlock while a participant is
+    # deleted and a remote one is removed at once (seen once in a plant: a lock-order cycle
+    # between StatefulWriter::matched_reader_remove, the heartbeat event and PDP).
+    hung = []
     for name, p in [(f"plant_{i}", p) for i, p in enumerate(plants)] + [("memory", mem)]:
         p.send_signal(signal.SIGTERM)
-        try:
-            _, status, ru = os.wait4(p.pid, 0)
-        except ChildProcessError:
-            continue
+    for name, p in [(f"plant_{i}", p) for i, p in enumerate(plants)] + [("memory", mem)]:
+        give_up = time.time() + 10
+        while p.pid not in early:
+            pid, status, ru = os.wait4(p.pid, os.WNOHANG)
+            if pid:
+                break
+            if time.time() > give_up:
+                hung.append(name)
+                p.kill()
+                _, status, ru = os.wait4(p.pid, 0)
+                break
+            time.sleep(0.02)
+        ru = early.get(p.pid, ru)
         cpu[name] = ru.ru_utime + ru.ru_stime
+    if hung:
+        print(f"bench_scale: N={N}: {', '.join(hung)} did not exit within 10 s of SIGTERM (killed)",
+              file=sys.stderr)
     for f in logs + jfiles:
         f.close()
 
@@ -307,7 +332,7 @@ for N in nlist:
         "cpu_us_per_tick": cpu_total / ticks_total * 1e6 if ticks_total else float("nan"),
         "foreign_per_plant_median": statistics.median(foreign_plant),
         "foreign_per_controller_median": statistics.median(foreign_ctl),
-        "restarted_trials": restarts, "memory_dropped": dropped,
+        "restarted_trials": restarts, "memory_dropped": dropped, "hung_at_exit": len(hung),
     }
     if c0 and c1:
         row["datagrams_meta"] = c1["meta"] - c0["meta"]
