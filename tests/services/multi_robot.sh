@@ -7,6 +7,21 @@
 # three runs, each with all its iterations and samples under its own scenario, and every plant
 # counts the other runs' samples it ignored.
 source "$(dirname "$0")/lib.sh"
+# stop NAME PATTERN: SIGTERM, the final log line PATTERN, then the exit (0) within 10 s; a process
+# still there after its final line is killed with a warning (Fast DDS 2.9.1 deadlocked once in a
+# participant's teardown under heavy load; that is not what this test checks).
+stop() {
+  local pid=PID_$1 i=0
+  kill -TERM "${!pid}"
+  wait_log "$T/$1.log" "$2" 15
+  while kill -0 "${!pid}" 2>/dev/null && [ $i -lt 1000 ]; do sleep 0.01; i=$((i + 1)); done
+  if kill -0 "${!pid}" 2>/dev/null; then
+    echo "WARNING: $1 did not exit within 10 s of its final log line: killed"
+    kill -9 "${!pid}"
+  else
+    wait "${!pid}" || fail "$1 exit $?"
+  fi
+}
 sed -e 's/kc: 0.07/kc: 0.09/' -e 's/initial_state: \[0.5, /initial_state: [0.51, /' "$SHORT" >"$T/c.yaml"
 grep -q "kc: 0.09" "$T/c.yaml" && grep -q "initial_state: \[0.51, " "$T/c.yaml" || fail "c.yaml not derived"
 declare -A SCEN=([ra]="$SHORT" [rb]="$FJM_SRC/tests/services/short_m1_T1_sensors.yaml" [rc]="$T/c.yaml")
@@ -74,8 +89,7 @@ done
 # The plants' final lines count the other runs' samples they ignored (commands and trial
 # commands of the two other controllers: thousands each).
 for r in "${RUNS[@]}"; do
-  p=PID_plant_$r
-  kill -TERM "${!p}"; wait "${!p}" || fail "plant $r exit $?"
+  stop "plant_$r" "plant stops"
   line=$(grep -o "plant stops; ignored samples: [0-9]* of other runs" "$T/plant_$r.log") ||
     fail "plant $r: no final count of foreign samples"
   foreign=$(echo "$line" | grep -o "[0-9]* of other" | cut -d' ' -f1)
@@ -83,7 +97,7 @@ for r in "${RUNS[@]}"; do
   echo "plant $r: $foreign samples of other runs ignored"
   grep -o "ignored plant states: [0-9]* of other runs" "$T/controller_$r.log" || fail "controller $r: no count"
 done
-kill -TERM "$PID_memory"; wait "$PID_memory" || fail "memory exit $?"
+stop memory "closed "
 grep -q "totals: 9 iterations committed" "$T/memory.log" || fail "memory: not 9 commits"
 ! grep -q "dropped because the worker's queue was full" "$T/memory.log" || fail "memory dropped samples"
 echo "ok: 3 robots on one domain and one memory: 3 x JSON == fjm-sim, 3 runs x 3 iterations stored"
