@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Scale benchmark (not a test: it measures and reports; it fails only when a pair's JSON differs
-# from fjm-sim or a process fails). N independent robots -- N fjm-plant + fjm-controller pairs,
+# Scale benchmark (not a test: it measures and reports; it exits 1 when a pair's JSON differs
+# from fjm-sim, a controller fails, or pairs did not finish within the time limit: the row is
+# still written, marked "stopped"). N independent robots -- N fjm-plant + fjm-controller pairs,
 # each pair with its own --run-id and its own scenario -- on one DDS domain with one fjm-memory
 # (one SQLite file), for each N of the list, one N after the other, in one run:
 #
@@ -36,8 +37,11 @@
 #     reader of a lockstep topic receives every pair's samples);
 #   - with root (unshare -n): the whole run in its own network namespace, loopback only, so the
 #     kernel's UDP counters count only this benchmark: datagrams to the RTPS metatraffic ports
-#     (even ports: discovery, builtin endpoints) and to the user-data ports (odd), per tick, and
-#     receive-buffer drops (Udp RcvbufErrors).
+#     (even ports: discovery, builtin endpoints) and to the user-data ports (odd), per tick (the
+#     RTPS default port mapping, which the Fast DDS profiles keep; a vendor that picks other
+#     unicast ports, e.g. Cyclone without participant indices, splits them wrongly), and
+#     receive-buffer drops (Udp RcvbufErrors; and the sockets of the memory and the plants);
+#   - the trials restarted (the controller's "aborting the trial" after a plant timeout).
 #
 # Environment passed through to the services: FJM_DOMAIN (default 20 + pid % 60), FJM_QOS_PROFILE
 # (default deploy/qos/fjm_fastdds_profiles.xml), FJM_DDS (vendor: given as --dds to every service
