@@ -32,6 +32,7 @@
 #include "fjm.h"
 #include "fjmPubSubTypes.h"
 #include "fjm/transport/participant.hpp"
+#include "fjm/transport/pubsub_of.hpp"
 #include "fjm/transport/qos.hpp"
 #include "fjm/transport/reader.hpp"
 #include "fjm/transport/writer.hpp"
@@ -45,10 +46,6 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 namespace {
-
-template <class T> struct fjm_pubsub;
-template <> struct fjm_pubsub<fjm::ControlCommand> { using type = fjm::ControlCommandPubSubType; };
-template <> struct fjm_pubsub<fjm::PlantState> { using type = fjm::PlantStatePubSubType; };
 
 constexpr int32_t kStopTick = -1;
 const char* kRunId = "bench-pingpong";
@@ -82,8 +79,8 @@ ft::ParticipantOptions participant_options(const Options& o, const char* role) {
 // The vendors: a participant, typed writers and readers, waiting for acknowledgements.
 struct FastDds {
   using Participant = ft::Participant;
-  template <class T> using Writer = ft::Writer<T, typename fjm_pubsub<T>::type>;
-  template <class T> using Reader = ft::Reader<T, typename fjm_pubsub<T>::type>;
+  template <class T> using Writer = ft::Writer<T, typename ft::PubSubOf<T>::type>;
+  template <class T> using Reader = ft::Reader<T, typename ft::PubSubOf<T>::type>;
   static Participant make(const Options& o, const char* role) {
     return Participant(participant_options(o, role));
   }

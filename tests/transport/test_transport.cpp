@@ -26,6 +26,7 @@
 #include "fjm.h"
 #include "fjmPubSubTypes.h"
 #include "fjm/transport/participant.hpp"
+#include "fjm/transport/pubsub_of.hpp"
 #include "fjm/transport/qos.hpp"
 #include "fjm/transport/reader.hpp"
 #include "fjm/transport/writer.hpp"
@@ -61,18 +62,7 @@ struct Inbox {
   }
 };
 
-template <class T> struct PubSubOf;
-#define FJM_PUBSUB(T) template <> struct PubSubOf<fjm::T> { using type = fjm::T##PubSubType; };
-FJM_PUBSUB(TrialCommand)
-FJM_PUBSUB(PlantState)
-FJM_PUBSUB(ControlCommand)
-FJM_PUBSUB(TrackingError)
-FJM_PUBSUB(IterationSummary)
-FJM_PUBSUB(LearningChunk)
-FJM_PUBSUB(LearningCommitted)
-FJM_PUBSUB(ResumeRequest)
-FJM_PUBSUB(ResumeReply)
-#undef FJM_PUBSUB
+using ft::PubSubOf;
 
 // The backends of the typed tests: a participant on the test domain, its Writer<T> / Reader<T>.
 struct FastDds {

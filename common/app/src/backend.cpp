@@ -4,10 +4,9 @@
 #include <optional>
 #include <sstream>
 
-#include "fjm.h"
-#include "fjmPubSubTypes.h"
 #include "fjm/exit_codes.hpp"
 #include "fjm/transport/participant.hpp"
+#include "fjm/transport/pubsub_of.hpp"
 #ifdef FJM_HAVE_CYCLONEDDS
 #include "fjm/cyclone/endpoints.hpp"
 #include "fjm/cyclone/participant.hpp"
@@ -93,18 +92,7 @@ Backend make_backend(const CommonOptions& o, const std::string& name) {
 
 namespace {
 
-template <class T> struct PubSubOf;
-#define FJM_PUBSUB(T) template <> struct PubSubOf<fjm::T> { using type = fjm::T##PubSubType; };
-FJM_PUBSUB(TrialCommand)
-FJM_PUBSUB(PlantState)
-FJM_PUBSUB(ControlCommand)
-FJM_PUBSUB(TrackingError)
-FJM_PUBSUB(IterationSummary)
-FJM_PUBSUB(LearningChunk)
-FJM_PUBSUB(LearningCommitted)
-FJM_PUBSUB(ResumeRequest)
-FJM_PUBSUB(ResumeReply)
-#undef FJM_PUBSUB
+using transport::PubSubOf;
 
 MatchedStatus neutral(const eprosima::fastdds::dds::PublicationMatchedStatus& s) {
   return {s.current_count, s.current_count_change};

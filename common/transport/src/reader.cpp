@@ -46,14 +46,10 @@ bool ReaderBase::take_raw(void* sample) {
 }
 
 bool ReaderBase::wait_for_matched(std::chrono::milliseconds timeout, int min_count) const {
-  std::unique_lock<std::mutex> lock(mutex_);
-  return matched_cv_.wait_for(lock, timeout, [&] { return matched_ >= min_count; });
+  return matched_.wait(timeout, min_count);
 }
 
-int ReaderBase::matched_count() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return matched_;
-}
+int ReaderBase::matched_count() const { return matched_.get(); }
 
 void ReaderBase::on_data_available(fdds::DataReader* reader) {
   if (!drain_) return;
@@ -68,11 +64,7 @@ void ReaderBase::on_data_available(fdds::DataReader* reader) {
 
 void ReaderBase::on_subscription_matched(fdds::DataReader*,
                                          const fdds::SubscriptionMatchedStatus& status) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    matched_ = status.current_count;
-  }
-  matched_cv_.notify_all();
+  matched_.set(status.current_count);
   if (events_.on_matched) events_.on_matched(status);
 }
 

@@ -35,22 +35,14 @@ bool WriterBase::write_raw(const void* sample) {
 }
 
 bool WriterBase::wait_for_matched(std::chrono::milliseconds timeout, int min_count) const {
-  std::unique_lock<std::mutex> lock(mutex_);
-  return matched_cv_.wait_for(lock, timeout, [&] { return matched_ >= min_count; });
+  return matched_.wait(timeout, min_count);
 }
 
-int WriterBase::matched_count() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return matched_;
-}
+int WriterBase::matched_count() const { return matched_.get(); }
 
 void WriterBase::on_publication_matched(fdds::DataWriter*,
                                         const fdds::PublicationMatchedStatus& status) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    matched_ = status.current_count;
-  }
-  matched_cv_.notify_all();
+  matched_.set(status.current_count);
   if (events_.on_matched) events_.on_matched(status);
 }
 

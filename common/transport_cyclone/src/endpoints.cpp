@@ -110,22 +110,14 @@ WriterBase::~WriterBase() {
 bool WriterBase::write_raw(const void* cpp) { return ops_.write(writer_, cpp) == DDS_RETCODE_OK; }
 
 bool WriterBase::wait_for_matched(std::chrono::milliseconds timeout, int min_count) const {
-  std::unique_lock<std::mutex> lock(mutex_);
-  return matched_cv_.wait_for(lock, timeout, [&] { return matched_ >= min_count; });
+  return matched_.wait(timeout, min_count);
 }
 
-int WriterBase::matched_count() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return matched_;
-}
+int WriterBase::matched_count() const { return matched_.get(); }
 
 void WriterBase::on_publication_matched(dds_entity_t, dds_publication_matched_status_t st, void* arg) {
   auto* self = static_cast<WriterBase*>(arg);
-  {
-    std::lock_guard<std::mutex> lock(self->mutex_);
-    self->matched_ = static_cast<int>(st.current_count);
-  }
-  self->matched_cv_.notify_all();
+  self->matched_.set(static_cast<int>(st.current_count));
   if (self->events_.on_matched)
     self->events_.on_matched({static_cast<int>(st.current_count), st.current_count_change});
 }
@@ -166,14 +158,10 @@ ReaderBase::~ReaderBase() {
 }
 
 bool ReaderBase::wait_for_matched(std::chrono::milliseconds timeout, int min_count) const {
-  std::unique_lock<std::mutex> lock(mutex_);
-  return matched_cv_.wait_for(lock, timeout, [&] { return matched_ >= min_count; });
+  return matched_.wait(timeout, min_count);
 }
 
-int ReaderBase::matched_count() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return matched_;
-}
+int ReaderBase::matched_count() const { return matched_.get(); }
 
 void ReaderBase::on_data_available(dds_entity_t reader, void* arg) {
   auto* self = static_cast<ReaderBase*>(arg);
@@ -188,11 +176,7 @@ void ReaderBase::on_data_available(dds_entity_t reader, void* arg) {
 
 void ReaderBase::on_subscription_matched(dds_entity_t, dds_subscription_matched_status_t st, void* arg) {
   auto* self = static_cast<ReaderBase*>(arg);
-  {
-    std::lock_guard<std::mutex> lock(self->mutex_);
-    self->matched_ = static_cast<int>(st.current_count);
-  }
-  self->matched_cv_.notify_all();
+  self->matched_.set(static_cast<int>(st.current_count));
   if (self->events_.on_matched)
     self->events_.on_matched({static_cast<int>(st.current_count), st.current_count_change});
 }

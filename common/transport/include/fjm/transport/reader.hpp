@@ -19,6 +19,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "fjm/transport/match_count.hpp"
 #include "fjm/transport/participant.hpp"
 #include "fjm/transport/qos.hpp"
 
@@ -80,9 +81,7 @@ class ReaderBase : private eprosima::fastdds::dds::DataReaderListener {
   std::string topic_name_;
   ReaderEvents events_;
   Drain drain_;
-  mutable std::mutex mutex_;
-  mutable std::condition_variable matched_cv_;
-  int matched_ = 0;
+  MatchCount matched_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };
 

@@ -14,6 +14,7 @@
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "fjm/transport/match_count.hpp"
 #include "fjm/transport/participant.hpp"
 #include "fjm/transport/qos.hpp"
 
@@ -56,9 +57,7 @@ class WriterBase : private eprosima::fastdds::dds::DataWriterListener {
   std::shared_ptr<ParticipantCore> core_;
   std::string topic_name_;
   WriterEvents events_;
-  mutable std::mutex mutex_;
-  mutable std::condition_variable matched_cv_;
-  int matched_ = 0;
+  MatchCount matched_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 

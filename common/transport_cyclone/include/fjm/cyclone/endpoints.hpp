@@ -11,13 +11,12 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "fjm/cyclone/participant.hpp"
+#include "fjm/transport/match_count.hpp"
 #include "fjm/transport/qos_table.hpp"
 
 namespace fjm::cyclone {
@@ -70,9 +69,7 @@ class WriterBase {
   const TypeOps& ops_;
   std::string topic_name_;
   WriterEvents events_;
-  mutable std::mutex mutex_;
-  mutable std::condition_variable matched_cv_;
-  int matched_ = 0;
+  transport::MatchCount matched_;
   dds_entity_t writer_ = 0;
 };
 
@@ -110,9 +107,7 @@ class ReaderBase {
   std::string topic_name_;
   ReaderEvents events_;
   Sink sink_;
-  mutable std::mutex mutex_;
-  mutable std::condition_variable matched_cv_;
-  int matched_ = 0;
+  transport::MatchCount matched_;
   dds_entity_t reader_ = 0;
 };
 
