@@ -5,12 +5,14 @@
 # on_abort: last_completed, on the paper's mixed learning law. No measurement section: studies add
 # one, and a plant error (fjm-sweep robust_m1.yaml --vary plant.M=-10%:+10%:9).
 #
-# Measured (fjm-sweep, 10 iterations, 20-bit angles, velocity noise 1e-4 rad/s; M, K, I, L, J off
-# by +-2.5, 5, 10, 20% one at a time and 50 random plants within +-15%): on the 60 plants where the
-# paper law with the exact model has no abort from k = 1 on, this file keeps that (and J(9) within
-# 2x that law's) on 55; iteration 0 does not abort on 57 of them (the exact-model law: 58).
-# The paper law with this nominal model aborts on almost all of them. For the lowest J on an exact
-# model (J(5) 7e-7 instead of 2e-3) see lasting_m1.yaml.
+# Measured (tests/bench/study_model_error.sh: fjm-sweep, 10 iterations, 20-bit angles, velocity
+# noise 1e-4 rad/s; M, K, I, L, J off by +-2.5, 5, 10, 20% one at a time and 50 random plants
+# within +-15%): on all 60 plants where the paper law with the exact model has no abort from k = 1
+# on, this file has none either and J(9) within 2x that law's (ratio 0.05 .. 1.08); iteration 0
+# does not abort on 57 of them (the exact-model law: 58). It also holds from k = 1 on 4 plants on
+# which even the exact-model law aborts in every iteration. The paper law with this nominal model
+# keeps the goal on 8. For the lowest J on an exact model (J(5) 7e-7 instead of 2e-3) see
+# lasting_m1.yaml.
 name: robust-m1
 plant:
   M: 2.0
@@ -57,7 +59,8 @@ controller:
   kc: 0.07
   switching: tanh
   delta_max: 20.0             # delta_hat projected onto [0, 20] (beyond ~60 the 0.2 ms loop chatters)
-  on_abort: last_completed    # an aborted trial teaches nothing: learn from the last completed one
+  on_abort: last_completed    # an aborted trial teaches the law nothing (its model state is kept)
   model_adaptation:           # identify a = K/I and b = MgL/I online (state-variable filter + RLS),
     filter_bandwidth: 300.0   # carried across iterations; the error coordinates use the estimates
-    reanchor_time: 0.034      # e_r rebuilt once at t = 0.034 s from the estimated error
+    reanchor_time: 0.034      # e_r rebuilt once at t = 0.034 s from the estimated error, only
+    reanchor_threshold: 0.001 # if the estimates moved by > 0.1% since the iteration began

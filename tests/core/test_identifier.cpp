@@ -226,4 +226,92 @@ TEST(ModelAdaptation, DefaultHasNoModelState) {
   EXPECT_TRUE(sim.previous()->model.empty());
 }
 
+// controller.on_abort: last_completed with model_adaptation (carry_model_after_abort): an aborted
+// trial teaches the learning law nothing, but its model state is carried; what the simulator
+// commits for the aborted iteration is what the next one learns from.
+TEST(ModelAdaptation, LastCompletedKeepsTheAbortedTrialsModel) {
+  auto scenario = [](const char* on_abort, double M = 2.2, double K = 9.0) {
+    std::string t = scenario_text(M, K, std::string("  on_abort: ") + on_abort +
+                                                "\n  model_adaptation: {filter_bandwidth: 300}\n",
+                                  3, 1.0);
+    t.replace(t.find("kc: 0.07"), 8, "kc: 0.02");  // aborts in every iteration, after W
+    return fjm::parse_scenario(t);
+  };
+  fjm::Simulator lc(scenario("last_completed")), hold(scenario("hold"));
+  const fjm::IterationFigures f = lc.run_iteration(0), fh = hold.run_iteration(0);
+  ASSERT_GT(f.abort_tick, 200);  // after the identifier's warm-up (W = 167 ticks)
+  ASSERT_EQ(f.abort_tick, fh.abort_tick);
+  const fjm::LearningTrajectory& p = *lc.previous();
+  EXPECT_EQ(&lc.last_learning(), &p);  // committed = learned from
+  EXPECT_EQ(p.iteration, 0);
+  ASSERT_EQ(p.samples(), std::size_t(5001));
+  // No completed iteration: theta_hat, delta_hat zero (hold: the aborted trial's held values) ...
+  for (double v : p.theta) ASSERT_EQ(v, 0.0);
+  for (double v : p.delta) ASSERT_EQ(v, 0.0);
+  EXPECT_NE(hold.previous()->delta.back(), 0.0);
+  // ... the model state that of the aborted trial (the same trial under hold), moved from the
+  // prior a0 = 20 towards the true a = 18.
+  EXPECT_EQ(p.model, hold.previous()->model);
+  EXPECT_LT(p.model[0], 19.5);
+  // The next iteration's identifier starts from it.
+  fjm::Controller next(scenario("last_completed"));
+  next.begin_iteration(1, &p);
+  EXPECT_EQ(next.identifier()->state(), p.model);
+  lc.run_iteration(1);
+  EXPECT_EQ(lc.previous()->iteration, 1);
+  EXPECT_NEAR(lc.previous()->model[0], 18.0, 1e-3);
+  // A completed iteration's theta_hat is kept through a later abort, with the newer model (the
+  // exact plant: iteration 0 completes).
+  fjm::Scenario sc = scenario("last_completed", 2.0, 10.0);
+  sc.controller.kc = 0.07;
+  fjm::Simulator mixed(sc);
+  ASSERT_LT(mixed.run_iteration(0).abort_tick, 0);
+  const fjm::LearningTrajectory completed = *mixed.previous();
+  sc.controller.kc = 0.0001;  // the next trial aborts within a few ticks
+  fjm::Simulator abort_next(sc);
+  abort_next.set_previous(completed);
+  const fjm::IterationFigures fa = abort_next.run_iteration(1);
+  ASSERT_GT(fa.abort_tick, 0);
+  ASSERT_LT(fa.abort_tick, 167);
+  EXPECT_EQ(abort_next.previous()->theta, completed.theta);
+  EXPECT_EQ(abort_next.previous()->delta, completed.delta);
+  EXPECT_EQ(abort_next.previous()->iteration, 1);
+  // Before tick W the identifier only runs its filters: the model is the carried one unchanged.
+  EXPECT_EQ(abort_next.previous()->model, completed.model);
+}
+
+// model_adaptation.reanchor_threshold: e_r is re-anchored at t_r only if the estimates moved by
+// more than the threshold since the iteration began: in iteration 0 (from the prior, on a
+// mismatched plant) it is, later (a converged carried model) it is not; threshold 0: always.
+TEST(ModelAdaptation, ReanchorThresholdSkipsAConvergedModel) {
+  auto eps_at_tr = [](double threshold) {
+    char block[256];
+    std::snprintf(block, sizeof block,
+                  "  on_violation: monitor\n  model_adaptation: {filter_bandwidth: 300, "
+                  "reanchor_time: 0.034, reanchor_threshold: %g}\n",
+                  threshold);
+    fjm::Simulator sim(fjm::parse_scenario(scenario_text(2.2, 9.0, block, 3, 1.0)));
+    std::vector<double> eps;
+    for (int k = 0; k < 3; ++k)
+      sim.run_iteration(k, [&](const fjm::TrackingSample& t) {
+        if (t.tick == 170) eps.push_back(t.eps1);
+      });
+    return eps;
+  };
+  const std::vector<double> always = eps_at_tr(0), moved = eps_at_tr(1e-3);
+  ASSERT_EQ(always.size(), 3u);
+  ASSERT_EQ(moved.size(), 3u);
+  for (double e : always) EXPECT_EQ(e, 0.0);
+  EXPECT_EQ(moved[0], 0.0);  // the prior was 10-20% off: re-anchored
+  EXPECT_NE(moved[2], 0.0);  // converged: e_r kept from tick 0
+  // The threshold is dumped only when set (the hash of earlier scenarios unchanged).
+  const fjm::Scenario plain = fjm::parse_scenario(scenario_text(2.2, 9.0, "  model_adaptation: {}\n"));
+  EXPECT_EQ(fjm::scenario_to_yaml(plain).find("reanchor_threshold"), std::string::npos);
+  const fjm::Scenario set = fjm::parse_scenario(
+      scenario_text(2.2, 9.0, "  model_adaptation: {reanchor_threshold: 0.001}\n"));
+  const std::string dump = fjm::scenario_to_yaml(set);
+  EXPECT_NE(dump.find("    reanchor_threshold: 0.001\n"), std::string::npos) << dump;
+  EXPECT_EQ(fjm::scenario_to_yaml(fjm::parse_scenario(dump)), dump);
+}
+
 }  // namespace

@@ -20,6 +20,7 @@ Controller::Controller(const Scenario& s)
   if (const auto& ma = s.controller.model_adaptation) {
     ident_.emplace(*ma, K_over_I_, MgL_over_I_, dt_);
     if (ma->reanchor_time > 0) reanchor_tick_ = int(std::llround(ma->reanchor_time / dt_));
+    reanchor_threshold_ = ma->reanchor_threshold;
   }
 }
 
@@ -116,7 +117,8 @@ TickOutput Controller::step(int i, const State& x) {
   const double z4 = -a * (x[1] - x[3]) - b * x[1] * std::cos(x[0]);
   const std::array<double, 4> e{x[0] - r.y, x[1] - r.yd, z3 - r.ydd, z4 - r.yddd};
   if (i == 0) er_ = ErrorTrajectory(e, Ts_);
-  if (i == reanchor_tick_) {  // issue 9: e_r restarts from e(t_r), reaching 0 at Ts again
+  if (i == reanchor_tick_ && (reanchor_threshold_ <= 0 || ident_->moved() >= reanchor_threshold_)) {
+    // issue 9: e_r restarts from e(t_r), reaching 0 at Ts again (if the estimates moved)
     er_ = ErrorTrajectory(e, Ts_ - t);
     er_t0_ = t;
   }

@@ -26,6 +26,7 @@ void ModelIdentifier::begin_iteration(const std::vector<double>* carried) {
     P01_ = 0;
     P11_ = p11_0_;
   }
+  start_ = theta_;
 }
 
 void ModelIdentifier::observe(int i, double x1, double d, double sx) {

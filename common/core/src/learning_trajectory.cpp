@@ -20,6 +20,13 @@ std::uint64_t checksum(const LearningTrajectory& lt) {
   return h;
 }
 
+void carry_model_after_abort(LearningTrajectory& prev, bool has_prev,
+                             const LearningTrajectory& aborted) {
+  if (!has_prev || prev.samples() != aborted.samples()) prev.resize(aborted.n);
+  prev.iteration = aborted.iteration;
+  prev.model = aborted.model;
+}
+
 std::string checksum_hex(std::uint64_t c) {
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016" PRIx64, c);

@@ -147,6 +147,7 @@ const std::vector<Field<ModelAdaptation>>& model_adaptation_fields() {
       {"accel_noise", &A::accel_noise, false, 0.05, Check::Positive},
       {"forgetting", &A::forgetting, false, 1.0, Check::Positive},
       {"reanchor_time", &A::reanchor_time, false, 0.0, Check::NonNegative},
+      {"reanchor_threshold", &A::reanchor_threshold, false, 0.0, Check::NonNegative},
   };
   return f;
 }

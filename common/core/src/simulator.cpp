@@ -22,6 +22,17 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
   }
   const IterationFigures& f = ctrl_.figures();
   last_in_prev_ = !(sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0);
+  if (!last_in_prev_ && sc_.controller.model_adaptation && !f.invalid()) {
+    // on_abort: last_completed with model_adaptation: the aborted trial teaches the learning law
+    // nothing, but its identification data are valid: the next iteration learns from the last
+    // completed one's theta_hat, delta_hat (zero if none) and from this iteration's model state
+    // (carry_model_after_abort: the one trajectory that is committed for this iteration).
+    const bool has_prev = prev_.has_value();
+    if (!has_prev) prev_.emplace();
+    carry_model_after_abort(*prev_, has_prev, ctrl_.learning());
+    last_in_prev_ = true;
+    return f;
+  }
   if (last_in_prev_) {
     if (!prev_) prev_.emplace();
     ctrl_.swap_learning(*prev_);  // the old prev_ storage becomes the next iteration's buffer

@@ -451,7 +451,15 @@ void ControllerNode::on_timer(TimePoint now) {
         return fail(kExitError, nonfinite_message(f));
       }
       summary_ = proto::to_summary(cfg_.run_id, f, n_, wall_);
-      if (sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0) {
+      if (sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0 &&
+          sc_.controller.model_adaptation) {
+        // ... with model_adaptation: the last completed theta_hat, delta_hat (zero if none) and
+        // this trial's model state, committed and learned from (as Simulator::run_iteration).
+        carry_model_after_abort(prev_, has_prev_, ctrl_.learning());
+        has_prev_ = true;
+        chunks_ = proto::to_chunks(cfg_.run_id, prev_);
+        checksum_ = fjm::checksum(prev_);
+      } else if (sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0) {
         // An aborted iteration teaches nothing (on_abort: last_completed): it is committed, and
         // prev_ stays the last completed iteration (or none).
         chunks_ = proto::to_chunks(cfg_.run_id, ctrl_.learning());

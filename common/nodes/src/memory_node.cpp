@@ -266,13 +266,13 @@ void MemoryNode::resume(const ResumeRequest& req, TimePoint now) {
   // controller.on_abort: last_completed the last committed one that did not abort (-1: none,
   // from zero). last_iteration names it (the restore chunks carry it); next_iteration is always
   // last committed + 1.
-  OnAbort on_abort = OnAbort::Hold;
+  ControllerParams stored;
   try {
-    on_abort = parse_scenario(run->info.scenario_yaml, "<stored scenario>").controller.on_abort;
+    stored = parse_scenario(run->info.scenario_yaml, "<stored scenario>").controller;
   } catch (const std::exception& e) {
     return refuse("run '" + id + "': its stored scenario cannot be read: " + e.what());
   }
-  const int source = restore_source(store_, id, run->last, on_abort);
+  const int source = restore_source(store_, id, run->last, stored);
   reply.status(RESUME_RESUME);
   reply.last_iteration(source);
   reply.next_iteration(run->last + 1);

@@ -513,7 +513,12 @@ std::string dump_body(const Scenario& s) {
   }
   if (c.model_adaptation) {  // issue 9: omitted when absent (existing scenarios byte for byte)
     o << "  model_adaptation:\n";
-    write_fields(o, model_adaptation_fields(), *c.model_adaptation, "    ");
+    std::vector<Field<ModelAdaptation>> f;
+    for (const Field<ModelAdaptation>& x : model_adaptation_fields())
+      if (f.size() < kModelAdaptationDumpedAlways ||
+          (*c.model_adaptation).*std::get<double ModelAdaptation::*>(x.ref) != x.def)
+        f.push_back(x);
+    write_fields(o, f, *c.model_adaptation, "    ");
   }
   return o.str();
 }

@@ -37,8 +37,9 @@ RunRecorder::RunRecorder(LearningStore& store, const Scenario& sc, const std::st
   dt_ = run->dt;
 }
 
-int restore_source(LearningStore& store, const std::string& run_id, int last, OnAbort on_abort) {
-  if (on_abort == OnAbort::Hold || last < 0) return last;
+int restore_source(LearningStore& store, const std::string& run_id, int last,
+                   const ControllerParams& c) {
+  if (c.on_abort == OnAbort::Hold || c.model_adaptation || last < 0) return last;
   int source = -1;
   for (const IterationRow& r : store.iterations(run_id))
     if (r.figures.iteration <= last && r.figures.abort_tick < 0 && r.figures.iteration > source)
@@ -47,7 +48,7 @@ int restore_source(LearningStore& store, const std::string& run_id, int last, On
 }
 
 int RunRecorder::resume_into(Simulator& sim) {
-  const int source = restore_source(store_, run_id_, last_, sim.scenario().controller.on_abort);
+  const int source = restore_source(store_, run_id_, last_, sim.scenario().controller);
   if (source >= 0) sim.set_previous(store_.load_learning(run_id_, source, dt_));
   return last_ + 1;
 }

@@ -106,6 +106,7 @@ class Controller {
   ErrorTrajectory er_;
   std::optional<ModelIdentifier> ident_;  // issue 9: controller.model_adaptation
   int reanchor_tick_ = -1;                // issue 9: e_r rebuilt at this tick (-1: never)
+  double reanchor_threshold_ = 0;         // ... if the estimates moved at least this much
   double er_t0_ = 0;                      // e_r's time origin (t_r after a re-anchoring)
   int k_ = -1;
   int next_tick_ = 0;

@@ -28,7 +28,9 @@
 // diverged estimate; no measured case comes near it).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "fjm/scenario.hpp"
@@ -53,6 +55,10 @@ class ModelIdentifier {
 
   double a_hat() const { return theta_[0]; }
   double b_hat() const { return theta_[1]; }
+  // max(|a - a(0)| / a0, |b - b(0)| / b0): how far the estimates moved since begin_iteration.
+  double moved() const {
+    return std::max(std::fabs(theta_[0] - start_[0]) / a0_, std::fabs(theta_[1] - start_[1]) / b0_);
+  }
   // The clamped values transform (10) uses.
   double a_used() const { return clamp(theta_[0], a0_); }
   double b_used() const { return clamp(theta_[1], b0_); }
@@ -69,7 +75,7 @@ class ModelIdentifier {
   double a0_ = 0, b0_ = 0, dt_ = 0, c_ = 0, lambda_ = 1;
   double p00_0_ = 0, p11_0_ = 0;
   int warmup_ = 0;
-  std::array<double, 2> theta_{};
+  std::array<double, 2> theta_{}, start_{};
   double P00_ = 0, P01_ = 0, P11_ = 0;
   // Filter states (f1, f2) of x1, d, sigma; H[x1] at i-1, i-2; H[d], H[sigma] at i-1.
   std::array<double, 2> fx_{}, fd_{}, fs_{};

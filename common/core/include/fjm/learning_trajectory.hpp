@@ -32,6 +32,15 @@ struct LearningTrajectory {
   double* theta_at(int i) { return theta.data() + std::size_t(i) * kRules; }
 };
 
+// controller.on_abort: last_completed with controller.model_adaptation (issue 9): after aborted
+// iteration `aborted`, `prev` (the last completed iteration's learning; has_prev false: none)
+// becomes what the next iteration learns from, and what is committed for the aborted one: the
+// last completed theta_hat, delta_hat (zeros if none) with the aborted trial's model state (its
+// identification data are valid; only the learning law's estimates are not), iteration =
+// aborted.iteration. The in-process and distributed controllers call it alike.
+void carry_model_after_abort(LearningTrajectory& prev, bool has_prev,
+                             const LearningTrajectory& aborted);
+
 // FNV-1a 64 over the bytes of theta then delta, then model if it is not empty (IEEE doubles,
 // host order; without model_adaptation the checksum is the one of before issue 9): the controller and the
 // learning memory both compute it on what they hold, so a commit confirms every bit was stored.

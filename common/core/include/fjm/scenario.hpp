@@ -140,6 +140,9 @@ struct ModelAdaptation {
   double accel_noise = 0.05;      // sigma [rad/s^2]: std of the filtered-acceleration residual
   double forgetting = 1.0;        // RLS forgetting factor per tick, in (0, 1]
   double reanchor_time = 0.0;     // [s]: e_r rebuilt from e(t_r) at t_r (0: never, the contract)
+  // > 0: the re-anchoring happens only if the estimates moved since the iteration began,
+  // max(|a(t_r) - a(0)| / a0, |b(t_r) - b(0)| / b0) > reanchor_threshold (0: always).
+  double reanchor_threshold = 0.0;
 };
 // --- end issue 9, model error ---
 

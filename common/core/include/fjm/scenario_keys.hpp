@@ -78,6 +78,10 @@ const std::vector<const char*>& measurement_velocity_choices();
 // --- end of measurement ------------------------------------------------------------------------
 // controller.model_adaptation block (issue 9, model error; fjm/identifier.hpp).
 const std::vector<Field<ModelAdaptation>>& model_adaptation_fields();
+// The block's first keys (filter_bandwidth .. reanchor_time) are always dumped; the later ones
+// only when they differ from their default, so that the canonical dump and the hash of a
+// scenario written before them stay byte for byte.
+inline constexpr std::size_t kModelAdaptationDumpedAlways = 5;
 // reference's keys before the terms sequence (offset).
 const std::vector<Field<ReferenceSpec>>& reference_fields();
 // the keys of one reference.terms[j].

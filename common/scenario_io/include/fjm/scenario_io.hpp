@@ -56,6 +56,8 @@
 //       accel_noise: number           optional, default 0.05 [rad/s^2]
 //       forgetting: number            optional, default 1 (in (0, 1])
 //       reanchor_time: number         optional, default 0 [s] (0: never; else < Ts)
+//       reanchor_threshold: number    optional, default 0 (>= 0; > 0: re-anchor only if the
+//                                     estimates moved by more than this relative amount)
 //
 // Every key is declared once (fjm/scenario_keys.hpp for the sections, each law's file for its
 // keys); the parser, validate() and the canonical dump below all walk those declarations.

@@ -23,8 +23,11 @@ class RunRefused : public std::runtime_error {
 
 // The iteration whose stored learning iteration last + 1 learns from: `last` (on_abort: hold, the
 // contract), or (last_completed) the last committed iteration up to `last` that did not abort;
-// -1: none (learn from zero). fjm-memory's resume and fjm-sim --db's resume both use it.
-int restore_source(LearningStore& store, const std::string& run_id, int last, OnAbort on_abort);
+// -1: none (learn from zero); with controller.model_adaptation always `last` (what is committed
+// for an aborted iteration is then what the next one learns from: carry_model_after_abort).
+// fjm-memory's resume and fjm-sim --db's resume both use it.
+int restore_source(LearningStore& store, const std::string& run_id, int last,
+                   const ControllerParams& c);
 
 class RunRecorder {
  public:
