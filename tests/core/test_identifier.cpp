@@ -265,19 +265,26 @@ TEST(ModelAdaptation, LastCompletedKeepsTheAbortedTrialsModel) {
   fjm::Scenario sc = scenario("last_completed", 2.0, 10.0);
   sc.controller.kc = 0.07;
   fjm::Simulator mixed(sc);
-  ASSERT_LT(mixed.run_iteration(0).abort_tick, 0);
+  const fjm::IterationFigures f0 = mixed.run_iteration(0);
+  ASSERT_LT(f0.abort_tick, 0);
   const fjm::LearningTrajectory completed = *mixed.previous();
-  sc.controller.kc = 0.0001;  // the next trial aborts within a few ticks
+  sc.controller.kc = 0.1 * f0.J;  // the next trial aborts
   fjm::Simulator abort_next(sc);
   abort_next.set_previous(completed);
+  fjm::Scenario sh = sc;
+  sh.controller.on_abort = fjm::OnAbort::Hold;
+  fjm::Simulator abort_hold(sh);
+  abort_hold.set_previous(completed);
   const fjm::IterationFigures fa = abort_next.run_iteration(1);
   ASSERT_GT(fa.abort_tick, 0);
-  ASSERT_LT(fa.abort_tick, 167);
+  ASSERT_EQ(abort_hold.run_iteration(1).abort_tick, fa.abort_tick);  // the same trial
   EXPECT_EQ(abort_next.previous()->theta, completed.theta);
   EXPECT_EQ(abort_next.previous()->delta, completed.delta);
+  EXPECT_NE(abort_hold.previous()->delta, completed.delta);
   EXPECT_EQ(abort_next.previous()->iteration, 1);
-  // Before tick W the identifier only runs its filters: the model is the carried one unchanged.
-  EXPECT_EQ(abort_next.previous()->model, completed.model);
+  // The model state is the aborted trial's (hold carries it with the held estimates).
+  EXPECT_EQ(abort_next.previous()->model, abort_hold.previous()->model);
+  EXPECT_NE(abort_next.previous()->model, completed.model);
 }
 
 // model_adaptation.reanchor_threshold: e_r is re-anchored at t_r only if the estimates moved by
