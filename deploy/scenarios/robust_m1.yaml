@@ -9,9 +9,9 @@
 # noise 1e-4 rad/s; M, K, I, L, J off by +-2.5, 5, 10, 20% one at a time and 50 random plants
 # within +-15%): on all 60 plants where the paper law with the exact model has no abort from k = 1
 # on, this file has none either and J(9) within 2x that law's (ratio 0.05 .. 1.08); iteration 0
-# does not abort on 57 of them (the exact-model law: 58). It also holds from k = 1 on 4 plants on
-# which even the exact-model law aborts in every iteration. The paper law with this nominal model
-# keeps the goal on 8. For the lowest J on an exact model (J(5) 7e-7 instead of 2e-3) see
+# does not abort on 57 of them (the exact-model law: 58). Of the 30 plants where the exact-model
+# law aborts after k = 0 it holds 3 from k = 1 on (and one from k = 5). The paper law with this
+# nominal model keeps the goal on 8. For the lowest J on an exact model (J(5) 7e-7 instead of 2e-3) see
 # lasting_m1.yaml.
 name: robust-m1
 plant:
