@@ -95,7 +95,7 @@ void Controller::record(int i) {
   learn_.delta[std::size_t(i)] = law_->delta();
 }
 
-TickOutput Controller::step(int i, const State& x) {
+TickOutput Controller::step(int i, const State& x, const double sin_x1) {
   if (done_) throw std::logic_error("Controller::step: iteration is over");
   if (i != next_tick_)
     throw std::logic_error("Controller::step: tick " + std::to_string(i) + ", expected " +
@@ -106,7 +106,6 @@ TickOutput Controller::step(int i, const State& x) {
   const ReferenceSample r = ref_steps_.at_tick(i);
   const double d13 = x[0] - x[2];
   double a = K_over_I_, b = MgL_over_I_;
-  const double sin_x1 = std::sin(x[0]);
   if (ident_) {  // issue 9: the identified model (tick i's measurement included)
     ident_->observe(i, x[0], d13, sin_x1);
     a = ident_->a_used();

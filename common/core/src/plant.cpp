@@ -12,15 +12,24 @@ PlantModel::PlantModel(const PlantParams& p)
       u_min_(p.u_min),
       u_max_(p.u_max) {}
 
-State PlantModel::derivative(const State& x, double u_sat) const {
+namespace {
+
+// x' with sin(x[0]) given.
+inline State derivative_sin(const State& x, double u_sat, double sin_x1, double K_over_I,
+                            double MgL_over_I, double K_over_J, double inv_J) {
   const double d13 = x[0] - x[2];
-  return {x[1], -K_over_I_ * d13 - MgL_over_I_ * std::sin(x[0]), x[3],
-          K_over_J_ * d13 + u_sat * inv_J_};
+  return {x[1], -K_over_I * d13 - MgL_over_I * sin_x1, x[3], K_over_J * d13 + u_sat * inv_J};
 }
 
-State PlantModel::rk4_step(const State& x, double u_sat, double dt) const {
+}  // namespace
+
+State PlantModel::derivative(const State& x, double u_sat) const {
+  return derivative_sin(x, u_sat, std::sin(x[0]), K_over_I_, MgL_over_I_, K_over_J_, inv_J_);
+}
+
+State PlantModel::rk4_step(const State& x, double u_sat, double dt, double sin_x1) const {
   const double h2 = 0.5 * dt;
-  const State k1 = derivative(x, u_sat);
+  const State k1 = derivative_sin(x, u_sat, sin_x1, K_over_I_, MgL_over_I_, K_over_J_, inv_J_);
   State xt;
   for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k1[j];
   const State k2 = derivative(xt, u_sat);

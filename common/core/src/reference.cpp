@@ -28,8 +28,11 @@ ReferenceSample Reference::at(double t) const {
 
 ReferenceStepper::ReferenceStepper(const Reference& ref, double dt)
     : offset_(ref.offset()), dt_(dt) {
-  for (const auto& tr : ref.terms())
-    terms_.push_back({tr.a, tr.w, tr.phase, std::cos(tr.w * dt), std::sin(tr.w * dt), 0.0, 0.0});
+  for (const auto& tr : ref.terms()) {
+    const double aw = tr.a * tr.w, aw2 = aw * tr.w, aw3 = aw2 * tr.w;
+    terms_.push_back(
+        {tr.a, tr.w, tr.phase, std::cos(tr.w * dt), std::sin(tr.w * dt), aw, aw2, aw3, 0.0, 0.0});
+  }
 }
 
 ReferenceSample ReferenceStepper::at_tick(int i) {
@@ -49,11 +52,10 @@ ReferenceSample ReferenceStepper::at_tick(int i) {
       tr.sn = sn;
       tr.cs = cs;
     }
-    const double aw = tr.a * tr.w, aw2 = aw * tr.w, aw3 = aw2 * tr.w;
     r.y += tr.a * tr.sn;
-    r.yd += aw * tr.cs;
-    r.ydd -= aw2 * tr.sn;
-    r.yddd -= aw3 * tr.cs;
+    r.yd += tr.aw * tr.cs;
+    r.ydd -= tr.aw2 * tr.sn;
+    r.yddd -= tr.aw3 * tr.cs;
   }
   return r;
 }

@@ -3,6 +3,7 @@
 // It sees only what it would receive over the wire: the tick index and the measured state x(t_i).
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -67,7 +68,10 @@ class Controller {
   // alive and unchanged until done().
   void begin_iteration(int k, const LearningTrajectory* prev);
   // Tick i with the measured state x(t_i). Ticks must come in order 0..n; throws otherwise.
-  TickOutput step(int tick, const State& x);
+  TickOutput step(int tick, const State& x) { return step(tick, x, std::sin(x[0])); }
+  // The same with sin_x1 = std::sin(x[0]) computed by the caller (the in-process simulator
+  // shares it with the plant's RK4 step: one sine less per tick, the same bits).
+  TickOutput step(int tick, const State& x, double sin_x1);
   // Simulation only (plant.measurement): the true state of the tick just stepped, `s` being
   // that step's sample. Updates figures().truth and nothing else: the control, the estimates and
   // every golden figure come from the measured state alone.

@@ -3,6 +3,8 @@
 // sit between them.
 #pragma once
 
+#include <cmath>
+
 #include "fjm/scenario.hpp"
 
 namespace fjm {
@@ -15,7 +17,12 @@ class PlantModel {
   // x' for a held (already saturated) torque.
   State derivative(const State& x, double u_sat) const;
   // One classic RK4 step over dt with sat(u) held (zero-order hold).
-  State rk4_step(const State& x, double u_sat, double dt) const;
+  State rk4_step(const State& x, double u_sat, double dt) const {
+    return rk4_step(x, u_sat, dt, std::sin(x[0]));
+  }
+  // The same with sin_x1 = std::sin(x[0]) computed by the caller (the in-process simulator
+  // shares the controller's: one sine less per tick, the same bits).
+  State rk4_step(const State& x, double u_sat, double dt, double sin_x1) const;
 
  private:
   double K_over_I_, MgL_over_I_, K_over_J_, inv_J_;
@@ -28,9 +35,11 @@ class PlantSimulator {
   void reset(const State& x0) { x_ = x0; }
   const State& state() const { return x_; }
   // Applies sat(u) for one tick; returns the applied (saturated) torque.
-  double step(double u) {
+  double step(double u) { return step(u, std::sin(x_[0])); }
+  // The same with sin_x1 = std::sin(state()[0]) computed by the caller.
+  double step(double u, double sin_x1) {
     const double us = model_.sat(u);
-    x_ = model_.rk4_step(x_, us, dt_);
+    x_ = model_.rk4_step(x_, us, dt_, sin_x1);
     return us;
   }
   const PlantModel& model() const { return model_; }

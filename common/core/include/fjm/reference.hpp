@@ -42,6 +42,7 @@ class ReferenceStepper {
  private:
   struct Term {
     double a, w, phase, cw, sw;  // cw, sw = cos(w dt), sin(w dt)
+    double aw, aw2, aw3;         // a w, a w^2, a w^3 (as Reference::at computes them)
     double sn, cs;               // sin, cos of the angle at the last tick
   };
   double offset_ = 0, dt_ = 0;

@@ -7,6 +7,8 @@
 // theta_leakage, learning_form, q_filter_tau.
 // It enforces |eps1| < kc: kc is required, a violation aborts the iteration by default.
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 #include "fjm/laws.hpp"
 
@@ -18,13 +20,13 @@ class LawM1 final : public ControlLaw {
   explicit LawM1(const ControllerParams& p) : ControlLaw(p), kc2_(*p.kc * *p.kc) {}
 
   double control(const TickSignals& sig) const override {
-    const double rho = 1.0 / (kc2_ - sig.eps1 * sig.eps1);
+    const double rho = barrier(sig);
     const double sr = sig.s * rho;
     return -p_.c1 * sig.s / rho - delta_ * sw(sr) - dot(theta_, sig.phi);
   }
 
   void advance(int i, const TickSignals& sig, double dt) override {
-    const double rho = 1.0 / (kc2_ - sig.eps1 * sig.eps1);
+    const double rho = barrier(sig);
     const double sr = sig.s * rho;
     advance_theta(i, p_.eta * sr, sig.phi, dt);
     const double drive =
@@ -33,7 +35,20 @@ class LawM1 final : public ControlLaw {
   }
 
  private:
+  // rho = 1/(kc^2 - eps1^2). The controller calls control() then advance() with the same
+  // signals: the second call reuses the first's division (same bits in, same bits out).
+  double barrier(const TickSignals& sig) const {
+    if (!same_bits(sig.eps1, rho_eps1_)) {
+      rho_eps1_ = sig.eps1;
+      rho_ = 1.0 / (kc2_ - sig.eps1 * sig.eps1);
+    }
+    return rho_;
+  }
+  static bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
   double kc2_;
+  mutable double rho_eps1_ = std::numeric_limits<double>::quiet_NaN(),
+                 rho_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace
