@@ -4,6 +4,8 @@
 // of fjm-controller).
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdint>
+#include <cstdlib>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -11,6 +13,11 @@
 #include <set>
 #include <string>
 #include <vector>
+
+#if defined(__linux__) && defined(__GLIBC__)
+#include <malloc.h>
+#include <sys/mman.h>
+#endif
 
 #include "fjm/cli.hpp"
 #include "fjm/report.hpp"
@@ -39,6 +46,46 @@ fjm::LearningStore open_store(const std::string& path) {
   }
 }
 
+// Page faults (issue 12): the two learning trajectories (this iteration's and the previous one,
+// (n + 1) x (kRules + 1) doubles each: 5.8 MB for the paper scenario) are first written during
+// the run, with 4 KiB pages ~1 500 page faults (~3 ms of a 30 ms run). They are taken from the
+// heap instead of fresh mappings, and the heap they use is advised to transparent huge pages
+// (the kernel's madvise mode): a handful of faults. Only the speed changes, never a result.
+void* heap_pad = nullptr;  // reserve_learning_heap's alignment block (a global: never elided)
+
+void reserve_learning_heap(const fjm::Scenario& sc) {
+#if defined(__linux__) && defined(__GLIBC__)
+  constexpr std::size_t kHuge = std::size_t(2) << 20;
+  const std::size_t per = (std::size_t(sc.timing.ticks()) + 1) * (fjm::kRules + 1) * sizeof(double);
+  const std::size_t bytes = 2 * per + 2 * kHuge;  // both buffers, the alignment, some slack
+  // glibc's largest mmap threshold is 32 MiB: longer scenarios keep the default.
+  constexpr std::size_t kMaxThreshold = std::size_t(32) << 20;
+  if (per < kHuge || bytes + kHuge > kMaxThreshold) return;
+  mallopt(M_MMAP_THRESHOLD, int(bytes + kHuge));  // blocks this large come from the heap
+  mallopt(M_TRIM_THRESHOLD, int(2 * bytes));       // and stay there when freed
+  // The huge page at the heap's top also holds what was allocated so far (4 KiB pages already):
+  // a block up to the next 2 MiB boundary, kept (untouched beyond its header), makes the buffers
+  // start on a fresh huge page.
+  void* p = std::malloc(bytes);  // from the top of the heap
+  if (!p) return;
+  const auto p0 = reinterpret_cast<std::uintptr_t>(p);
+  std::free(p);
+  const std::size_t gap = ((p0 + kHuge - 1) & ~(kHuge - 1)) - p0;
+  if (gap > 64) heap_pad = std::malloc(gap - 32);  // where p was: p now starts near the boundary
+  p = std::malloc(bytes);
+  if (!p) return;
+  const auto a = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const auto b = reinterpret_cast<std::uintptr_t>(p) & ~(kHuge - 1);
+  const auto e = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  // The boundary at or below p when the pad worked, else the one above.
+  const auto from = b + kHuge - reinterpret_cast<std::uintptr_t>(p) > kHuge - 4096 ? b : a;
+  if (e > from) madvise(reinterpret_cast<void*>(from), e - from, MADV_HUGEPAGE);  // may fail
+  std::free(p);  // back to the top of the heap, where the learning buffers are taken from
+#else
+  (void)sc;
+#endif
+}
+
 int run(const Options& o) {
   fjm::Scenario sc;
   try {
@@ -58,6 +105,7 @@ int run(const Options& o) {
                  sc.plant.measurement ? ",x1_true" : "");
   }
 
+  reserve_learning_heap(sc);
   fjm::Simulator sim(sc);
   std::optional<fjm::LearningStore> store;
   std::optional<fjm::RunRecorder> rec;
