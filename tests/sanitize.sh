@@ -16,6 +16,8 @@
 #        ctest arguments, e.g. -L "core|scenario|protocol|nodes|memory" -LE dds),
 #        FJM_SAN_OPT (optimisation flags; --ci: "-O1 -g1", else RelWithDebInfo's -O2 -g)
 #
+# fjm-sim links its C++ runtime shared here (FJM_SIM_STATIC_DEPS=OFF): a static libstdc++'s own
+# operator new would hide the allocations from ASan.
 # Every library and test is built with -fsanitize=address,undefined -fno-sanitize-recover=undefined
 # (RelWithDebInfo, no -ffast-math, no -march=native: the numbers are those of the Release build,
 # so the golden and bit-identity tests keep their meaning). A sanitizer report makes the test
@@ -51,6 +53,7 @@ fi
 t0=$(date +%s)
 CC=${FJM_SAN_CC:-gcc} CXX=${FJM_SAN_CXX:-g++} cmake -S "$top" -B "$build" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFJM_BUILD_BENCH=OFF -DFJM_BUILD_SERVICES=$services \
+  -DFJM_SIM_STATIC_DEPS=OFF \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" "${opt[@]}" "${launcher[@]}" >/dev/null
