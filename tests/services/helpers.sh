@@ -4,13 +4,12 @@
 fail() { echo "FAIL: $*" >&2; exit 1; }
 note() { echo "[$(date +%T.%N | cut -c1-12)] $*"; }
 
-# wait_log FILE PATTERN [SECONDS]: waits until the file contains the pattern (polls every 10 ms,
-# bounded by wall time: under load a poll takes much longer than 10 ms).
+# wait_log FILE PATTERN [SECONDS]: waits until the file contains the pattern (polls every 10 ms).
 wait_log() {
-  local f=$1 pat=$2 secs=${3:-30} end
-  end=$(($(date +%s) + secs))
+  local f=$1 pat=$2 secs=${3:-30} i=0
   while ! grep -q -- "$pat" "$f" 2>/dev/null; do
-    [ "$(date +%s)" -le "$end" ] || fail "'$pat' did not appear in $(basename "$f") within ${secs}s"
+    i=$((i + 1))
+    [ $i -le $((secs * 100)) ] || fail "'$pat' did not appear in $(basename "$f") within ${secs}s"
     sleep 0.01
   done
 }
