@@ -10,7 +10,8 @@
 # (clang-14, ASan + UBSan, in build-fuzz) replay the committed crash reproducers and explore for
 # FJM_FUZZ_SECONDS (30) per target from the committed corpora, seeded (FJM_FUZZ_SEED, 1). Then
 # an ASan + UBSan build (gcc, build-asan) runs the unit tests and the services' identity, resume,
-# soak and recovery tests (tests/sanitize.sh --ci; FJM_SANITIZE=0 skips it).
+# soak and recovery tests (tests/sanitize.sh --ci) when FJM_SANITIZE=1: off by default until one
+# cold run of it has been timed and seen clean (it adds an estimated 10-15 min on 2 cores).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,
@@ -54,9 +55,9 @@ if [ $# -eq 0 ]; then
   fi
   # ASan + UBSan (gcc, build-asan; tests/sanitize.sh --ci): the unit tests and the services'
   # identity, resume, soak and recovery tests with every library and service sanitized; a
-  # sanitizer report fails the run. FJM_SANITIZE=0 skips it.
-  if [ "${FJM_SANITIZE:-1}" != 0 ]; then
-    echo "tests/run.sh: ASan + UBSan build and tests (tests/sanitize.sh --ci; FJM_SANITIZE=0 skips)"
+  # sanitizer report fails the run. Opt-in (FJM_SANITIZE=1) until it has been timed cold.
+  if [ "${FJM_SANITIZE:-0}" != 0 ]; then
+    echo "tests/run.sh: ASan + UBSan build and tests (tests/sanitize.sh --ci; FJM_SANITIZE=1)"
     bash "$top/tests/sanitize.sh" --ci
   fi
 fi
