@@ -42,7 +42,9 @@ using TempDir = fjm::testing::TempDir;
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  // (memcmp of two empty vectors' null data() is undefined behaviour: UBSan, tests/sanitize.sh)
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
 fjm::RunInfo make_run(const std::string& id, int n = 1000, double dt = 0.001) {
