@@ -3,7 +3,10 @@
 //
 // ping writes ControlCommand(tick) on fjm/control_command; pong answers PlantState(tick) on
 // fjm/plant_state from its listener callback (as the plant should); ping times write -> answer.
-// Reliable, keep all, volatile: the QoS of the lockstep topics. Without --role the binary forks
+// --qos services (the default): each topic's QoS from the services' table (qos_for_topic: reliable,
+// keep last kLockstepDepth, volatile) and the commands' 1 s liveliness lease, as fjm-plant and
+// fjm-controller create them; --qos keep-all: reliable, keep all, volatile (the QoS this benchmark
+// used up to session 4). Without --role the binary forks
 // into both roles (before any DDS entity exists); with --role ping|pong run it twice with the
 // same --domain.
 //
@@ -34,6 +37,7 @@
 #include "fjm/transport/participant.hpp"
 #include "fjm/transport/pubsub_of.hpp"
 #include "fjm/transport/qos.hpp"
+#include "fjm/transport/qos_table.hpp"
 #include "fjm/transport/reader.hpp"
 #include "fjm/transport/writer.hpp"
 #ifdef FJM_HAVE_CYCLONEDDS
@@ -63,7 +67,17 @@ struct Options {
   std::string dds = "fastdds";       // ping's vendor
   std::string pong_dds;              // pong's vendor (empty: --dds)
   std::string cyclone_config;        // Cyclone configuration (empty: the loopback one)
+  std::string qos = "services";      // services | keep-all
 };
+
+// The QoS of one of the two topics: the services' (fjm-plant, fjm-controller) or keep all.
+ft::Qos topic_qos(const Options& o, const std::string& topic) {
+  if (o.qos == "keep-all") return ft::qos_keep_all_reliable();
+  if (o.qos == "keep-last-16") return ft::qos_keep_last_reliable(16);
+  ft::Qos q = ft::qos_for_topic(topic);
+  if (topic == fjm::TOPIC_CONTROL_COMMAND) q = q.with_liveliness(std::chrono::milliseconds(1000));
+  return q;
+}
 
 ft::ParticipantOptions participant_options(const Options& o, const char* role) {
   ft::ParticipantOptions p;
@@ -115,15 +129,14 @@ int run_pong(const Options& o) {
   using StateWriter = typename B::template Writer<fjm::PlantState>;
   using CommandReader = typename B::template Reader<fjm::ControlCommand>;
   typename B::Participant participant = B::make(o, "pong");
-  const ft::Qos qos = ft::qos_keep_all_reliable();
-  StateWriter states(participant, fjm::TOPIC_PLANT_STATE, qos);
+  StateWriter states(participant, fjm::TOPIC_PLANT_STATE, topic_qos(o, fjm::TOPIC_PLANT_STATE));
 
   std::mutex mutex;
   std::condition_variable cv;
   bool stop = false;
   fjm::PlantState state;
   state.run_id(kRunId);
-  CommandReader commands(participant, fjm::TOPIC_CONTROL_COMMAND, qos,
+  CommandReader commands(participant, fjm::TOPIC_CONTROL_COMMAND, topic_qos(o, fjm::TOPIC_CONTROL_COMMAND),
                          [&](const fjm::ControlCommand& c) {
                            if (c.tick() == kStopTick) {
                              std::lock_guard<std::mutex> lock(mutex);
@@ -157,7 +170,6 @@ PingResult run_ping(const Options& o) {
   using CommandWriter = typename B::template Writer<fjm::ControlCommand>;
   using StateReader = typename B::template Reader<fjm::PlantState>;
   typename B::Participant participant = B::make(o, "ping");
-  const ft::Qos qos = ft::qos_keep_all_reliable();
   const int total = o.warmup + o.n;
 
   std::mutex mutex;
@@ -170,7 +182,7 @@ PingResult run_ping(const Options& o) {
   std::atomic<int32_t> first_tick{0};  // first tick after the handshake (0: handshake)
   bool done = false;
 
-  CommandWriter commands(participant, fjm::TOPIC_CONTROL_COMMAND, qos);
+  CommandWriter commands(participant, fjm::TOPIC_CONTROL_COMMAND, topic_qos(o, fjm::TOPIC_CONTROL_COMMAND));
   fjm::ControlCommand command;
   command.run_id(kRunId);
   command.iteration(1);
@@ -182,7 +194,7 @@ PingResult run_ping(const Options& o) {
     return commands.write(command);
   };
 
-  StateReader states(participant, fjm::TOPIC_PLANT_STATE, qos, [&](const fjm::PlantState& s) {
+  StateReader states(participant, fjm::TOPIC_PLANT_STATE, topic_qos(o, fjm::TOPIC_PLANT_STATE), [&](const fjm::PlantState& s) {
     const auto now = Clock::now();
     const int32_t tick = s.tick();
     const int32_t first = first_tick.load();
@@ -287,10 +299,10 @@ void print_json(const Options& o, bool data_sharing, std::vector<double> v) {
   std::printf(
       "{\"bench\":\"%s_pingpong\",\"payload\":\"PlantState/ControlCommand\",\"n\":%zu,"
       "\"p50_us\":%.1f,\"p90_us\":%.1f,\"p99_us\":%.1f,\"mean_us\":%.1f,\"max_us\":%.1f,"
-      "\"transport\":\"%s\",\"data_sharing\":%s,\"ping_side\":\"%s\",\"domain\":%d}\n",
+      "\"transport\":\"%s\",\"data_sharing\":%s,\"ping_side\":\"%s\",\"qos\":\"%s\",\"domain\":%d}\n",
       bench.c_str(), v.size(), percentile(v, 0.50), percentile(v, 0.90), percentile(v, 0.99),
       sum / static_cast<double>(v.size()), v.back(), transport.c_str(),
-      data_sharing ? "true" : "false", o.ping_callback ? "callback" : "thread", o.domain);
+      data_sharing ? "true" : "false", o.ping_callback ? "callback" : "thread", o.qos.c_str(), o.domain);
   std::fflush(stdout);
 }
 
@@ -340,6 +352,10 @@ int main(int argc, char** argv) {
                "turn Fast DDS data-sharing on (off by default, as in the services)");
   app.add_flag("--ping-callback", o.ping_callback,
                "ping sends the next command from its listener callback (no thread wake-up)");
+  app.add_option("--qos", o.qos,
+                 "services: the services' QoS of the two topics (keep last, the commands' liveliness "
+                 "lease; default); keep-all: reliable keep all")
+      ->check(CLI::IsMember({"services", "keep-all", "keep-last-16"}));
   CLI11_PARSE(app, argc, argv);
 
   try {

@@ -3,8 +3,9 @@
 #   bash tests/bench/bench_services.sh [BUILD_DIR]
 # - lockstep tick, per DDS vendor (FJM_BENCH_VENDORS="fastdds cyclonedds"): wall time per tick of
 #   paper M1 iterations (30 001 ticks, dt = 0.2 ms), next to a raw ping-pong of the same vendor,
-#   payload and QoS (both ends answering from the listener), measured in the same run, and their
-#   ratio; and the raw ping-pong across vendors;
+#   payload and QoS (both ends answering from the listener), in FJM_BENCH_ROUNDS (3) interleaved
+#   rounds, and their ratio per round (the median of the rounds' ratios is the figure); and the
+#   raw ping-pong across vendors;
 # - commit time per iteration (the memory's SQLite transaction) against the iteration's wall time;
 # - resume load time (memory: DB read + publish; controller: request to restored trajectory);
 # - late-command rate of fjm-plant --realtime at 5 kHz (dt = 0.2 ms) and 1 kHz (dt = 1 ms).
@@ -40,37 +41,52 @@ export FJM_DDS=$dds
 # One memory at a time: the previous vendor's would answer this vendor's controller too.
 if [ -n "$mem_pid" ]; then kill "$mem_pid"; wait "$mem_pid" 2>/dev/null || true; fi
 rm -f "$T/b.db"
-# 1. raw ping-pong, same payload and QoS, both sides answering from the listener.
-"$bin/bench_pingpong/fjm-bench-pingpong" --profile "$FJM_QOS_PROFILE" --ping-callback --n 20000 \
-  --domain "$pp_domain" --dds "$dds" >"$T/pingpong.json"
-cat "$T/pingpong.json"
-
-# 2. lockstep iterations.
+rounds=${FJM_BENCH_ROUNDS:-3}
+# 1-2 in FJM_BENCH_ROUNDS (3) rounds, interleaved: the raw ping-pong (same payload, and the
+# services' QoS of the two topics: --qos services; both sides answering from the listener), then
+# the lockstep iterations on a run id of their own. Each round's ratio compares figures taken a
+# few seconds apart (the machine's speed drifts by tens of percent over minutes here).
 "$bin/memory/fjm-memory" --db "$T/b.db" >"$T/memory.log" 2>&1 & pids+=($!); mem_pid=$!
-"$bin/plant/fjm-plant" --scenario "$scen" --run-id bench >"$T/plant.log" 2>&1 & pids+=($!)
-"$bin/controller/fjm-controller" --scenario "$scen" --run-id bench --iterations "$iters" --json \
-  >"$T/ctl.jsonl" 2>"$T/controller.log"
-# 3. resume: one more iteration on the same run id.
-"$bin/controller/fjm-controller" --scenario "$scen" --run-id bench --iterations $((iters + 1)) \
+for round in $(seq 1 "$rounds"); do
+  "$bin/bench_pingpong/fjm-bench-pingpong" --profile "$FJM_QOS_PROFILE" --ping-callback --n 20000 \
+    --domain "$pp_domain" --dds "$dds" --qos services >"$T/pingpong-$round.json"
+  cat "$T/pingpong-$round.json"
+  "$bin/plant/fjm-plant" --scenario "$scen" --run-id "bench-$round" >"$T/plant.log" 2>&1 & pids+=($!)
+  "$bin/controller/fjm-controller" --scenario "$scen" --run-id "bench-$round" --iterations "$iters" --json \
+    >"$T/ctl.jsonl" 2>"$T/controller.log"
+  [ "$round" = "$rounds" ] && break
+  kill "${pids[-1]}"; wait "${pids[-1]}" 2>/dev/null || true
+done
+# 3. resume: one more iteration on the last round's run id.
+"$bin/controller/fjm-controller" --scenario "$scen" --run-id "bench-$rounds" --iterations $((iters + 1)) \
   >/dev/null 2>"$T/controller2.log"
 kill "${pids[-1]}"; wait "${pids[-1]}" 2>/dev/null || true
-python3 - "$T" "$iters" "$dds" <<'PY'
+python3 - "$T" "$iters" "$dds" "$rounds" <<'PY'
 import json, re, sqlite3, sys, statistics
-T, iters, dds = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-pp = json.load(open(f"{T}/pingpong.json"))
+T, iters, dds, rounds = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
 db = sqlite3.connect(f"{T}/b.db")
-rows = db.execute("SELECT iteration, wall_time_s, commit_time_s FROM iterations WHERE run_id='bench' ORDER BY iteration").fetchall()
-n = db.execute("SELECT n_ticks FROM runs WHERE run_id='bench'").fetchone()[0] + 1
-walls = [r[1] for r in rows]
-tick_us = [w / n * 1e6 for w in walls]
-best = min(tick_us)
-print(json.dumps({"bench": "lockstep_tick", "dds": dds, "ticks_per_iteration": n, "iterations": len(rows),
-                  "iteration_wall_s": walls, "us_per_tick": [round(x, 1) for x in tick_us],
+per_round, all_walls = [], []
+for k in range(1, rounds + 1):
+    pp = json.load(open(f"{T}/pingpong-{k}.json"))
+    run = f"bench-{k}"
+    rows = db.execute("SELECT iteration, wall_time_s, commit_time_s FROM iterations WHERE run_id=? ORDER BY iteration",
+                      (run,)).fetchall()
+    n = db.execute("SELECT n_ticks FROM runs WHERE run_id=?", (run,)).fetchone()[0] + 1
+    walls = [r[1] for r in rows[:iters]]
+    all_walls += walls
+    tick = statistics.median(walls) / n * 1e6
+    per_round.append({"pingpong_p50_us": pp["p50_us"], "pingpong_mean_us": pp["mean_us"],
+                      "iteration_wall_s": [round(w, 3) for w in walls], "us_per_tick_median": round(tick, 1),
+                      "ratio_tick_to_pingpong_p50": round(tick / pp["p50_us"], 3),
+                      "ratio_tick_to_pingpong_mean": round(tick / pp["mean_us"], 3)})
+tick_us = [w / n * 1e6 for w in all_walls]
+print(json.dumps({"bench": "lockstep_tick", "dds": dds, "ticks_per_iteration": n, "rounds": rounds,
+                  "iterations_per_round": iters, "per_round": per_round,
                   "us_per_tick_median": round(statistics.median(tick_us), 1),
-                  "iteration_wall_s_median": round(statistics.median(walls), 3),
-                  "pingpong_p50_us": pp["p50_us"], "pingpong_mean_us": pp["mean_us"],
-                  "ratio_median_tick_to_pingpong_mean": round(statistics.median(tick_us) / pp["mean_us"], 3),
-                  "ratio_median_tick_to_pingpong_p50": round(statistics.median(tick_us) / pp["p50_us"], 3)}))
+                  "iteration_wall_s_median": round(statistics.median(all_walls), 3),
+                  "iteration_wall_s_best": round(min(all_walls), 3),
+                  "ratio_median_tick_to_pingpong_p50": round(statistics.median(r["ratio_tick_to_pingpong_p50"] for r in per_round), 3),
+                  "ratio_median_tick_to_pingpong_mean": round(statistics.median(r["ratio_tick_to_pingpong_mean"] for r in per_round), 3)}))
 print(json.dumps({"bench": "commit", "dds": dds, "commit_ms": [round(r[2] * 1e3, 1) for r in rows],
                   "commit_share_of_iteration": [round(r[2] / r[1], 4) for r in rows]}))
 mem = open(f"{T}/memory.log").read()
