@@ -16,9 +16,9 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,
 # fastdds-tools (fast-discovery-server): the netns test; clang-14, libclang-rt-14-dev (libFuzzer,
-# sanitizer runtimes): the fuzz targets.
+# sanitizer runtimes): the fuzz targets; iceoryx (iox-roudi): services.shared_memory.
 bash "$top/deploy/install-deps.sh" podman buildah runc debootstrap docker-compose iproute2 nftables fastdds-tools \
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev iceoryx
 bash "$top/deploy/build.sh"
 build=${FJM_BUILD_DIR:-$top/build}
 cd "$build"

@@ -47,6 +47,10 @@ if(TARGET fjm_transport_cyclone)
                        ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_all.yaml FJM_DDS=cyclonedds)
   fjm_service_test_env(resume_after_kill_cyclone resume_after_kill "" FJM_DDS=cyclonedds
                        FJM_TEST_KILL_DELAY=0.02)
+  # Shared memory (deploy/cyclonedds_shm.xml, iceoryx's RouDi in a namespace of the test's own):
+  # the resume after SIGKILL with the per-tick pair over iceoryx; skipped (77) without root.
+  fjm_service_test_env(shared_memory shared_memory "")
+  set_tests_properties(services.shared_memory PROPERTIES SKIP_RETURN_CODE 77)
   fjm_service_test_env(mixed_vendor mixed_vendor "")
   fjm_service_test_env(dds_flag dds_flag "")
 endif()

@@ -639,6 +639,30 @@ TEST(TransportQos, EveryTopicAppliedAlikeByBothVendors) {
 }
 
 #ifdef FJM_HAVE_CYCLONEDDS
+// ---- shared memory: which configurations enable it (fjm::cyclone::shared_memory_enabled) ----
+
+TEST(CycloneSharedMemory, EnabledOnlyByAConfigurationThatSetsItTrueLast) {
+  const std::string on = "<CycloneDDS><Domain><SharedMemory><Enable>true</Enable></SharedMemory></Domain></CycloneDDS>";
+  const std::string off = "<CycloneDDS><Domain><SharedMemory><Enable>false</Enable></SharedMemory></Domain></CycloneDDS>";
+  EXPECT_FALSE(fjm::cyclone::shared_memory_enabled(""));
+  EXPECT_FALSE(fjm::cyclone::shared_memory_enabled(fjm::cyclone::kFixedConfig));
+  EXPECT_TRUE(fjm::cyclone::shared_memory_enabled(on));
+  EXPECT_TRUE(fjm::cyclone::shared_memory_enabled(std::string(fjm::cyclone::kFixedConfig) + "," + on));
+  EXPECT_FALSE(fjm::cyclone::shared_memory_enabled(on + "," + off));  // the later fragment wins
+  EXPECT_TRUE(fjm::cyclone::shared_memory_enabled(off + "," + on));
+  EXPECT_TRUE(fjm::cyclone::shared_memory_enabled(
+      "<CycloneDDS><Domain><SharedMemory>\n  <Enable> TRUE </Enable>\n</SharedMemory></Domain></CycloneDDS>"));
+  // An Enable elsewhere (not under SharedMemory) does not count.
+  EXPECT_FALSE(fjm::cyclone::shared_memory_enabled("<CycloneDDS><Domain><Security><Enable>true</Enable></Security></Domain></CycloneDDS>"));
+  EXPECT_FALSE(fjm::cyclone::shared_memory_enabled(
+      "<CycloneDDS><Domain><SharedMemory><LogLevel>info</LogLevel></SharedMemory><Security><Enable>true</Enable></Security></Domain></CycloneDDS>"));
+  // The shipped files: loopback (default) off, shm on; a file that cannot be read counts as off.
+  const std::string dir = std::string(FJM_CYCLONE_CONFIG).substr(0, std::string(FJM_CYCLONE_CONFIG).rfind('/'));
+  EXPECT_FALSE(fjm::cyclone::shared_memory_enabled("file://" FJM_CYCLONE_CONFIG));
+  EXPECT_TRUE(fjm::cyclone::shared_memory_enabled("file://" + dir + "/cyclonedds_shm.xml"));
+  EXPECT_FALSE(fjm::cyclone::shared_memory_enabled("file:///nonexistent/fjm.xml"));
+}
+
 // ---- the converters fastddsgen C++ <-> idlc C ----
 
 namespace {

@@ -14,6 +14,22 @@ namespace {
 
 constexpr int kBatch = 16;
 
+// Shared memory (a configuration with SharedMemory/Enable, e.g. deploy/cyclonedds_shm.xml, with
+// iceoryx's RouDi running) carries the per-tick pair only: in lockstep at most one sample of each
+// is unacknowledged. iceoryx's subscriber queue (256 samples) drops the oldest samples of a longer
+// burst whatever the reliability (over it the memory lost the first rows of a re-sent trace), and
+// a shared-memory reader took nothing of a local writer that was off shared memory. Cyclone puts
+// an endpoint on shared memory only with an infinite deadline, so with shared memory on, every
+// writer and reader of the other topics gets a finite one (a year: never missed). The two sides
+// then match each other; a Fast DDS writer (infinite) does not match such a reader, so a cell with
+// shared memory runs every service on Cyclone (a reader elsewhere, requesting infinite, matches).
+constexpr dds_duration_t kOffSharedMemoryDeadline = DDS_SECS(365LL * 24 * 3600);
+void keep_off_shared_memory(const detail::ParticipantCore& core, const std::string& topic,
+                            dds_qos_t* q) {
+  if (!core.shared_memory || topic == "fjm/plant_state" || topic == "fjm/control_command") return;
+  dds_qset_deadline(q, kOffSharedMemoryDeadline);
+}
+
 // Cyclone's loans of up to kBatch samples, returned on scope exit.
 struct Loan {
   dds_entity_t reader;
@@ -95,7 +111,9 @@ WriterBase::WriterBase(Participant& p, const std::string& topic_name, const Type
   dds_listener_t* l = dds_create_listener(this);
   dds_lset_publication_matched(l, &WriterBase::on_publication_matched);
   dds_lset_offered_incompatible_qos(l, &WriterBase::on_offered_incompatible_qos);
-  writer_ = dds_create_writer(core_->participant, topic, to_writer_qos(qos).get(), l);
+  QosPtr wq = to_writer_qos(qos);
+  keep_off_shared_memory(*core_, topic_name, wq.get());
+  writer_ = dds_create_writer(core_->participant, topic, wq.get(), l);
   dds_delete_listener(l);
   if (writer_ < 0)
     throw TransportError("Cyclone DDS could not create a writer on '" + topic_name +
@@ -142,7 +160,9 @@ ReaderBase::ReaderBase(Participant& p, const std::string& topic_name, const Type
   dds_lset_requested_incompatible_qos(l, &ReaderBase::on_requested_incompatible_qos);
   dds_lset_sample_lost(l, &ReaderBase::on_sample_lost);
   dds_lset_sample_rejected(l, &ReaderBase::on_sample_rejected);
-  reader_ = dds_create_reader(core_->participant, topic, to_reader_qos(qos).get(), l);
+  QosPtr rq = to_reader_qos(qos);
+  keep_off_shared_memory(*core_, topic_name, rq.get());
+  reader_ = dds_create_reader(core_->participant, topic, rq.get(), l);
   dds_delete_listener(l);
   if (reader_ < 0)
     throw TransportError("Cyclone DDS could not create a reader on '" + topic_name +

@@ -1,8 +1,14 @@
 #include "fjm/cyclone/participant.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
+#include <regex>
+#include <sstream>
 
 #include "participant_core.hpp"
 
@@ -69,6 +75,28 @@ std::string effective_config(const std::string& config) {
   return c;
 }
 
+bool shared_memory_enabled(const std::string& config) {
+  // The fragments of a configuration list (comma-separated: file:// URIs or XML text); a later
+  // fragment overrides an earlier one, so the last one that sets SharedMemory/Enable decides.
+  static const std::regex enable(R"(<SharedMemory>(?:(?!</SharedMemory>)[\s\S])*?<Enable>\s*(true|false)\s*</Enable>)",
+                                 std::regex::icase);
+  bool on = false;
+  std::stringstream list(config);
+  std::string part;
+  while (std::getline(list, part, ',')) {
+    std::string text = part;
+    if (part.rfind("file://", 0) == 0) {
+      std::ifstream f(part.substr(7));
+      if (!f) continue;  // Cyclone itself reports a file it cannot read
+      text.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }
+    std::smatch m;
+    for (auto it = text.cbegin(); std::regex_search(it, text.cend(), m, enable); it = m.suffix().first)
+      on = m[1].str().size() == 4;  // "true" (any case)
+  }
+  return on;
+}
+
 namespace detail {
 ParticipantCore::~ParticipantCore() {
   if (participant > 0) dds_delete(participant);  // its topics, readers and writers with it
@@ -96,6 +124,10 @@ Participant::Participant(const ParticipantOptions& o) {
   auto core = std::make_shared<CoreWithDomain>();
   core->domain_id = o.domain_id;
   core->config = config;
+  core->shared_memory = shared_memory_enabled(config);
+  if (core->shared_memory)
+    spdlog::info("Cyclone DDS shared memory (iceoryx) on: fjm/plant_state and fjm/control_command "
+                 "use it, the other topics the network");
   dds_qos_t* qos = nullptr;
   if (!o.name.empty()) {
     qos = dds_create_qos();

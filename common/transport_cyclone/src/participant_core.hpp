@@ -13,6 +13,8 @@ namespace fjm::cyclone::detail {
 struct ParticipantCore {
   int domain_id = 0;
   dds_entity_t participant = 0;
+  // The configuration enables shared memory (iceoryx): see keep_off_shared_memory (endpoints.cpp).
+  bool shared_memory = false;
   std::mutex mutex;
   std::map<std::string, std::pair<dds_entity_t, const dds_topic_descriptor_t*>> topics;
 

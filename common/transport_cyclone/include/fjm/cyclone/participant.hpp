@@ -36,6 +36,11 @@ inline constexpr const char* kFixedConfig =
 // kFixedConfig, then `config` (or $CYCLONEDDS_URI when it is empty), comma separated.
 std::string effective_config(const std::string& config);
 
+// Whether a configuration list (as effective_config returns: comma-separated file:// URIs and XML
+// fragments) enables Cyclone's shared memory (SharedMemory/Enable true in the last fragment that
+// sets it). With it, only the per-tick pair goes over shared memory (endpoints.cpp).
+bool shared_memory_enabled(const std::string& config);
+
 namespace detail {
 struct ParticipantCore;
 }
