@@ -27,6 +27,15 @@ iters=${FJM_BENCH_ITERATIONS:-3}
 # the raw ping-pong of that vendor, then the lockstep iterations on it, in the same run. The
 # memory of the last vendor (Fast DDS by default) stays up for 4.
 vendors=${FJM_BENCH_VENDORS:-cyclonedds fastdds}
+# "cyclonedds+shm" in FJM_BENCH_VENDORS: Cyclone with deploy/cyclonedds_shm.xml (the per-tick pair
+# over iceoryx shared memory); needs iox-roudi (Debian package iceoryx): a RouDi already running
+# is used, else one is started for the benchmark and stopped at its end (RouDi is one per host).
+roudi=""
+if [[ " $vendors " == *" cyclonedds+shm "* ]] && ! pgrep -x iox-roudi >/dev/null; then
+  iox-roudi >"$T/roudi.log" 2>&1 & roudi=$!
+  for _ in $(seq 100); do grep -q "RouDi is ready" "$T/roudi.log" && break; sleep 0.05; done
+  pids+=($roudi)
+fi
 # Cross-vendor raw ping-pong (ping on one vendor, pong on the other), when both are benchmarked.
 if [[ " $vendors " == *" fastdds "* && " $vendors " == *" cyclonedds "* ]]; then
   for pair in "fastdds cyclonedds" "cyclonedds fastdds"; do
@@ -36,8 +45,16 @@ if [[ " $vendors " == *" fastdds "* && " $vendors " == *" cyclonedds "* ]]; then
   done
 fi
 mem_pid=
-for dds in $vendors; do
+for vendor in $vendors; do
+dds=${vendor%+shm}
 export FJM_DDS=$dds
+pp_config=()
+if [ "$vendor" != "$dds" ]; then
+  export CYCLONEDDS_URI=file://$top/deploy/cyclonedds_shm.xml
+  pp_config=(--cyclone-config "$CYCLONEDDS_URI")
+else
+  unset CYCLONEDDS_URI
+fi
 # One memory at a time: the previous vendor's would answer this vendor's controller too.
 if [ -n "$mem_pid" ]; then kill "$mem_pid"; wait "$mem_pid" 2>/dev/null || true; fi
 rm -f "$T/b.db"
@@ -49,7 +66,7 @@ rounds=${FJM_BENCH_ROUNDS:-3}
 "$bin/memory/fjm-memory" --db "$T/b.db" >"$T/memory.log" 2>&1 & pids+=($!); mem_pid=$!
 for round in $(seq 1 "$rounds"); do
   "$bin/bench_pingpong/fjm-bench-pingpong" --profile "$FJM_QOS_PROFILE" --ping-callback --n 20000 \
-    --domain "$pp_domain" --dds "$dds" --qos services >"$T/pingpong-$round.json"
+    --domain "$pp_domain" --dds "$dds" --qos services "${pp_config[@]}" | grep '^{"bench"' >"$T/pingpong-$round.json"
   cat "$T/pingpong-$round.json"
   "$bin/plant/fjm-plant" --scenario "$scen" --run-id "bench-$round" >"$T/plant.log" 2>&1 & pids+=($!)
   "$bin/controller/fjm-controller" --scenario "$scen" --run-id "bench-$round" --iterations "$iters" --json \
@@ -61,7 +78,7 @@ done
 "$bin/controller/fjm-controller" --scenario "$scen" --run-id "bench-$rounds" --iterations $((iters + 1)) \
   >/dev/null 2>"$T/controller2.log"
 kill "${pids[-1]}"; wait "${pids[-1]}" 2>/dev/null || true
-python3 - "$T" "$iters" "$dds" "$rounds" <<'PY'
+python3 - "$T" "$iters" "$vendor" "$rounds" <<'PY'
 import json, re, sqlite3, sys, statistics
 T, iters, dds, rounds = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
 db = sqlite3.connect(f"{T}/b.db")
@@ -98,7 +115,7 @@ print(json.dumps({"bench": "resume", "dds": dds, "memory_log": [l for l in mem.s
                   "controller_start_to_restored_ms": float(c.group(2)) if c else None}))
 PY
 done
-unset FJM_DDS
+unset FJM_DDS CYCLONEDDS_URI
 
 # 4. realtime plant at 5 kHz and 1 kHz (one 6 s iteration each).
 sed 's/dt: 0.0002/dt: 0.001/' "$scen" >"$T/paper_1khz.yaml"
