@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
 # The test command: installs what it needs, builds, runs the whole suite with ctest.
-#   bash tests/run.sh                         # everything (about 20 min cold on 2 cores, builds included)
+#   bash tests/run.sh                         # everything (about 30 min cold on 2 cores, builds included)
 #   bash tests/run.sh -LE "container|netns"   # extra arguments go to ctest: here without the
 #                                             # podman image test and the network-namespace test
 #   bash tests/run.sh -L core                 # only the numerical core
 # A full run (no arguments, as in CI) then builds again without DDS (-DFJM_BUILD_SERVICES=OFF,
 # into ${FJM_CORE_BUILD_DIR:-build-core}) and runs that build's tests: fjm-sim, fjm-history and
-# the libraries under them must build and pass with no Fast DDS at all. Last, the libFuzzer targets
+# the libraries under them must build and pass with no Fast DDS at all. Then the libFuzzer targets
 # (clang-14, ASan + UBSan, in build-fuzz) replay the committed crash reproducers and explore for
-# FJM_FUZZ_SECONDS (30) per target from the committed corpora, seeded (FJM_FUZZ_SEED, 1). Then
+# FJM_FUZZ_SECONDS (30) per target from the committed corpora, seeded (FJM_FUZZ_SEED, 1). Last,
 # an ASan + UBSan build (gcc, build-asan) runs the unit tests and the services' identity, resume,
-# soak and recovery tests (tests/sanitize.sh --ci) when FJM_SANITIZE=1: off by default until one
-# cold run of it has been timed and seen clean (it adds an estimated 10-15 min on 2 cores).
+# soak and recovery tests (tests/sanitize.sh --ci): about 12 min cold on 2 cores (10 min build,
+# 2 min tests; measured quiet, session 5); FJM_SANITIZE=0 skips it.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,
@@ -55,9 +55,9 @@ if [ $# -eq 0 ]; then
   fi
   # ASan + UBSan (gcc, build-asan; tests/sanitize.sh --ci): the unit tests and the services'
   # identity, resume, soak and recovery tests with every library and service sanitized; a
-  # sanitizer report fails the run. Opt-in (FJM_SANITIZE=1) until it has been timed cold.
-  if [ "${FJM_SANITIZE:-0}" != 0 ]; then
-    echo "tests/run.sh: ASan + UBSan build and tests (tests/sanitize.sh --ci; FJM_SANITIZE=1)"
+  # sanitizer report fails the run. On by default (FJM_SANITIZE=0 skips it).
+  if [ "${FJM_SANITIZE:-1}" != 0 ]; then
+    echo "tests/run.sh: ASan + UBSan build and tests (tests/sanitize.sh --ci; FJM_SANITIZE=0 skips them)"
     bash "$top/tests/sanitize.sh" --ci
   fi
 fi
