@@ -13,6 +13,9 @@ if [ "${FJM_SHM_INNER:-}" != 1 ]; then
     echo "skipped: needs root (unshare --mount --net)"; exit 77
   fi
   command -v iox-roudi >/dev/null || { echo "skipped: no iox-roudi (apt-get install iceoryx)"; exit 77; }
+  # A container without CAP_SYS_ADMIN cannot make namespaces or mount: skipped too.
+  unshare --mount --net --propagation private sh -c 'mount -t tmpfs fjm-probe /mnt' 2>/dev/null \
+    || { echo "skipped: cannot create a mount + network namespace here"; exit 77; }
   exec unshare --mount --net --propagation private env FJM_SHM_INNER=1 bash "$0" "$@"
 fi
 mount -t tmpfs -o size=512m fjm-shm /dev/shm
