@@ -67,7 +67,7 @@ struct Options {
   std::string dds = "fastdds";       // ping's vendor
   std::string pong_dds;              // pong's vendor (empty: --dds)
   std::string cyclone_config;        // Cyclone configuration (empty: the loopback one)
-  std::string qos = "services";      // services | keep-all
+  std::string qos = "services";      // services | keep-all | keep-last-16
 };
 
 // The QoS of one of the two topics: the services' (fjm-plant, fjm-controller) or keep all.
@@ -354,7 +354,7 @@ int main(int argc, char** argv) {
                "ping sends the next command from its listener callback (no thread wake-up)");
   app.add_option("--qos", o.qos,
                  "services: the services' QoS of the two topics (keep last, the commands' liveliness "
-                 "lease; default); keep-all: reliable keep all")
+                 "lease; default); keep-all: reliable keep all; keep-last-16: reliable keep last 16")
       ->check(CLI::IsMember({"services", "keep-all", "keep-last-16"}));
   CLI11_PARSE(app, argc, argv);
 
