@@ -75,7 +75,7 @@ ft::Qos topic_qos(const Options& o, const std::string& topic) {
   if (o.qos == "keep-all") return ft::qos_keep_all_reliable();
   if (o.qos == "keep-last-16") return ft::qos_keep_last_reliable(16);
   ft::Qos q = ft::qos_for_topic(topic);
-  if (topic == fjm::TOPIC_CONTROL_COMMAND) q = q.with_liveliness(std::chrono::milliseconds(1000));
+  if (topic == fjm::TOPIC_CONTROL_COMMAND) q = q.with_liveliness(ft::kCommandLivelinessLease);
   return q;
 }
 

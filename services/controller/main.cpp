@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
     cfg.domain_id = part.domain_id();
     Out<fjm::TrialCommand> trial(part, fjm::TOPIC_TRIAL_COMMAND);
     Out<fjm::ControlCommand> cmd(
-        part, fjm::TOPIC_CONTROL_COMMAND, qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(milliseconds(1000)));
+        part, fjm::TOPIC_CONTROL_COMMAND, qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(fjm::transport::kCommandLivelinessLease));
     Out<fjm::TrackingError> track(part, fjm::TOPIC_TRACKING_ERROR);
     // The commit (summary + chunks) is written outside the node's mutex (fjm/backend.hpp).
     fjm::app::DeferredOutbox<fjm::IterationSummary> summary(part, fjm::TOPIC_ITERATION_SUMMARY);

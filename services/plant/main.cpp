@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
         drv.to<fjm::TrialCommand>(&PlantNode::on_trial));
     fjm::app::Inbox<fjm::ControlCommand> cmd(
         part, fjm::TOPIC_CONTROL_COMMAND,
-        qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(milliseconds(1000)),
+        qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(fjm::transport::kCommandLivelinessLease),
         drv.to<fjm::ControlCommand>(&PlantNode::on_command),
         {{}, [&](const fjm::app::LivelinessStatus& st) {
            // Only when no live command writer is left: a dead controller's writer that is

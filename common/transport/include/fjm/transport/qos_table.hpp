@@ -34,6 +34,9 @@ struct Qos {
 
 // History depth of fjm/plant_state and fjm/control_command (keep last: see qos_table.cpp).
 inline constexpr int kLockstepDepth = 1000;
+// Liveliness lease of fjm/control_command as the plant and the controller create it (the plant
+// aborts a trial when no live command writer is left).
+inline constexpr std::chrono::milliseconds kCommandLivelinessLease{1000};
 // Resource limits of the keep-all endpoints (qos.cpp says why): a writer has room for 200 000
 // samples, a reliable reader for 5000.
 inline constexpr int kKeepAllMaxSamples = 200000;
