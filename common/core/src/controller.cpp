@@ -96,7 +96,7 @@ void Controller::record(int i) {
   learn_.delta[std::size_t(i)] = law_->delta();
 }
 
-TickOutput Controller::step(int i, const State& x, const double sin_x1) {
+TickOutput Controller::step(int i, const State& x, const SinCos& sc) {
   if (done_) throw std::logic_error("Controller::step: iteration is over");
   if (i != next_tick_)
     throw std::logic_error("Controller::step: tick " + std::to_string(i) + ", expected " +
@@ -106,6 +106,7 @@ TickOutput Controller::step(int i, const State& x, const double sin_x1) {
   // 1. measure, transform (10), errors (12), desired error trajectory, eps (24), s (25), phi.
   const ReferenceSample r = ref_steps_.at_tick(i);
   const double d13 = x[0] - x[2];
+  const double sin_x1 = sc.sin;
   double a = K_over_I_, b = MgL_over_I_;
   if (ident_) {  // issue 9: the identified model (tick i's measurement included)
     ident_->observe(i, x[0], d13, sin_x1);
@@ -113,7 +114,7 @@ TickOutput Controller::step(int i, const State& x, const double sin_x1) {
     b = ident_->b_used();
   }
   const double z3 = -a * d13 - b * sin_x1;
-  const double z4 = -a * (x[1] - x[3]) - b * x[1] * std::cos(x[0]);
+  const double z4 = -a * (x[1] - x[3]) - b * x[1] * sc.cos;
   const std::array<double, 4> e{x[0] - r.y, x[1] - r.yd, z3 - r.ydd, z4 - r.yddd};
   if (i == 0) er_ = ErrorTrajectory(e, Ts_);
   if (i == reanchor_tick_ && (reanchor_threshold_ <= 0 || ident_->moved() >= reanchor_threshold_)) {

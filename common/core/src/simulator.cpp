@@ -15,20 +15,20 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
   State measured{};
   for (int i = 0; i <= n; ++i) {
     const State& x = plant_.state();  // the true state
-    // sin(x1) of the true state: the plant's first RK4 stage needs it, and so does the
+    // sin and cos of x1 of the true state: the plant's RK4 step needs them, and so does the
     // controller when it steps on the true state (computed once, the same bits).
-    const double sin_x1 = std::sin(x[0]);
+    const SinCos sc = sincos_of(x[0]);
     TickOutput out;
     if (measuring) {
       measured = sensor_.measure(k, i, x);
       out = ctrl_.step(i, measured);
       ctrl_.observe_truth(out.sample, x);
     } else {
-      out = ctrl_.step(i, x, sin_x1);
+      out = ctrl_.step(i, x, sc);
     }
     if (on_tick) on_tick(out.sample);
     if (out.abort || ctrl_.done()) break;  // an abort, or a non-finite number (invalid)
-    if (i < n) plant_.step(out.u, sin_x1);
+    if (i < n) plant_.step(out.u, sc.sin);
   }
   const IterationFigures& f = ctrl_.figures();
   last_in_prev_ = !(sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0);

@@ -14,6 +14,7 @@
 #include "fjm/identifier.hpp"
 #include "fjm/laws.hpp"
 #include "fjm/plant.hpp"
+#include "fjm/trig.hpp"
 #include "fjm/reference.hpp"
 #include "fjm/scenario.hpp"
 #include "fjm/tracking_sample.hpp"  // TrackingSample
@@ -68,10 +69,10 @@ class Controller {
   // alive and unchanged until done().
   void begin_iteration(int k, const LearningTrajectory* prev);
   // Tick i with the measured state x(t_i). Ticks must come in order 0..n; throws otherwise.
-  TickOutput step(int tick, const State& x) { return step(tick, x, std::sin(x[0])); }
-  // The same with sin_x1 = std::sin(x[0]) computed by the caller (the in-process simulator
-  // shares it with the plant's RK4 step: one sine less per tick, the same bits).
-  TickOutput step(int tick, const State& x, double sin_x1);
+  TickOutput step(int tick, const State& x) { return step(tick, x, sincos_of(x[0])); }
+  // The same with sc = sincos_of(x[0]) computed by the caller (the in-process simulator shares
+  // it with the plant's RK4 step: one sincos less per tick, the same bits).
+  TickOutput step(int tick, const State& x, const SinCos& sc);
   // Simulation only (plant.measurement): the true state of the tick just stepped, `s` being
   // that step's sample. Updates figures().truth and nothing else: the control, the estimates and
   // every golden figure come from the measured state alone.
