@@ -967,6 +967,51 @@ void expect_same_trace(const std::vector<TrackingError>& a, const std::vector<Tr
   }
 }
 
+// A restarted memory while a commit is awaited: the dead memory's reader stays matched until its
+// lease ends, the new one's matches beside it (1 -> 2), and everything goes to it once it has had
+// new_memory_settle to match this controller's writers, long before commit_timeout.
+TEST(ControllerNode, AMemoryMatchedWhileCommittingGetsEverythingAfterTheSettle) {
+  Committing r;
+  const auto trace = r.track.take();
+  r.node.on_timer(r.clock.advance(300ms));
+  EXPECT_EQ(r.summary.sent_.size(), 1u);
+  r.chunks.matched_ = 2;  // the new memory's chunk reader
+  r.node.on_timer(r.clock.advance(100ms));  // seen here
+  r.node.on_timer(r.clock.advance(499ms));
+  EXPECT_EQ(r.summary.sent_.size(), 1u);  // 499 ms after it was seen
+  EXPECT_EQ(r.node.phase(), Phase::Committing);
+  r.node.on_timer(r.clock.advance(1ms));
+  ASSERT_EQ(r.summary.sent_.size(), 2u);
+  EXPECT_EQ(r.chunks.sent_.size(), 2u);
+  expect_same_trace(r.track.take(), trace);  // the trace first, as after a timeout
+  EXPECT_EQ(r.node.phase(), Phase::Committing);
+  // The dead reader's lease ends (2 -> 1): not a new memory, nothing sent.
+  r.chunks.matched_ = 1;
+  for (int i = 0; i < 20; ++i) r.node.on_timer(r.clock.advance(100ms));
+  EXPECT_EQ(r.summary.sent_.size(), 2u);
+  r.confirm();
+}
+
+// The dead memory's lease ended before the new one came (1 -> 0 -> 1): the same, and the new
+// memory's other readers must be matched too, as for any resend.
+TEST(ControllerNode, AMemoryBackAfterTheLeaseGetsEverythingAfterTheSettle) {
+  Committing r;
+  r.chunks.matched_ = 0;
+  r.committed_link.matched_ = 0;
+  r.node.on_timer(r.clock.advance(3000ms));
+  EXPECT_EQ(r.node.phase(), Phase::Committing);
+  r.chunks.matched_ = 1;
+  r.node.on_timer(r.clock.advance(100ms));
+  r.node.on_timer(r.clock.advance(500ms));
+  EXPECT_EQ(r.node.phase(), Phase::Resending);  // its commit reader is not matched yet
+  EXPECT_EQ(r.summary.sent_.size(), 1u);
+  r.committed_link.matched_ = 1;
+  r.node.on_timer(r.clock.advance(20ms));
+  EXPECT_EQ(r.summary.sent_.size(), 2u);
+  EXPECT_EQ(r.chunks.sent_.size(), 2u);
+  r.confirm();
+}
+
 TEST(ControllerNode, ResendAfterAMemoryRestartPublishesTheTraceAgainBeforeTheCommit) {
   Committing r;
   const auto trace = r.track.take();

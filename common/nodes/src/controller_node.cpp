@@ -322,6 +322,8 @@ void ControllerNode::send_trace() {
 }
 
 void ControllerNode::send_commit() {
+  chunk_readers_ = io_.chunks.matched();
+  new_memory_at_.reset();
   io_.summary.publish(summary_);
   for (const auto& c : chunks_)
     if (!io_.chunks.publish(c)) spdlog::warn("learning chunk at tick {} not written", c.first_tick());
@@ -481,7 +483,18 @@ void ControllerNode::on_timer(TimePoint now) {
       phase_ = Phase::Committing;
       return;
     }
-    case Phase::Committing:
+    case Phase::Committing: {
+      const int readers = io_.chunks.matched();
+      if (readers > chunk_readers_ && !new_memory_at_) new_memory_at_ = now;
+      chunk_readers_ = readers;
+      if (new_memory_at_ && now - *new_memory_at_ >= cfg_.new_memory_settle) {
+        spdlog::warn("a learning memory matched {:.0f} ms after iteration {} was sent (memory "
+                     "readers matched: {}): sending it again",
+                     ms_between(commit_sent_, *new_memory_at_), k_, readers);
+        phase_ = Phase::Resending;
+        on_timer(now);
+        return;
+      }
       if (now - commit_sent_ >= cfg_.commit_timeout) {
         spdlog::warn("the memory has not committed iteration {} within {} ms (memory readers "
                      "matched: {}); sending it again when a memory is there",
@@ -490,6 +503,7 @@ void ControllerNode::on_timer(TimePoint now) {
         on_timer(now);
       }
       return;
+    }
     case Phase::Resending:
       // A memory restarted since: wait until one is there again, then send everything again.
       if (io_.chunks.matched() > 0 && io_.committed.matched() > 0 && io_.tracking.matched() > 0) {

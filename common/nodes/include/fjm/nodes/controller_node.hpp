@@ -31,7 +31,8 @@
 //                   on_state: has_pending_work() tells the owner to call on_timer at once);
 //                   LearningCommitted with the same checksum and n+1 samples: the figures go to
 //                   the results queue and iteration k+1 starts; !ok or another checksum or
-//                   sample count: exit 5; nothing within commit_timeout: everything is sent again
+//                   sample count: exit 5; nothing within commit_timeout, or a memory matched
+//                   since the send (new_memory_settle after it matched): everything is sent again
 //                   as soon as a memory is matched (again): the tracking-error trace of the
 //                   trial first (the rows it published, kept until the commit), then the summary
 //                   and the chunks
@@ -70,6 +71,11 @@ struct ControllerConfig {
   std::chrono::milliseconds memory_timeout{10000};
   std::chrono::milliseconds plant_timeout{2000};
   std::chrono::milliseconds commit_timeout{5000};
+  // While a commit is awaited: a memory reader of the chunks that was not matched when the
+  // iteration was sent (a restarted memory: the dead one stays matched until its lease ends)
+  // gets everything again this long after it matched (the new memory's readers need about one
+  // discovery announcement to match this controller's writers), not after commit_timeout.
+  std::chrono::milliseconds new_memory_settle{500};
   // The first repeat of an unanswered resume request comes after request_repeat_first, each
   // next one after twice the wait before, up to request_repeat. A restarted controller's first
   // request is often answered to nobody: the memory still sees the dead controller's reply
@@ -222,6 +228,8 @@ class ControllerNode {
   std::vector<LearningChunk> chunks_;
   std::uint64_t checksum_ = 0;
   TimePoint t_commit_{}, commit_sent_{};
+  int chunk_readers_ = 0;                   // io_.chunks.matched() at the last look
+  std::optional<TimePoint> new_memory_at_;  // when a chunk reader matched during Committing
 
   std::vector<IterationFigures> results_;
 };
