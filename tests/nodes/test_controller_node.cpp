@@ -632,6 +632,56 @@ TEST(ControllerNode, ProgressResetsThePlantTimeout) {
   EXPECT_EQ(r.node.restarts(), 0);
 }
 
+// A plant SIGKILLed and restarted mid-trial: the dead plant's state writer stays matched until
+// its lease ends, the new one matches beside it (1 -> 2) while no state comes: the trial is
+// restarted new_plant_settle after that, not after plant_timeout.
+TEST(ControllerNode, ARestartedPlantRestartsTheTrialAfterTheSettle) {
+  Rig r;
+  r.start_new_run();
+  const TrialCommand first = r.begin();
+  ASSERT_TRUE(r.tick(0));
+  ASSERT_TRUE(r.tick(1));
+  r.node.on_timer(r.clock.advance(100ms));
+  r.state_link.matched_ = 2;
+  r.node.on_timer(r.clock.advance(100ms));  // seen here
+  r.node.on_timer(r.clock.advance(299ms));
+  EXPECT_TRUE(r.trial.sent_.empty());
+  r.node.on_timer(r.clock.advance(1ms));
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
+  EXPECT_EQ(t[0].attempt(), first.attempt());
+  EXPECT_EQ(r.node.restarts(), 1);
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+  const TrialCommand again = r.begin();
+  EXPECT_EQ(again.iteration(), 0);
+  EXPECT_NE(again.attempt(), first.attempt());
+  r.run_trial();  // the iteration runs again from tick 0
+  r.node.on_timer(r.clock.now);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  ASSERT_EQ(r.node.take_results().size(), 1u);
+}
+
+// Another robot's plant starting on the domain while this trial's states come: nothing happens,
+// and a later pause of this plant waits out plant_timeout as before.
+TEST(ControllerNode, APlantMatchingWhileStatesComeRestartsNothing) {
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  ASSERT_TRUE(r.tick(0));
+  r.state_link.matched_ = 2;
+  r.node.on_timer(r.clock.advance(20ms));  // seen here
+  r.clock.advance(1ms);
+  ASSERT_TRUE(r.tick(1));
+  r.node.on_timer(r.clock.advance(1000ms));
+  r.node.on_timer(r.clock.advance(1000ms));
+  EXPECT_TRUE(r.trial.sent_.empty());
+  EXPECT_EQ(r.node.restarts(), 0);
+  r.node.on_timer(r.clock.advance(1ms));  // plant_timeout after the last state
+  EXPECT_EQ(r.trial.take().size(), 1u);
+  EXPECT_EQ(r.node.restarts(), 1);
+}
+
 // A state far outside the constraint band: |eps1| >= kc at that tick.
 TEST(ControllerNode, M1AbortSendsAbortAndCommitsTheAbortedTrial) {
   Rig r;
@@ -990,6 +1040,49 @@ TEST(ControllerNode, AMemoryMatchedWhileCommittingGetsEverythingAfterTheSettle) 
   for (int i = 0; i < 20; ++i) r.node.on_timer(r.clock.advance(100ms));
   EXPECT_EQ(r.summary.sent_.size(), 2u);
   r.confirm();
+}
+
+// The memory restarted during the trial: the new one missed the first trace rows (it waits for
+// a resend instead of committing), so the first send is followed by the whole resend, trace
+// first, new_memory_settle after the new memory matched.
+TEST(ControllerNode, AMemoryMatchedDuringTheTrialGetsTheTraceAgainAfterTheSettle) {
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(r.tick(i));
+  r.chunks.matched_ = 2;  // the dead memory and the new one
+  r.node.on_timer(r.clock.advance(20ms));  // seen here
+  for (int i = 20; i < r.n; ++i) ASSERT_TRUE(r.tick(i));
+  r.node.on_state(r.state(r.n), r.clock.now);
+  const auto trace = r.track.take();
+  r.node.on_timer(r.clock.advance(100ms));  // the first send
+  EXPECT_EQ(r.node.phase(), Phase::Committing);
+  ASSERT_EQ(r.summary.sent_.size(), 1u);
+  r.node.on_timer(r.clock.advance(399ms));  // 499 ms after the match
+  EXPECT_EQ(r.summary.sent_.size(), 1u);
+  EXPECT_TRUE(r.track.sent_.empty());
+  r.node.on_timer(r.clock.advance(1ms));
+  ASSERT_EQ(r.summary.sent_.size(), 2u);
+  expect_same_trace(r.track.take(), trace);
+  r.node.on_timer(r.clock.advance(1000ms));  // once per match
+  EXPECT_EQ(r.summary.sent_.size(), 2u);
+  r.chunks.sent_.resize(1);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  EXPECT_EQ(r.node.take_results().size(), 1u);
+}
+
+// A memory matched before the trial started had the whole trial: one send.
+TEST(ControllerNode, AMemoryMatchedBeforeTheTrialGetsOneSend) {
+  Rig r;
+  r.start_new_run();
+  r.chunks.matched_ = 2;
+  r.node.on_timer(r.clock.advance(20ms));
+  r.begin();
+  r.run_trial();
+  r.node.on_timer(r.clock.now);
+  for (int i = 0; i < 40; ++i) r.node.on_timer(r.clock.advance(100ms));
+  EXPECT_EQ(r.summary.sent_.size(), 1u);
+  EXPECT_EQ(r.node.phase(), Phase::Committing);
 }
 
 // The dead memory's lease ended before the new one came (1 -> 0 -> 1): the same, and the new

@@ -202,6 +202,10 @@ void ControllerNode::begin_trial(TimePoint now) {
   trace_.reserve(std::size_t(n_ / cfg_.trace_every + 2));  // no allocation in on_state
   phase_ = Phase::Trial;
   t_trial_ = last_progress_ = now;
+  state_writers_ = io_.state.matched();
+  new_plant_at_.reset();
+  chunk_readers_ = io_.chunks.matched();
+  memory_joined_at_.reset();
   send_trial(TRIAL_START, k_, attempt_);
 }
 
@@ -322,8 +326,6 @@ void ControllerNode::send_trace() {
 }
 
 void ControllerNode::send_commit() {
-  chunk_readers_ = io_.chunks.matched();
-  new_memory_at_.reset();
   io_.summary.publish(summary_);
   for (const auto& c : chunks_)
     if (!io_.chunks.publish(c)) spdlog::warn("learning chunk at tick {} not written", c.first_tick());
@@ -369,6 +371,9 @@ void ControllerNode::finish() {
 
 void ControllerNode::on_timer(TimePoint now) {
   pending_ = false;
+  // A chunk reader matched since the trial started: a (restarted) memory that missed trace rows.
+  if (const int readers = io_.chunks.matched(); readers > chunk_readers_) memory_joined_at_ = now;
+  chunk_readers_ = io_.chunks.matched();
   switch (phase_) {
     case Phase::Idle:
     case Phase::Finished:
@@ -429,7 +434,22 @@ void ControllerNode::on_timer(TimePoint now) {
       }
       waited_ = true;
       return;
-    case Phase::Trial:
+    case Phase::Trial: {
+      const int writers = io_.state.matched();
+      if (writers > state_writers_ && !new_plant_at_) new_plant_at_ = now;
+      state_writers_ = writers;
+      // States came after that match: this trial's plant is alive (the new writer is another's).
+      if (new_plant_at_ && last_progress_ > *new_plant_at_) new_plant_at_.reset();
+      if (new_plant_at_ && now - *new_plant_at_ >= cfg_.new_plant_settle &&
+          now - last_progress_ > cfg_.new_plant_stall) {
+        ++restarts_;
+        spdlog::warn("a plant matched during iteration {} and no plant state came for {:.0f} ms "
+                     "at tick {}: aborting the trial and starting iteration {} again",
+                     k_, ms_between(last_progress_, now), ctrl_.next_tick(), k_);
+        send_trial(TRIAL_ABORT, k_, attempt_);
+        begin_waiting_plant(k_, now);
+        return;
+      }
       if (now - last_progress_ > cfg_.plant_timeout) {
         ++restarts_;
         if (ctrl_.next_tick() == 0)  // not one state of this attempt: is there a plant of this run?
@@ -448,6 +468,7 @@ void ControllerNode::on_timer(TimePoint now) {
         begin_waiting_plant(k_, now);
       }
       return;
+    }
     case Phase::CommitPending: {
       t_commit_ = now;
       const IterationFigures& f = ctrl_.figures();
@@ -484,13 +505,10 @@ void ControllerNode::on_timer(TimePoint now) {
       return;
     }
     case Phase::Committing: {
-      const int readers = io_.chunks.matched();
-      if (readers > chunk_readers_ && !new_memory_at_) new_memory_at_ = now;
-      chunk_readers_ = readers;
-      if (new_memory_at_ && now - *new_memory_at_ >= cfg_.new_memory_settle) {
-        spdlog::warn("a learning memory matched {:.0f} ms after iteration {} was sent (memory "
-                     "readers matched: {}): sending it again",
-                     ms_between(commit_sent_, *new_memory_at_), k_, readers);
+      if (memory_joined_at_ && now - *memory_joined_at_ >= cfg_.new_memory_settle) {
+        spdlog::warn("a learning memory matched {:.0f} ms after iteration {}'s trial started "
+                     "(memory readers matched: {}): sending its trace and the iteration again",
+                     ms_between(t_trial_, *memory_joined_at_), k_, io_.chunks.matched());
         phase_ = Phase::Resending;
         on_timer(now);
         return;
@@ -509,6 +527,7 @@ void ControllerNode::on_timer(TimePoint now) {
       if (io_.chunks.matched() > 0 && io_.committed.matched() > 0 && io_.tracking.matched() > 0) {
         send_trace();  // before the summary and the chunks: the memory commits on those
         send_commit();
+        memory_joined_at_.reset();
         commit_sent_ = now;
         phase_ = Phase::Committing;
       }

@@ -27,15 +27,17 @@
 //                   Plant states of other run ids are counted per run id, the first of each
 //                   logged at once; a plant timeout with no state of the attempt says that no
 //                   plant answers this run id and names the run ids the plants seen serve.
+//                   A plant state writer matched during a trial whose states stopped (a
+//                   restarted plant): the same restart new_plant_settle after it matched.
 //   commit k        the summary and the learning chunks, published from on_timer (never from
 //                   on_state: has_pending_work() tells the owner to call on_timer at once);
 //                   LearningCommitted with the same checksum and n+1 samples: the figures go to
 //                   the results queue and iteration k+1 starts; !ok or another checksum or
 //                   sample count: exit 5; nothing within commit_timeout, or a memory matched
-//                   since the send (new_memory_settle after it matched): everything is sent again
-//                   as soon as a memory is matched (again): the tracking-error trace of the
-//                   trial first (the rows it published, kept until the commit), then the summary
-//                   and the chunks
+//                   since the trial started (new_memory_settle after it matched): everything is
+//                   sent again as soon as a memory is matched (again): the tracking-error trace
+//                   of the trial first (the rows it published, kept until the commit), then the
+//                   summary and the chunks
 //   end             TrialCommand STOP, the final counters line, finished() with exit code 0
 //   interrupt(now)  ABORT of an active trial, exit 130
 //
@@ -70,11 +72,20 @@ struct ControllerConfig {
   int trace_every = 10;
   std::chrono::milliseconds memory_timeout{10000};
   std::chrono::milliseconds plant_timeout{2000};
+  // During a trial: a plant state writer that was not matched at its start (a restarted plant:
+  // the dead one stays matched until its lease ends), with no state since it matched and none for
+  // new_plant_stall, restarts the iteration new_plant_settle after it matched (the new plant's readers need about
+  // one discovery announcement to match this controller's writers), not after plant_timeout. The
+  // restarted trial gives the same numbers, so a plant of another robot starting while this one's
+  // states pause costs only the restart.
+  std::chrono::milliseconds new_plant_settle{300};
+  std::chrono::milliseconds new_plant_stall{200};
   std::chrono::milliseconds commit_timeout{5000};
-  // While a commit is awaited: a memory reader of the chunks that was not matched when the
-  // iteration was sent (a restarted memory: the dead one stays matched until its lease ends)
-  // gets everything again this long after it matched (the new memory's readers need about one
-  // discovery announcement to match this controller's writers), not after commit_timeout.
+  // While a commit is awaited: a memory reader of the chunks that was not matched when the trial
+  // started (a restarted memory, which missed trace rows and waits for a resend; the dead one
+  // stays matched until its lease ends) gets the trace and the iteration again this long after it
+  // matched (its readers need about one discovery announcement to match this controller's
+  // writers), not after commit_timeout.
   std::chrono::milliseconds new_memory_settle{500};
   // The first repeat of an unanswered resume request comes after request_repeat_first, each
   // next one after twice the wait before, up to request_repeat. A restarted controller's first
@@ -228,8 +239,10 @@ class ControllerNode {
   std::vector<LearningChunk> chunks_;
   std::uint64_t checksum_ = 0;
   TimePoint t_commit_{}, commit_sent_{};
-  int chunk_readers_ = 0;                   // io_.chunks.matched() at the last look
-  std::optional<TimePoint> new_memory_at_;  // when a chunk reader matched during Committing
+  int state_writers_ = 0;                   // io_.state.matched() at the last look in a trial
+  std::optional<TimePoint> new_plant_at_;   // when a plant state writer matched during a trial
+  int chunk_readers_ = 0;                     // io_.chunks.matched() at the last look
+  std::optional<TimePoint> memory_joined_at_;  // a chunk reader matched since the trial started
 
   std::vector<IterationFigures> results_;
 };
