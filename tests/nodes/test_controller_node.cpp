@@ -585,6 +585,29 @@ TEST(ControllerNode, FiltersAndCountsPlantStates) {
   ASSERT_TRUE(r.tick(1));  // the trial goes on
 }
 
+// The trial `first` (iteration 0) has just been aborted for a restart: one ABORT of its attempt.
+void expect_aborted_for_a_restart(Rig& r, const TrialCommand& first) {
+  auto t = r.trial.take();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
+  EXPECT_EQ(t[0].iteration(), 0);
+  EXPECT_EQ(t[0].attempt(), first.attempt());
+  EXPECT_EQ(r.node.restarts(), 1);
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+  EXPECT_TRUE(r.node.has_pending_work());
+}
+
+// ... then iteration 0 starts again with a new attempt, runs from tick 0 and is committed.
+void expect_rerun_and_commit(Rig& r, const TrialCommand& first) {
+  const TrialCommand again = r.begin();
+  EXPECT_EQ(again.iteration(), 0);
+  EXPECT_NE(again.attempt(), first.attempt());
+  r.run_trial();
+  r.node.on_timer(r.clock.now);
+  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
+  ASSERT_EQ(r.node.take_results().size(), 1u);
+}
+
 TEST(ControllerNode, PlantTimeoutAbortsAndRestartsTheIterationWithANewAttempt) {
   Rig r;
   r.start_new_run();
@@ -594,14 +617,7 @@ TEST(ControllerNode, PlantTimeoutAbortsAndRestartsTheIterationWithANewAttempt) {
   r.node.on_timer(r.clock.advance(2000ms));  // exactly the timeout: not yet
   EXPECT_TRUE(r.trial.sent_.empty());
   r.node.on_timer(r.clock.advance(1ms));
-  auto t = r.trial.take();
-  ASSERT_EQ(t.size(), 1u);
-  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
-  EXPECT_EQ(t[0].iteration(), 0);
-  EXPECT_EQ(t[0].attempt(), first.attempt());
-  EXPECT_EQ(r.node.restarts(), 1);
-  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
-  EXPECT_TRUE(r.node.has_pending_work());
+  expect_aborted_for_a_restart(r, first);
   // A late state of the aborted attempt is stale.
   PlantState late = r.state(2);
   r.node.on_state(late, r.clock.now);
@@ -647,19 +663,8 @@ TEST(ControllerNode, ARestartedPlantRestartsTheTrialAfterTheSettle) {
   r.node.on_timer(r.clock.advance(299ms));
   EXPECT_TRUE(r.trial.sent_.empty());
   r.node.on_timer(r.clock.advance(1ms));
-  auto t = r.trial.take();
-  ASSERT_EQ(t.size(), 1u);
-  EXPECT_EQ(t[0].command(), TRIAL_ABORT);
-  EXPECT_EQ(t[0].attempt(), first.attempt());
-  EXPECT_EQ(r.node.restarts(), 1);
-  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
-  const TrialCommand again = r.begin();
-  EXPECT_EQ(again.iteration(), 0);
-  EXPECT_NE(again.attempt(), first.attempt());
-  r.run_trial();  // the iteration runs again from tick 0
-  r.node.on_timer(r.clock.now);
-  r.node.on_committed(r.commit_of_sent(0), r.clock.now);
-  ASSERT_EQ(r.node.take_results().size(), 1u);
+  expect_aborted_for_a_restart(r, first);
+  expect_rerun_and_commit(r, first);
 }
 
 // Another robot's plant starting on the domain while this trial's states come: nothing happens,
