@@ -1,10 +1,10 @@
 find_package(GTest REQUIRED)
 # The tests that run on a fixed DDS domain take the next free id with fjm_test_domain(VAR), from
-# FJM_TEST_DOMAIN_BASE on (200, 201, ... in the order the tests are declared). Two checkouts can run
+# FJM_TEST_DOMAIN_BASE on (190, 191, ... in the order the tests are declared). Two checkouts can run
 # their suites at once on one host with different bases (e.g. -DFJM_TEST_DOMAIN_BASE=140); the
 # other DDS tests pick their domain from their pid (memory 20..59, monitor 60..99, transport
-# 100..199). Ids stop at 230 (Fast DDS allows 232; Cyclone 0.10 refuses a governance naming 231).
-set(FJM_TEST_DOMAIN_BASE 200 CACHE STRING "first DDS domain id of the fixed-domain tests")
+# 100..189). Ids stop at 230 (Fast DDS allows 232; Cyclone 0.10 refuses a governance naming 231).
+set(FJM_TEST_DOMAIN_BASE 190 CACHE STRING "first DDS domain id of the fixed-domain tests")
 set_property(GLOBAL PROPERTY FJM_NEXT_TEST_DOMAIN ${FJM_TEST_DOMAIN_BASE})
 function(fjm_test_domain var)
   get_property(d GLOBAL PROPERTY FJM_NEXT_TEST_DOMAIN)

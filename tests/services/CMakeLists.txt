@@ -1,8 +1,8 @@
 # Service tests: real processes over DDS on this host. Each test has its own domain id
 # (fjm_test_domain, tests/CMakeLists.txt).
 find_program(SQLITE3 sqlite3 REQUIRED)
-set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart scenario_mismatch foreign_run
-    run_id_mismatch implausible_state multi_robot)
+set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart fast_restart scenario_mismatch
+    foreign_run run_id_mismatch implausible_state multi_robot)
 # fjm_service_test(NAME SCRIPT [SCENARIO]): tests/services/SCRIPT.sh as services.NAME, on its own
 # domain; SCENARIO replaces the short scenario the script runs (FJM_TEST_SCENARIO, lib.sh).
 # fjm_service_test_env(NAME SCRIPT SCENARIO ENV...): the same with a scenario ("" for the
@@ -47,6 +47,7 @@ if(TARGET fjm_transport_cyclone)
                        ${CMAKE_CURRENT_SOURCE_DIR}/short_m1_T1_all.yaml FJM_DDS=cyclonedds)
   fjm_service_test_env(resume_after_kill_cyclone resume_after_kill "" FJM_DDS=cyclonedds
                        FJM_TEST_KILL_DELAY=0.02)
+  fjm_service_test_env(fast_restart_cyclone fast_restart "" FJM_DDS=cyclonedds)
   # Shared memory (deploy/cyclonedds_shm.xml, iceoryx's RouDi in a namespace of the test's own):
   # the resume after SIGKILL with the per-tick pair over iceoryx; skipped (77) without root.
   fjm_service_test_env(shared_memory shared_memory "")

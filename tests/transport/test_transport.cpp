@@ -42,7 +42,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-int test_domain() { return 100 + static_cast<int>(getpid() % 100); }
+int test_domain() { return 100 + static_cast<int>(getpid() % 90); }  // 100..189
 
 // Collects the samples a Reader's callback hands over.
 template <class T>
