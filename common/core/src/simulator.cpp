@@ -15,8 +15,8 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
   State measured{};
   for (int i = 0; i <= n; ++i) {
     const State& x = plant_.state();  // the true state
-    // sin and cos of x1 of the true state: the plant's RK4 step needs them, and so does the
-    // controller when it steps on the true state (computed once, the same bits).
+    // sin x1 of the true state for the plant's first RK4 stage, and sin and cos for the controller
+    // when it steps on the true state: one sincos, the bits of std::sin and std::cos.
     const SinCos sc = sincos_of(x[0]);
     TickOutput out;
     if (measuring) {

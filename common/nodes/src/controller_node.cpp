@@ -372,8 +372,9 @@ void ControllerNode::finish() {
 void ControllerNode::on_timer(TimePoint now) {
   pending_ = false;
   // A chunk reader matched since the trial started: a (restarted) memory that missed trace rows.
-  if (const int readers = io_.chunks.matched(); readers > chunk_readers_) memory_joined_at_ = now;
-  chunk_readers_ = io_.chunks.matched();
+  const int readers = io_.chunks.matched();
+  if (readers > chunk_readers_) memory_joined_at_ = now;
+  chunk_readers_ = readers;
   switch (phase_) {
     case Phase::Idle:
     case Phase::Finished:

@@ -14,10 +14,10 @@
 #include "fjm/identifier.hpp"
 #include "fjm/laws.hpp"
 #include "fjm/plant.hpp"
-#include "fjm/trig.hpp"
 #include "fjm/reference.hpp"
 #include "fjm/scenario.hpp"
 #include "fjm/tracking_sample.hpp"  // TrackingSample
+#include "fjm/trig.hpp"
 
 namespace fjm {
 

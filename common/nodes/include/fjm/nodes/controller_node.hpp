@@ -73,11 +73,11 @@ struct ControllerConfig {
   std::chrono::milliseconds memory_timeout{10000};
   std::chrono::milliseconds plant_timeout{2000};
   // During a trial: a plant state writer that was not matched at its start (a restarted plant:
-  // the dead one stays matched until its lease ends), with no state since it matched and none for
-  // new_plant_stall, restarts the iteration new_plant_settle after it matched (the new plant's readers need about
-  // one discovery announcement to match this controller's writers), not after plant_timeout. The
-  // restarted trial gives the same numbers, so a plant of another robot starting while this one's
-  // states pause costs only the restart.
+  // the dead one stays matched until its lease ends), with no state since it matched and none
+  // for new_plant_stall, restarts the iteration new_plant_settle after it matched (the new
+  // plant's readers need about one discovery announcement to match this controller's writers),
+  // not after plant_timeout. The restarted trial gives the same numbers, so a plant of another
+  // robot starting while this one's states pause costs only the restart.
   std::chrono::milliseconds new_plant_settle{300};
   std::chrono::milliseconds new_plant_stall{200};
   std::chrono::milliseconds commit_timeout{5000};
@@ -239,9 +239,9 @@ class ControllerNode {
   std::vector<LearningChunk> chunks_;
   std::uint64_t checksum_ = 0;
   TimePoint t_commit_{}, commit_sent_{};
-  int state_writers_ = 0;                   // io_.state.matched() at the last look in a trial
-  std::optional<TimePoint> new_plant_at_;   // when a plant state writer matched during a trial
-  int chunk_readers_ = 0;                     // io_.chunks.matched() at the last look
+  int state_writers_ = 0;                      // io_.state.matched() at the last look in a trial
+  std::optional<TimePoint> new_plant_at_;      // a plant state writer matched during the trial
+  int chunk_readers_ = 0;                      // io_.chunks.matched() at the last look
   std::optional<TimePoint> memory_joined_at_;  // a chunk reader matched since the trial started
 
   std::vector<IterationFigures> results_;
