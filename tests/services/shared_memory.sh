@@ -19,7 +19,19 @@ if [ "${FJM_SHM_INNER:-}" != 1 ]; then
   exec unshare --mount --net --propagation private env FJM_SHM_INNER=1 bash "$0" "$@"
 fi
 mount -t tmpfs -o size=512m fjm-shm /dev/shm
+# A fresh /tmp too (iceoryx's sockets have fixed names there). The source and build trees stay
+# visible when they live under /tmp (a clone in /tmp, as a CI may make): they are bound back
+# from the old /tmp, kept first at a mount point in the namespace's own /dev/shm.
+old_tmp=/dev/shm/fjm-old-tmp
+mkdir -p "$old_tmp"
+mount --bind /tmp "$old_tmp"
 mount -t tmpfs -o size=512m fjm-tmp /tmp
+for d in "$FJM_SRC" "$FJM_BIN"; do
+  d=$(realpath -m "$d")
+  case $d in
+    /tmp/*) mkdir -p "$d"; mount --bind "$old_tmp/${d#/tmp/}" "$d" ;;
+  esac
+done
 ip link set lo up
 iox-roudi >/tmp/roudi.log 2>&1 &
 roudi=$!
