@@ -9,7 +9,8 @@
 #        (test_core test_scenario test_protocol test_store test_nodes) and the services
 #        (fjm-sim fjm-memory fjm-plant fjm-controller fjm-history), then the unit tests
 #        (labels core, scenario, protocol, nodes, memory without dds) and the service tests
-#        services.lockstep_identity, services.resume_after_kill, soak.short, soak.controller_recovery
+#        services.lockstep_identity, services.resume_after_kill, services.fast_restart, soak.short,
+#        soak.controller_recovery
 #   env: FJM_SAN_BUILD_DIR (default build-asan), FJM_SAN_CC / FJM_SAN_CXX (default gcc / g++),
 #        FJM_JOBS (default 2), FJM_SAN_TARGETS (build only these targets, e.g. the unit tests
 #        "test_core test_scenario test_protocol test_store test_nodes"; then pass the matching
@@ -88,7 +89,7 @@ if [ $ci = 1 ]; then
   ctest --output-on-failure -j"$jobs" --timeout 1800 -L "core|scenario|protocol|nodes|memory" -LE dds
   rc=$?
   ctest --output-on-failure -j"$jobs" --timeout 1800 \
-    -R '^(services\.lockstep_identity|services\.resume_after_kill|soak\.short|soak\.controller_recovery)$'
+    -R '^(services\.lockstep_identity|services\.resume_after_kill|services\.fast_restart|soak\.short|soak\.controller_recovery)$'
   rc2=$?
   [ $rc = 0 ] && rc=$rc2
 elif [ $# -eq 0 ]; then
