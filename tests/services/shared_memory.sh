@@ -25,12 +25,19 @@ mount -t tmpfs -o size=512m fjm-shm /dev/shm
 old_tmp=/dev/shm/fjm-old-tmp
 mkdir -p "$old_tmp"
 mount --bind /tmp "$old_tmp"
+# Each tree at its real place and at the path the tests use, if that is a symlink (resolved while
+# the old /tmp is there: a symlinked path would point into the new, empty /tmp).
+src_real=$(realpath -m "$FJM_SRC") bin_real=$(realpath -m "$FJM_BIN")
 mount -t tmpfs -o size=512m fjm-tmp /tmp
-for d in "$FJM_SRC" "$FJM_BIN"; do
-  d=$(realpath -m "$d")
-  case $d in
-    /tmp/*) mkdir -p "$d"; mount --bind "$old_tmp/${d#/tmp/}" "$d" ;;
+for pair in "$src_real|$src_real" "$FJM_SRC|$src_real" "$bin_real|$bin_real" "$FJM_BIN|$bin_real"; do
+  path=${pair%%|*} real=${pair#*|}
+  case $path in /tmp/*) ;; *) continue ;; esac
+  mountpoint -q "$path" && continue
+  case $real in
+    /tmp/*) real=$old_tmp/${real#/tmp/} ;;
   esac
+  mkdir -p "$path"
+  mount --bind "$real" "$path"
 done
 ip link set lo up
 iox-roudi >/tmp/roudi.log 2>&1 &
