@@ -2,6 +2,7 @@ find_package(nlohmann_json REQUIRED)
 add_executable(test_core
   test_golden.cpp
   test_equations.cpp
+  test_fastmath.cpp
   test_laws.cpp
   test_report.cpp
   test_nonfinite.cpp

@@ -10,7 +10,6 @@
 #include "fjm/fuzzy.hpp"
 #include "fjm/plant.hpp"
 #include "fjm/reference.hpp"
-#include "fjm/trig.hpp"
 
 namespace {
 
@@ -104,33 +103,6 @@ TEST(Plant, DerivativeIsEquations1To3) {
   EXPECT_NEAR(d[1], -(p.K / p.I) * (x[0] - x[2]) - (p.M * p.g * p.L / p.I) * std::sin(x[0]), 1e-13);
   EXPECT_DOUBLE_EQ(d[2], x[3]);
   EXPECT_NEAR(d[3], (p.K / p.J) * (x[0] - x[2]) + u / p.J, 1e-13);
-}
-
-// The simulator computes sin and cos of x1 once (sincos) and hands the sine to the plant and
-// both to the controller, while a distributed plant calls std::sin alone: the in-process and
-// distributed runs are bit-identical only if sincos gives std::sin's and std::cos's bits.
-TEST(Trig, SincosIsBitForBitSinAndCos) {
-  // Through pointers, so that the compiler cannot fold the separate calls into one sincos.
-  double (*volatile sin_fn)(double) = static_cast<double (*)(double)>(std::sin);
-  double (*volatile cos_fn)(double) = static_cast<double (*)(double)>(std::cos);
-  std::mt19937_64 g(12453);
-  int differ = 0, n = 0;
-  for (const double scale : {1e-8, 1e-3, 0.5, 3.2, 30.0, 1e6, 1e300}) {
-    std::uniform_real_distribution<double> d(-scale, scale);
-    for (int i = 0; i < 200000; ++i, ++n) {
-      const double x = d(g);
-      const fjm::SinCos sc = fjm::sincos_of(x);
-      const double s = sin_fn(x), c = cos_fn(x);
-      if (std::memcmp(&sc.sin, &s, sizeof s) != 0 || std::memcmp(&sc.cos, &c, sizeof c) != 0) {
-        if (++differ <= 3) ADD_FAILURE() << "sincos(" << x << ") differs from sin, cos";
-      }
-    }
-  }
-  EXPECT_EQ(differ, 0) << "of " << n;
-  const fjm::SinCos nan = fjm::sincos_of(std::nan(""));
-  EXPECT_TRUE(std::isnan(nan.sin) && std::isnan(nan.cos));
-  const fjm::SinCos inf = fjm::sincos_of(INFINITY);
-  EXPECT_TRUE(std::isnan(inf.sin) && std::isnan(inf.cos));
 }
 
 TEST(Plant, SaturationClampsToLimits) {

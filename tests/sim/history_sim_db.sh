@@ -10,8 +10,9 @@
 #     scenario under the same run id is refused (exit 3);
 #   - the schema-version-1 fixture: fjm-history reads it as it is (iterations --json ==
 #     fixture.jsonl, bytes unchanged); fjm-sim --db upgrades it (stderr says so) and then records
-#     the same scenarios with the same learning checksums and trace rows as the distributed runs
-#     stored there (also the aborted one); a trace ends with the abort tick;
+#     the same scenarios as the distributed runs stored there (results within 1e-9: those used the
+#     C library's exp, sin, tanh; trace ticks equal; also the aborted one) and the same bits
+#     (checksums, trace rows) as a fresh file; a trace ends with the abort tick;
 #   - errors: one line on stderr and the table's exit code (6 no file, 7 not fjm, 8 newer schema,
 #     9 unknown run, 10 unknown iteration, 11 gnuplot, 2 usage, 1 other).
 FJM_BIN=${FJM_BIN:-.} FJM_SRC=${FJM_SRC:?}
@@ -121,26 +122,52 @@ cmp "$FIX/fixture.jsonl" "$T/v1.jsonl" || fail "v1: iterations --json != fixture
 "$HIST" --db "$V1" export fixture -k 2 --what trace >/dev/null || fail "v1: export trace"
 [ "$(sha256sum "$V1" | cut -d' ' -f1)" = "$VSHA" ] || fail "fjm-history changed the version-1 file"
 [ "$(rsql "$V1" "SELECT value FROM meta WHERE key = 'schema_version'")" = 1 ] || fail "v1 is no longer v1"
-# fjm-sim --db upgrades it, then records the same scenario: the learning checksums equal those the
-# distributed services stored for it (by the code of 9b09b33).
+# fjm-sim --db upgrades it, then records the same scenario. The stored runs were computed with the
+# C library's exp, sin and tanh (code of 9b09b33); today's core has its own (fjm/fastmath.hpp), so
+# the numbers agree to ~1e-12 relative, not in every bit: close_jsonl compares them (violated and
+# abort_tick exactly), and the bits are compared with a fresh version-3 file written by this code.
+close_jsonl() {  # close_jsonl A B: same lines, same keys, integers/booleans equal, reals within 1e-9
+  python3 - "$1" "$2" <<'PY' || fail "$1 and $2 differ beyond 1e-9: see above"
+import json, math, sys
+a = [json.loads(l) for l in open(sys.argv[1])]; b = [json.loads(l) for l in open(sys.argv[2])]
+def close(x, y, path):
+    if isinstance(x, dict):
+        assert isinstance(y, dict) and x.keys() == y.keys(), path
+        for k in x: close(x[k], y[k], path + "." + k)
+    elif isinstance(x, list):
+        assert isinstance(y, list) and len(x) == len(y), path
+        for i, (u, v) in enumerate(zip(x, y)): close(u, v, "%s[%d]" % (path, i))
+    elif isinstance(x, float) or isinstance(y, float):
+        assert math.isclose(x, y, rel_tol=1e-9, abs_tol=1e-12), "%s: %r != %r" % (path, x, y)
+    else:
+        assert x == y, "%s: %r != %r" % (path, x, y)
+assert len(a) == len(b), "%d != %d lines" % (len(a), len(b))
+for i, (x, y) in enumerate(zip(a, b)): close(x, y, "line %d" % (i + 1))
+PY
+}
 "$SIM" "$FIX/fixture.yaml" --json --db "$V1" --run-id again >"$T/again.jsonl" 2>"$T/again.err" || fail "fjm-sim on v1"
 grep -q "upgraded from schema version 1 to 3" "$T/again.err" || fail "no upgrade message: $(cat "$T/again.err")"
 [ "$(rsql "$V1" "SELECT value FROM meta WHERE key = 'schema_version'")" = 3 ] || fail "not upgraded"
 [ "$(rsql "$V1" 'PRAGMA integrity_check')" = ok ] || fail "upgraded v1: integrity_check"
-cmp "$FIX/fixture.jsonl" "$T/again.jsonl" || fail "fjm-sim fixture.yaml != fixture.jsonl"
+close_jsonl "$FIX/fixture.jsonl" "$T/again.jsonl"
 "$HIST" --db "$V1" iterations fixture --json | cmp - "$FIX/fixture.jsonl" || fail "upgraded: iterations --json != fixture.jsonl"
-[ "$(sums "$V1" again)" = "$(sums "$V1" fixture)" ] || fail "fjm-sim --db checksums != the distributed run's: $(sums "$V1" again) / $(sums "$V1" fixture)"
-for k in 0 1 2; do  # the distributed trace rows (stored by fjm-memory) == fjm-sim --db's
-  cmp <("$HIST" --db "$V1" export fixture -k $k --what trace) <("$HIST" --db "$V1" export again -k $k --what trace) \
-    || fail "iteration $k: fjm-sim --db trace != the distributed run's"
+F3=$T/fresh3.db  # the same scenarios in a new file: the upgraded file must record the same bits
+"$SIM" "$FIX/fixture.yaml" --json -q --db "$F3" --run-id again | cmp - "$T/again.jsonl" || fail "fresh file: JSON != upgraded file's"
+[ "$(sums "$V1" again)" = "$(sums "$F3" again)" ] || fail "upgraded file's checksums != a fresh file's: $(sums "$V1" again) / $(sums "$F3" again)"
+for k in 0 1 2; do  # the trace rows: the same ticks as the distributed run's, the same bits as a fresh file's
+  cmp <("$HIST" --db "$V1" export again -k $k --what trace) <("$HIST" --db "$F3" export again -k $k --what trace) \
+    || fail "iteration $k: the upgraded file's trace != a fresh file's"
+  cmp <("$HIST" --db "$V1" export fixture -k $k --what trace | cut -d, -f1-2) <("$HIST" --db "$V1" export again -k $k --what trace | cut -d, -f1-2) \
+    || fail "iteration $k: fjm-sim --db trace ticks != the distributed run's"
 done
 # An aborted run: the trace ends with the abort tick, also when it is not a multiple of
 # --trace-every (7 here: ticks 0, 7, 14 and the abort tick 20).
 "$SIM" "$FIX/fixture-abort.yaml" --json -q --db "$V1" --run-id again-abort >"$T/abort.jsonl" || fail "fjm-sim abort run"
-cmp "$FIX/fixture-abort.jsonl" "$T/abort.jsonl" || fail "fjm-sim fixture-abort.yaml != fixture-abort.jsonl"
-[ "$(sums "$V1" again-abort)" = "$(sums "$V1" fixture-abort)" ] || fail "aborted run: checksums != the distributed run's"
-cmp <("$HIST" --db "$V1" export fixture-abort -k 1 --what trace) <("$HIST" --db "$V1" export again-abort -k 1 --what trace) \
-  || fail "aborted run: trace != the distributed run's"
+close_jsonl "$FIX/fixture-abort.jsonl" "$T/abort.jsonl"
+"$SIM" "$FIX/fixture-abort.yaml" --json -q --db "$F3" --run-id again-abort | cmp - "$T/abort.jsonl" || fail "aborted run: fresh file's JSON"
+[ "$(sums "$V1" again-abort)" = "$(sums "$F3" again-abort)" ] || fail "aborted run: checksums != a fresh file's"
+cmp <("$HIST" --db "$V1" export fixture-abort -k 1 --what trace | cut -d, -f1-2) <("$HIST" --db "$V1" export again-abort -k 1 --what trace | cut -d, -f1-2) \
+  || fail "aborted run: trace ticks != the distributed run's"
 "$SIM" "$FIX/fixture-abort.yaml" -q --db "$V1" --run-id abort7 --iterations 1 --trace-every 7 \
   --trace "$T/abort7.csv" >/dev/null || fail "fjm-sim --trace-every 7"
 [ "$(rsql "$V1" "SELECT trace_rows || ' ' || abort_tick FROM iterations WHERE run_id = 'abort7'")" = "4 20" ] \
@@ -153,7 +180,7 @@ cmp <("$HIST" --db "$V1" export fixture-abort -k 1 --what trace) <("$HIST" --db 
 [ "$(rsql "$V1" "SELECT count(*) FROM runs WHERE created_by IS NULL")" = 3 ] || fail "created_by of the v1 runs"
 "$SIM" "$FIX/fixture.yaml" -q --db "$V1" --run-id again 2>"$T/again2.err" >/dev/null || fail "second open"
 ! grep -q upgraded "$T/again2.err" || fail "second open upgraded again"
-note "ok: v1 read as it is (bytes unchanged), upgraded by fjm-sim --db, checksums == the distributed run's"
+note "ok: v1 read as it is (bytes unchanged), upgraded by fjm-sim --db: results == the distributed run's (1e-9), bits == a fresh file's"
 
 # --- errors: one line on stderr, nothing on stdout, the table's exit code ----------------------------
 expect 6 "$T/none.db: no such file" "$HIST" --db "$T/none.db" runs

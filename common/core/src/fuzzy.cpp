@@ -2,16 +2,17 @@
 
 #include <cmath>
 
+#include "fjm/fastmath.hpp"
 namespace fjm {
 
 namespace {
 constexpr double center(int l) { return 5.0 - l; }  // rule index l = 1..9 (0-based) -> 4..-4
 }  // namespace
 
-FuzzyBasis::FuzzyBasis(double width) : w_(width), e20_(std::exp(20.0)), e30_(std::exp(30.0)) {
+FuzzyBasis::FuzzyBasis(double width) : w_(width), e20_(fm::exp(20.0)), e30_(fm::exp(30.0)) {
   for (int l = 1; l <= 9; ++l) {
     const double c = center(l);
-    q_[l - 1] = std::exp(-4.0 * w_ * c * c);
+    q_[l - 1] = fm::exp(-4.0 * w_ * c * c);
   }
 }
 
@@ -21,7 +22,7 @@ Basis FuzzyBasis::operator()(const State& x) const {
     const double v = x[i];
     s1 += v;
     s2 += v * v;
-    const double b = std::exp(2.0 * v);
+    const double b = fm::exp(2.0 * v);
     const double b3 = b * b * b;
     den_lo *= 1.0 + e20_ * (b * b);  // 1 + exp(4(v + 5))
     num_hi *= b3;                    // 1/(1 + exp(-6(v - 5))) = b^3 / (b^3 + e^30)
@@ -32,10 +33,10 @@ Basis FuzzyBasis::operator()(const State& x) const {
   p[10] = num_hi / den_hi;
   if (!(p[10] >= 0.0 && p[10] <= 1.0)) {  // inf/inf or 0/0 for |x_i| beyond ~50: per input
     p[10] = 1.0;
-    for (int i = 0; i < 4; ++i) p[10] /= 1.0 + std::exp(-6.0 * (x[i] - 5.0));
+    for (int i = 0; i < 4; ++i) p[10] /= 1.0 + fm::exp(-6.0 * (x[i] - 5.0));
   }
-  const double e0 = std::exp(-w_ * s2);
-  const double r = std::exp(-2.0 * w_ * s1);  // factor per unit of c
+  const double e0 = fm::exp(-w_ * s2);
+  const double r = fm::exp(-2.0 * w_ * s1);  // factor per unit of c
   const double ri = 1.0 / r;
   // c = 0 is rule index 5; c > 0 (indices 4..1) use r^c, c < 0 (indices 6..9) use ri^|c|.
   p[5] = e0 * q_[4];

@@ -2,10 +2,12 @@
 
 #include <cmath>
 
+#include "fjm/fastmath.hpp"
+
 namespace fjm {
 
 ModelIdentifier::ModelIdentifier(const ModelAdaptation& p, double a0, double b0, double dt)
-    : a0_(a0), b0_(b0), dt_(dt), c_(-std::expm1(-p.filter_bandwidth * dt)), lambda_(p.forgetting) {
+    : a0_(a0), b0_(b0), dt_(dt), c_(-fm::expm1(-p.filter_bandwidth * dt)), lambda_(p.forgetting) {
   const double s2 = p.accel_noise * p.accel_noise;
   p00_0_ = (p.prior_std * a0) * (p.prior_std * a0) / s2;
   p11_0_ = (p.prior_std * b0) * (p.prior_std * b0) / s2;

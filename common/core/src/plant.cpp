@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "fjm/fastmath.hpp"
 namespace fjm {
 
 PlantModel::PlantModel(const PlantParams& p)
@@ -24,7 +25,7 @@ inline State derivative_sin(const State& x, double u_sat, double sin_x1, double 
 }  // namespace
 
 State PlantModel::derivative(const State& x, double u_sat) const {
-  return derivative_sin(x, u_sat, std::sin(x[0]), K_over_I_, MgL_over_I_, K_over_J_, inv_J_);
+  return derivative_sin(x, u_sat, fm::sin(x[0]), K_over_I_, MgL_over_I_, K_over_J_, inv_J_);
 }
 
 State PlantModel::rk4_step(const State& x, double u_sat, double dt, double sin_x1) const {

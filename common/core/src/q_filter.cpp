@@ -2,12 +2,13 @@
 
 #include <cmath>
 
+#include "fjm/fastmath.hpp"
 namespace fjm {
 
 void zero_phase_lowpass(const double* in, double* out, std::size_t count, int width, double dt,
                         double tau) {
   if (count == 0 || width <= 0) return;
-  const double a = -std::expm1(-dt / tau);  // 1 - exp(-dt/tau), accurate for small dt/tau
+  const double a = -fm::expm1(-dt / tau);  // 1 - exp(-dt/tau), accurate for small dt/tau
   const std::size_t w = std::size_t(width);
   for (std::size_t j = 0; j < w; ++j) out[j] = in[j];
   for (std::size_t i = 1; i < count; ++i)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "fjm/fastmath.hpp"
 namespace fjm {
 
 Reference::Reference(const ReferenceSpec& spec, int k) : offset_(spec.offset) {
@@ -16,7 +17,8 @@ ReferenceSample Reference::at(double t) const {
   r.y = offset_;
   for (const auto& tr : terms_) {
     const double arg = tr.w * t + tr.phase;
-    const double sn = std::sin(arg), cs = std::cos(arg);
+    const fm::SinCosPair sc = fm::sincos(arg);
+    const double sn = sc.sin, cs = sc.cos;
     const double aw = tr.a * tr.w, aw2 = aw * tr.w, aw3 = aw2 * tr.w;
     r.y += tr.a * sn;
     r.yd += aw * cs;
@@ -30,8 +32,8 @@ ReferenceStepper::ReferenceStepper(const Reference& ref, double dt)
     : offset_(ref.offset()), dt_(dt) {
   for (const auto& tr : ref.terms()) {
     const double aw = tr.a * tr.w, aw2 = aw * tr.w, aw3 = aw2 * tr.w;
-    terms_.push_back(
-        {tr.a, tr.w, tr.phase, std::cos(tr.w * dt), std::sin(tr.w * dt), aw, aw2, aw3, 0.0, 0.0});
+    const fm::SinCosPair step = fm::sincos(tr.w * dt);
+    terms_.push_back({tr.a, tr.w, tr.phase, step.cos, step.sin, aw, aw2, aw3, 0.0, 0.0});
   }
 }
 
@@ -44,8 +46,9 @@ ReferenceSample ReferenceStepper::at_tick(int i) {
   for (auto& tr : terms_) {
     if (anchor) {
       const double arg = tr.w * t + tr.phase;
-      tr.sn = std::sin(arg);
-      tr.cs = std::cos(arg);
+      const fm::SinCosPair sc = fm::sincos(arg);
+      tr.sn = sc.sin;
+      tr.cs = sc.cos;
     } else {
       const double sn = tr.sn * tr.cw + tr.cs * tr.sw;
       const double cs = tr.cs * tr.cw - tr.sn * tr.sw;

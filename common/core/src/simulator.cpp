@@ -16,7 +16,7 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
   for (int i = 0; i <= n; ++i) {
     const State& x = plant_.state();  // the true state
     // sin x1 of the true state for the plant's first RK4 stage, and sin and cos for the controller
-    // when it steps on the true state: one sincos, the bits of std::sin and std::cos.
+    // when it steps on the true state: one reduction, the bits of fm::sin (and of fm::sincos).
     const SinCos sc = sincos_of(x[0]);
     TickOutput out;
     if (measuring) {

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "fjm/fastmath.hpp"
 #include "fjm/fuzzy.hpp"
 #include "fjm/learning_trajectory.hpp"
 #include "fjm/scenario.hpp"
@@ -70,7 +71,7 @@ class ControlLaw {
   // these on every tick.)
   double sw(double v) const {
     if (p_.switching == Switching::Sign) return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0);
-    return std::tanh(v / p_.iota);
+    return fm::tanh(v / p_.iota);
   }
   static double dot(const Basis& a, const Basis& b) {
     double r = 0.0;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "fjm/fastmath.hpp"
 #include "fjm/scenario.hpp"
 
 namespace fjm {
@@ -18,9 +19,9 @@ class PlantModel {
   State derivative(const State& x, double u_sat) const;
   // One classic RK4 step over dt with sat(u) held (zero-order hold).
   State rk4_step(const State& x, double u_sat, double dt) const {
-    return rk4_step(x, u_sat, dt, std::sin(x[0]));
+    return rk4_step(x, u_sat, dt, fm::sin(x[0]));
   }
-  // The same with sin_x1 = std::sin(x[0]) computed by the caller (the in-process simulator
+  // The same with sin_x1 = fm::sin(x[0]) computed by the caller (the in-process simulator
   // shares the controller's: one sine less per tick, the same bits).
   State rk4_step(const State& x, double u_sat, double dt, double sin_x1) const;
 
@@ -35,8 +36,8 @@ class PlantSimulator {
   void reset(const State& x0) { x_ = x0; }
   const State& state() const { return x_; }
   // Applies sat(u) for one tick; returns the applied (saturated) torque.
-  double step(double u) { return step(u, std::sin(x_[0])); }
-  // The same with sin_x1 = std::sin(state()[0]) computed by the caller.
+  double step(double u) { return step(u, fm::sin(x_[0])); }
+  // The same with sin_x1 = fm::sin(state()[0]) computed by the caller.
   double step(double u, double sin_x1) {
     const double us = model_.sat(u);
     x_ = model_.rk4_step(x_, us, dt_, sin_x1);

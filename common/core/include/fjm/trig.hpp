@@ -2,7 +2,7 @@
 // cos x1); the in-process simulator shares the sine with the plant's first RK4 stage.
 #pragma once
 
-#include <cmath>
+#include "fjm/fastmath.hpp"
 
 namespace fjm {
 
@@ -10,12 +10,11 @@ struct SinCos {
   double sin, cos;
 };
 
-// glibc's sincos: bit for bit std::sin(x) and std::cos(x) (tests/core/test_equations.cpp), in
-// about the time of one of them.
+// One argument reduction for both: bit for bit fm::sin(x) and the cosine fm::sincos gives
+// (tests/core/test_fastmath.cpp).
 inline SinCos sincos_of(double x) {
-  SinCos r;
-  ::sincos(x, &r.sin, &r.cos);
-  return r;
+  const fm::SinCosPair p = fm::sincos(x);
+  return {p.sin, p.cos};
 }
 
 }  // namespace fjm

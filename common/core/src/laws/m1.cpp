@@ -10,6 +10,7 @@
 #include <cstring>
 #include <limits>
 
+#include "fjm/fastmath.hpp"
 #include "fjm/laws.hpp"
 
 namespace fjm {
@@ -30,7 +31,7 @@ class LawM1 final : public ControlLaw {
     const double sr = sig.s * rho;
     advance_theta(i, p_.eta * sr, sig.phi, dt);
     const double drive =
-        p_.delta_law == DeltaLaw::Smooth ? sr * std::tanh(sr / p_.iota) : std::fabs(sr);
+        p_.delta_law == DeltaLaw::Smooth ? sr * fm::tanh(sr / p_.iota) : std::fabs(sr);
     advance_delta(i, p_.alpha, p_.beta * drive, dt);
   }
 

@@ -7,6 +7,7 @@
 // uses tanh and its own delta law).
 #include <cmath>
 
+#include "fjm/fastmath.hpp"
 #include "fjm/laws.hpp"
 
 namespace fjm {
@@ -17,12 +18,12 @@ class LawM2 final : public ControlLaw {
   explicit LawM2(const ControllerParams& p) : ControlLaw(p) {}
 
   double control(const TickSignals& sig) const override {
-    return -p_.c1 * sig.s - dot(theta_, sig.phi) - delta_ * std::tanh(sig.s / p_.iota);
+    return -p_.c1 * sig.s - dot(theta_, sig.phi) - delta_ * fm::tanh(sig.s / p_.iota);
   }
 
   void advance(int i, const TickSignals& sig, double dt) override {
     advance_theta(i, p_.eta * sig.s, sig.phi, dt);
-    advance_delta(i, p_.alpha, p_.beta * sig.s * std::tanh(sig.s / p_.iota), dt);
+    advance_delta(i, p_.alpha, p_.beta * sig.s * fm::tanh(sig.s / p_.iota), dt);
   }
 };
 

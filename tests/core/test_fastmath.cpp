@@ -1,0 +1,222 @@
+// fjm/fastmath.hpp: the tick's exp, expm1, sin, cos and tanh. Errors in ulps against x87 long
+// double references (64-bit significand: their own error is ~2^-11 ulp of a double), on seeded
+// random inputs over the ranges the core uses and beyond, near multiples of pi/2, at the edges of
+// the fast ranges and at special values; and the bit-for-bit agreements the in-process and
+// distributed runs rely on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "fjm/fastmath.hpp"
+#include "fjm/trig.hpp"
+
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// |got - ref| in units of the last place of the double nearest ref.
+double ulps(double got, long double ref) {
+  const double r = static_cast<double>(ref);
+  if (std::isnan(r)) return std::isnan(got) ? 0.0 : 1e300;
+  if (std::isinf(r)) return got == r ? 0.0 : 1e300;
+  if (r == 0.0) return got == 0.0 ? 0.0 : 1e300;
+  int e = 0;
+  std::frexp(r, &e);
+  const long double ulp = std::ldexp(1.0L, std::max(e - 53, -1074));
+  return static_cast<double>(std::fabs(static_cast<long double>(got) - ref) / ulp);
+}
+
+struct Worst {
+  double err = 0.0, at = 0.0;
+  void add(double e, double x) {
+    if (e > err) err = e, at = x;
+  }
+};
+
+template <class F, class R>
+Worst sweep(F f, R ref, double lo, double hi, int n, std::uint64_t seed, bool log_scale = false) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> d(lo, hi);
+  Worst w;
+  for (int i = 0; i < n; ++i) {
+    double x = d(g);
+    if (log_scale) x = std::copysign(std::exp(x), (g() & 1) ? 1.0 : -1.0);
+    w.add(ulps(f(x), ref(x)), x);
+  }
+  return w;
+}
+
+std::string where(const Worst& w) {
+  char b[96];
+  std::snprintf(b, sizeof b, "max %.3f ulp at %.17g", w.err, w.at);
+  return b;
+}
+
+class Fastmath : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (std::numeric_limits<long double>::digits < 64)
+      GTEST_SKIP() << "long double has no extended precision here: no reference";
+  }
+};
+
+constexpr int kN = 400000;
+
+TEST_F(Fastmath, ExpWithinHalfAnUlpAndAHair) {
+  auto f = [](double x) { return fjm::fm::exp(x); };
+  auto r = [](double x) { return std::exp(static_cast<long double>(x)); };
+  const Worst all = sweep(f, r, -708.0, 708.0, kN, 1);
+  const Worst core = sweep(f, r, -40.0, 40.0, kN, 2);
+  const Worst small = sweep(f, r, -60.0, -0.5, kN, 3, true);  // |x| from 1e-26 to 0.6
+  std::printf("exp: [-708,708] %s; [-40,40] %s; tiny %s\n", where(all).c_str(),
+              where(core).c_str(), where(small).c_str());
+  EXPECT_LT(all.err, 0.52) << where(all);
+  EXPECT_LT(core.err, 0.52) << where(core);
+  EXPECT_LT(small.err, 0.52) << where(small);
+}
+
+TEST_F(Fastmath, Expm1WithinAnUlp) {
+  auto f = [](double x) { return fjm::fm::expm1(x); };
+  auto r = [](double x) { return std::expm1(static_cast<long double>(x)); };
+  const Worst mid = sweep(f, r, -5.0, 5.0, kN, 4);
+  const Worst wide = sweep(f, r, -708.0, 708.0, kN, 5);
+  const Worst small = sweep(f, r, -60.0, 0.0, kN, 6, true);
+  std::printf("expm1: [-5,5] %s; [-708,708] %s; small %s\n", where(mid).c_str(),
+              where(wide).c_str(), where(small).c_str());
+  EXPECT_LT(mid.err, 1.0) << where(mid);
+  EXPECT_LT(wide.err, 1.0) << where(wide);
+  EXPECT_LT(small.err, 1.0) << where(small);
+}
+
+TEST_F(Fastmath, SinAndCosWithinAnUlp) {
+  auto s = [](double x) { return fjm::fm::sin(x); };
+  auto c = [](double x) { return fjm::fm::sincos(x).cos; };
+  auto rs = [](double x) { return std::sin(static_cast<long double>(x)); };
+  auto rc = [](double x) { return std::cos(static_cast<long double>(x)); };
+  for (const double range : {0.785, 3.5, 64.0, 4095.0}) {
+    const Worst ws = sweep(s, rs, -range, range, kN, 7), wc = sweep(c, rc, -range, range, kN, 8);
+    std::printf("sin, cos on [-%g, %g]: %s; %s\n", range, range, where(ws).c_str(),
+                where(wc).c_str());
+    EXPECT_LT(ws.err, 0.8) << range << ": " << where(ws);
+    EXPECT_LT(wc.err, 0.8) << range << ": " << where(wc);
+  }
+  const Worst ts = sweep(s, rs, -60.0, 1.0, kN, 9, true), tc = sweep(c, rc, -60.0, 1.0, kN, 10, true);
+  EXPECT_LT(ts.err, 0.8) << where(ts);
+  EXPECT_LT(tc.err, 0.8) << where(tc);
+}
+
+// Where the reduced argument cancels: 2 000 consecutive doubles either side of k pi/2 for k up to
+// the fast range's end (all k up to 64, then a seeded sample).
+TEST_F(Fastmath, SinAndCosNearMultiplesOfHalfPi) {
+  std::mt19937_64 g(11);
+  std::uniform_int_distribution<int> kd(65, 2607);
+  Worst w;
+  for (int i = 1; i <= 128; ++i) {
+    const int k = i <= 64 ? i : kd(g);
+    const long double c = k * 1.57079632679489661923132169163975144L;
+    for (const int sign : {1, -1}) {
+      double x = static_cast<double>(sign * c);
+      for (int j = 0; j < 2000; ++j) x = std::nextafter(x, -sign * 1e9);
+      for (int j = 0; j < 4000; ++j, x = std::nextafter(x, sign * 1e9)) {
+        const fjm::fm::SinCosPair p = fjm::fm::sincos(x);
+        w.add(ulps(p.sin, std::sin(static_cast<long double>(x))), x);
+        w.add(ulps(p.cos, std::cos(static_cast<long double>(x))), x);
+      }
+    }
+  }
+  std::printf("sin, cos near k pi/2: %s\n", where(w).c_str());
+  EXPECT_LT(w.err, 0.8) << where(w);
+}
+
+TEST_F(Fastmath, TanhWithinThreeUlps) {
+  auto f = [](double x) { return fjm::fm::tanh(x); };
+  auto r = [](double x) { return std::tanh(static_cast<long double>(x)); };
+  const Worst mid = sweep(f, r, -2.0, 2.0, kN, 12);
+  const Worst wide = sweep(f, r, -30.0, 30.0, kN, 13);
+  const Worst small = sweep(f, r, -60.0, 1.2, kN, 14, true);
+  std::printf("tanh: [-2,2] %s; [-30,30] %s; small %s\n", where(mid).c_str(), where(wide).c_str(),
+              where(small).c_str());
+  EXPECT_LT(mid.err, 3.0) << where(mid);
+  EXPECT_LT(wide.err, 3.0) << where(wide);
+  EXPECT_LT(small.err, 3.0) << where(small);
+}
+
+TEST(FastmathSpecial, EdgesAndSpecialValues) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+  namespace fm = fjm::fm;
+  // exp: the fast range ends at |x| = 708; beyond it the C library answers (overflow, subnormal).
+  EXPECT_TRUE(same_bits(fm::exp(709.5), std::exp(709.5)));
+  EXPECT_EQ(fm::exp(710.0), inf);
+  EXPECT_EQ(fm::exp(-800.0), 0.0);
+  EXPECT_TRUE(same_bits(fm::exp(-740.0), std::exp(-740.0)));  // subnormal
+  EXPECT_EQ(fm::exp(-inf), 0.0);
+  EXPECT_EQ(fm::exp(inf), inf);
+  EXPECT_TRUE(std::isnan(fm::exp(nan)));
+  EXPECT_EQ(fm::exp(0.0), 1.0);
+  EXPECT_EQ(fm::exp(-0.0), 1.0);
+  EXPECT_LT(ulps(fm::exp(708.0), std::exp(708.0L)), 0.52);
+  EXPECT_LT(ulps(fm::exp(-708.0), std::exp(-708.0L)), 0.52);
+  // expm1 keeps -0, is exactly x for tiny x and -1 far below.
+  EXPECT_TRUE(same_bits(fm::expm1(-0.0), -0.0));
+  EXPECT_EQ(fm::expm1(1e-300), 1e-300);
+  EXPECT_EQ(fm::expm1(-50.0), -1.0);
+  EXPECT_EQ(fm::expm1(-inf), -1.0);
+  EXPECT_TRUE(std::isnan(fm::expm1(nan)));
+  // sin, cos: signed zero, tiny arguments, the pi/4 and fast-range edges, large arguments.
+  EXPECT_TRUE(same_bits(fm::sin(-0.0), -0.0));
+  EXPECT_TRUE(same_bits(fm::sincos(-0.0).sin, -0.0));
+  EXPECT_EQ(fm::sincos(-0.0).cos, 1.0);
+  EXPECT_EQ(fm::sin(1e-20), 1e-20);
+  EXPECT_EQ(fm::sincos(1e-20).cos, 1.0);
+  for (const double x : {0x1.921fb54442d18p-1, std::nextafter(0x1.921fb54442d18p-1, 1.0), 4095.99,
+                         4096.0, 1e6, -1e300}) {
+    EXPECT_LT(ulps(fm::sin(x), std::sin(static_cast<long double>(x))), 0.8) << x;
+    EXPECT_LT(ulps(fm::sincos(x).cos, std::cos(static_cast<long double>(x))), 0.8) << x;
+  }
+  EXPECT_TRUE(same_bits(fm::sin(1e6), std::sin(1e6)));  // beyond the fast range: the C library
+  EXPECT_TRUE(std::isnan(fm::sin(inf)) && std::isnan(fm::sincos(-inf).cos) && std::isnan(fm::sin(nan)));
+  // tanh: odd, saturates to exactly +-1, keeps -0 and NaN.
+  EXPECT_TRUE(same_bits(fm::tanh(-0.0), -0.0));
+  EXPECT_EQ(fm::tanh(1e-300), 1e-300);
+  EXPECT_EQ(fm::tanh(25.0), 1.0);
+  EXPECT_EQ(fm::tanh(-inf), -1.0);
+  EXPECT_TRUE(std::isnan(fm::tanh(nan)));
+  std::mt19937_64 g(15);
+  std::uniform_real_distribution<double> d(-30.0, 30.0);
+  for (int i = 0; i < 10000; ++i) {
+    const double x = d(g);
+    ASSERT_TRUE(same_bits(fm::tanh(-x), -fm::tanh(x))) << x;
+    ASSERT_LE(std::fabs(fm::tanh(x)), 1.0) << x;
+  }
+}
+
+// The in-process simulator hands sincos_of(x1).sin to the plant's first RK4 stage, while a
+// distributed plant calls fm::sin: in-process and distributed runs are bit-identical only if the
+// two agree bit for bit, everywhere (fast path, reduced path, fallback, specials).
+TEST(FastmathSpecial, SincosSineIsSinBitForBit) {
+  // Through a pointer, so that the compiler cannot share work between the two calls.
+  double (*volatile sin_fn)(double) = [](double x) { return fjm::fm::sin(x); };
+  std::mt19937_64 g(12453);
+  int differ = 0, n = 0;
+  for (const double scale : {1e-8, 1e-3, 0.5, 0.8, 3.2, 30.0, 4096.0, 1e6, 1e300}) {
+    std::uniform_real_distribution<double> d(-scale, scale);
+    for (int i = 0; i < 100000; ++i, ++n) {
+      const double x = d(g);
+      const fjm::SinCos sc = fjm::sincos_of(x);
+      const fjm::fm::SinCosPair p = fjm::fm::sincos(x);
+      if (!same_bits(sc.sin, sin_fn(x)) || !same_bits(sc.sin, p.sin) || !same_bits(sc.cos, p.cos))
+        if (++differ <= 3) ADD_FAILURE() << "sincos_of(" << x << ") differs from fm::sin";
+    }
+  }
+  EXPECT_EQ(differ, 0) << "of " << n;
+  const fjm::SinCos nan = fjm::sincos_of(std::nan(""));
+  EXPECT_TRUE(std::isnan(nan.sin) && std::isnan(nan.cos));
+}
+
+}  // namespace
