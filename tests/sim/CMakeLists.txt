@@ -27,3 +27,7 @@ endif()
 add_test(NAME sim.on_abort_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/on_abort_resume.sh)
 set_tests_properties(sim.on_abort_resume PROPERTIES LABELS "history" TIMEOUT 120
                      ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")
+# fjm/fastmath.hpp: results independent of glibc's CPU-selected libm variant (issue 12, part 5).
+add_test(NAME sim.libm_variants COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/libm_variants.sh)
+set_tests_properties(sim.libm_variants PROPERTIES LABELS "history" TIMEOUT 300
+                     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")
