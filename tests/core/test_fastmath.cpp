@@ -106,7 +106,8 @@ TEST_F(Fastmath, SinAndCosWithinAnUlp) {
     EXPECT_LT(ws.err, 0.8) << range << ": " << where(ws);
     EXPECT_LT(wc.err, 0.8) << range << ": " << where(wc);
   }
-  const Worst ts = sweep(s, rs, -60.0, 1.0, kN, 9, true), tc = sweep(c, rc, -60.0, 1.0, kN, 10, true);
+  const Worst ts = sweep(s, rs, -60.0, 1.0, kN, 9, true);
+  const Worst tc = sweep(c, rc, -60.0, 1.0, kN, 10, true);
   EXPECT_LT(ts.err, 0.8) << where(ts);
   EXPECT_LT(tc.err, 0.8) << where(tc);
 }
@@ -180,7 +181,8 @@ TEST(FastmathSpecial, EdgesAndSpecialValues) {
     EXPECT_LT(ulps(fm::sincos(x).cos, std::cos(static_cast<long double>(x))), 0.8) << x;
   }
   EXPECT_TRUE(same_bits(fm::sin(1e6), std::sin(1e6)));  // beyond the fast range: the C library
-  EXPECT_TRUE(std::isnan(fm::sin(inf)) && std::isnan(fm::sincos(-inf).cos) && std::isnan(fm::sin(nan)));
+  EXPECT_TRUE(std::isnan(fm::sin(inf)) && std::isnan(fm::sincos(-inf).cos));
+  EXPECT_TRUE(std::isnan(fm::sin(nan)));
   // tanh: odd, saturates to exactly +-1, keeps -0 and NaN.
   EXPECT_TRUE(same_bits(fm::tanh(-0.0), -0.0));
   EXPECT_EQ(fm::tanh(1e-300), 1e-300);

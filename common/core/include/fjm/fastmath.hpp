@@ -1,10 +1,10 @@
-// exp, expm1, sin, cos and tanh for the tick's hot path, inline and without FMA: the same bits on every
-// x86-64 CPU (glibc's libm picks FMA or SSE2 variants by CPU at run time), in fewer cycles than
-// the library calls (no call, no errno wrapper, the independent exponentials of the fuzzy basis
-// overlap).
+// exp, expm1, sin, cos and tanh for the tick's hot path, inline and without FMA: the same bits on
+// every x86-64 CPU (glibc's libm picks FMA, AVX or SSE2 code by CPU at run time, and those round
+// differently: tests/sim/libm_variants.sh). Fewer instructions than the library calls (no call,
+// no errno wrapper); about the same time here, where the FMA code has the shorter latency.
 //
 // Accuracy (tests/core/test_fastmath.cpp, against long double references on millions of inputs):
-// exp, expm1 and sin/cos within 1 ulp, tanh within 3 ulp (the measured maxima are printed by the test).
+// exp, expm1 and sin/cos within 1 ulp, tanh within 3 ulp (the test prints the measured maxima).
 // Outside the fast ranges (|x| > 708 for exp and expm1, |x| >= 4096 for sin and cos, NaN,
 // infinities) they return the C library's result.
 //
@@ -236,7 +236,7 @@ inline SinCosPair sincos(double x) {
 // the exp decomposition, 2^e hi - 1 with its rounding error (none for 0.5 <= 2^e hi <= 2^53).
 inline double expm1(double x) {
   if (!(std::fabs(x) <= 708.0)) return std::expm1(x);  // overflow, -1, NaN
-  if (std::fabs(x) < 0.0325) {  // |n| <= 3, where the table form cancels: Taylor to x^8 (< 0.03 ulp)
+  if (std::fabs(x) < 0.0325) {  // |n| <= 3, where the table form cancels: Taylor to x^8 (0.03 ulp)
     if (x == 0.0) return x;  // keeps -0
     const double x2 = x * x;
     return x + x2 * ((0.5 + x * (1.0 / 6.0)) + x2 * ((1.0 / 24.0 + x * (1.0 / 120.0)) +
