@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <limits>
 #include <random>
 #include <string>
@@ -68,48 +69,48 @@ class Fastmath : public ::testing::Test {
 
 constexpr int kN = 400000;
 
+// A sampled range: uniform on [lo, hi], or with log_scale |x| = e^u, u uniform on [lo, hi], and
+// a random sign.
+struct Range {
+  double lo, hi;
+  bool log_scale = false;
+};
+
+// f against ref on every range (its own seed each); the worst error must stay below bound ulps.
+template <class F, class R>
+void expect_within(const char* name, F f, R ref, std::initializer_list<Range> ranges, double bound,
+                   std::uint64_t seed) {
+  for (const Range& g : ranges) {
+    const Worst w = sweep(f, ref, g.lo, g.hi, kN, seed++, g.log_scale);
+    std::printf("%s on [%g, %g]%s: %s\n", name, g.lo, g.hi, g.log_scale ? " (log scale)" : "",
+                where(w).c_str());
+    EXPECT_LT(w.err, bound) << name << " on [" << g.lo << ", " << g.hi << "]: " << where(w);
+  }
+}
+
 TEST_F(Fastmath, ExpWithinHalfAnUlpAndAHair) {
-  auto f = [](double x) { return fjm::fm::exp(x); };
-  auto r = [](double x) { return std::exp(static_cast<long double>(x)); };
-  const Worst all = sweep(f, r, -708.0, 708.0, kN, 1);
-  const Worst core = sweep(f, r, -40.0, 40.0, kN, 2);
-  const Worst small = sweep(f, r, -60.0, -0.5, kN, 3, true);  // |x| from 1e-26 to 0.6
-  std::printf("exp: [-708,708] %s; [-40,40] %s; tiny %s\n", where(all).c_str(),
-              where(core).c_str(), where(small).c_str());
-  EXPECT_LT(all.err, 0.52) << where(all);
-  EXPECT_LT(core.err, 0.52) << where(core);
-  EXPECT_LT(small.err, 0.52) << where(small);
+  expect_within(
+      "exp", [](double x) { return fjm::fm::exp(x); },
+      [](double x) { return std::exp(static_cast<long double>(x)); },
+      {{-708.0, 708.0}, {-40.0, 40.0}, {-60.0, -0.5, true}}, 0.52, 1);  // log: 1e-26 .. 0.6
 }
 
 TEST_F(Fastmath, Expm1WithinAnUlp) {
-  auto f = [](double x) { return fjm::fm::expm1(x); };
-  auto r = [](double x) { return std::expm1(static_cast<long double>(x)); };
-  const Worst mid = sweep(f, r, -5.0, 5.0, kN, 4);
-  const Worst wide = sweep(f, r, -708.0, 708.0, kN, 5);
-  const Worst small = sweep(f, r, -60.0, 0.0, kN, 6, true);
-  std::printf("expm1: [-5,5] %s; [-708,708] %s; small %s\n", where(mid).c_str(),
-              where(wide).c_str(), where(small).c_str());
-  EXPECT_LT(mid.err, 1.0) << where(mid);
-  EXPECT_LT(wide.err, 1.0) << where(wide);
-  EXPECT_LT(small.err, 1.0) << where(small);
+  expect_within(
+      "expm1", [](double x) { return fjm::fm::expm1(x); },
+      [](double x) { return std::expm1(static_cast<long double>(x)); },
+      {{-5.0, 5.0}, {-708.0, 708.0}, {-60.0, 0.0, true}}, 1.0, 4);
 }
 
 TEST_F(Fastmath, SinAndCosWithinAnUlp) {
-  auto s = [](double x) { return fjm::fm::sin(x); };
-  auto c = [](double x) { return fjm::fm::sincos(x).cos; };
-  auto rs = [](double x) { return std::sin(static_cast<long double>(x)); };
-  auto rc = [](double x) { return std::cos(static_cast<long double>(x)); };
-  for (const double range : {0.785, 3.5, 64.0, 4095.0}) {
-    const Worst ws = sweep(s, rs, -range, range, kN, 7), wc = sweep(c, rc, -range, range, kN, 8);
-    std::printf("sin, cos on [-%g, %g]: %s; %s\n", range, range, where(ws).c_str(),
-                where(wc).c_str());
-    EXPECT_LT(ws.err, 0.8) << range << ": " << where(ws);
-    EXPECT_LT(wc.err, 0.8) << range << ": " << where(wc);
-  }
-  const Worst ts = sweep(s, rs, -60.0, 1.0, kN, 9, true);
-  const Worst tc = sweep(c, rc, -60.0, 1.0, kN, 10, true);
-  EXPECT_LT(ts.err, 0.8) << where(ts);
-  EXPECT_LT(tc.err, 0.8) << where(tc);
+  const std::initializer_list<Range> ranges = {
+      {-0.785, 0.785}, {-3.5, 3.5}, {-64.0, 64.0}, {-4095.0, 4095.0}, {-60.0, 1.0, true}};
+  expect_within(
+      "sin", [](double x) { return fjm::fm::sin(x); },
+      [](double x) { return std::sin(static_cast<long double>(x)); }, ranges, 0.8, 7);
+  expect_within(
+      "cos", [](double x) { return fjm::fm::sincos(x).cos; },
+      [](double x) { return std::cos(static_cast<long double>(x)); }, ranges, 0.8, 17);
 }
 
 // Where the reduced argument cancels: 2 000 consecutive doubles either side of k pi/2 for k up to
@@ -136,16 +137,10 @@ TEST_F(Fastmath, SinAndCosNearMultiplesOfHalfPi) {
 }
 
 TEST_F(Fastmath, TanhWithinThreeUlps) {
-  auto f = [](double x) { return fjm::fm::tanh(x); };
-  auto r = [](double x) { return std::tanh(static_cast<long double>(x)); };
-  const Worst mid = sweep(f, r, -2.0, 2.0, kN, 12);
-  const Worst wide = sweep(f, r, -30.0, 30.0, kN, 13);
-  const Worst small = sweep(f, r, -60.0, 1.2, kN, 14, true);
-  std::printf("tanh: [-2,2] %s; [-30,30] %s; small %s\n", where(mid).c_str(), where(wide).c_str(),
-              where(small).c_str());
-  EXPECT_LT(mid.err, 3.0) << where(mid);
-  EXPECT_LT(wide.err, 3.0) << where(wide);
-  EXPECT_LT(small.err, 3.0) << where(small);
+  expect_within(
+      "tanh", [](double x) { return fjm::fm::tanh(x); },
+      [](double x) { return std::tanh(static_cast<long double>(x)); },
+      {{-2.0, 2.0}, {-30.0, 30.0}, {-60.0, 1.2, true}}, 3.0, 12);
 }
 
 TEST(FastmathSpecial, EdgesAndSpecialValues) {
