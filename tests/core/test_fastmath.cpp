@@ -1,4 +1,4 @@
-// fjm/fastmath.hpp: the tick's exp, expm1, sin, cos and tanh. Errors in ulps against x87 long
+// fjm/fastmath.hpp: the core's exp, expm1, sin, cos, tanh and log. Errors in ulps against x87 long
 // double references (64-bit significand: their own error is ~2^-11 ulp of a double), on seeded
 // random inputs over the ranges the core uses and beyond, near multiples of pi/2, at the edges of
 // the fast ranges and at special values; and the bit-for-bit agreements the in-process and
@@ -136,6 +136,13 @@ TEST_F(Fastmath, SinAndCosNearMultiplesOfHalfPi) {
   EXPECT_LT(w.err, 0.8) << where(w);
 }
 
+TEST_F(Fastmath, LogWithinAnUlp) {
+  expect_within(
+      "log", [](double x) { return fjm::fm::log(x); },
+      [](double x) { return std::log(static_cast<long double>(x)); },
+      {{0.0, 1.0}, {0.5, 2.0}, {-700.0, 700.0, true}}, 1.0, 20);  // (0, 1]: the Box-Muller draws
+}
+
 TEST_F(Fastmath, TanhWithinThreeUlps) {
   expect_within(
       "tanh", [](double x) { return fjm::fm::tanh(x); },
@@ -178,6 +185,14 @@ TEST(FastmathSpecial, EdgesAndSpecialValues) {
   EXPECT_TRUE(same_bits(fm::sin(1e6), std::sin(1e6)));  // beyond the fast range: the C library
   EXPECT_TRUE(std::isnan(fm::sin(inf)) && std::isnan(fm::sincos(-inf).cos));
   EXPECT_TRUE(std::isnan(fm::sin(nan)));
+  // log: exact at 1, the C library for zero, negatives, subnormals, infinity and NaN.
+  EXPECT_TRUE(same_bits(fm::log(1.0), 0.0));
+  EXPECT_EQ(fm::log(0.0), -inf);
+  EXPECT_TRUE(std::isnan(fm::log(-1.0)) && std::isnan(fm::log(nan)));
+  EXPECT_TRUE(same_bits(fm::log(1e-310), std::log(1e-310)));
+  EXPECT_EQ(fm::log(inf), inf);
+  EXPECT_LT(ulps(fm::log(0x1p-1022), std::log(0x1p-1022L)), 1.0);
+  EXPECT_LT(ulps(fm::log(0x1.fffffffffffffp1023), std::log(0x1.fffffffffffffp1023L)), 1.0);
   // tanh: odd, saturates to exactly +-1, keeps -0 and NaN.
   EXPECT_TRUE(same_bits(fm::tanh(-0.0), -0.0));
   EXPECT_EQ(fm::tanh(1e-300), 1e-300);

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "fjm/fastmath.hpp"
 #include "fjm/plant.hpp"
 
 namespace fjm {
@@ -28,10 +29,10 @@ State initial_state_for_iteration(const PlantParams& p, int k) {
   SplitMix64 g{base.next() ^ (std::uint64_t(std::uint32_t(k)) * 0xD1B54A32D192ED03ull)};
   // Box-Muller: two uniforms give two independent N(0, 1).
   for (int j = 0; j < 4; j += 2) {
-    const double r = std::sqrt(-2.0 * std::log(g.uniform()));
-    const double a = 2.0 * M_PI * g.uniform();
-    x[j] += p.initial_drift->std[j] * r * std::cos(a);
-    x[j + 1] += p.initial_drift->std[j + 1] * r * std::sin(a);
+    const double r = std::sqrt(-2.0 * fm::log(g.uniform()));
+    const fm::SinCosPair a = fm::sincos(2.0 * M_PI * g.uniform());
+    x[j] += p.initial_drift->std[j] * r * a.cos;
+    x[j + 1] += p.initial_drift->std[j + 1] * r * a.sin;
   }
   return x;
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "fjm/fastmath.hpp"
+
 namespace fjm {
 
 namespace {
@@ -36,7 +38,7 @@ NormalPair measurement_normals(std::uint64_t seed, int k, int tick, int pair) {
     const double v = (double(mix64(h + (j + 1) * kGolden) >> 11) + 0.5) * 0x1.0p-52 - 1.0;
     const double r2 = u * u + v * v;
     if (r2 >= 1.0 || r2 == 0.0) continue;
-    const double f = std::sqrt(-2.0 * std::log(r2) / r2);
+    const double f = std::sqrt(-2.0 * fm::log(r2) / r2);
     return {u * f, v * f};
   }
 }

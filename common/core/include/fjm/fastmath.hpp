@@ -1,12 +1,12 @@
-// exp, expm1, sin, cos and tanh for the tick's hot path, inline and without FMA: the same bits on
+// exp, expm1, sin, cos, tanh (and log) for the core, inline and without FMA: the same bits on
 // every x86-64 CPU (glibc's libm picks FMA, AVX or SSE2 code by CPU at run time, and those round
 // differently: tests/sim/libm_variants.sh). Fewer instructions than the library calls (no call,
 // no errno wrapper); about the same time here, where the FMA code has the shorter latency.
 //
 // Accuracy (tests/core/test_fastmath.cpp, against long double references on millions of inputs):
-// exp, expm1 and sin/cos within 1 ulp, tanh within 3 ulp (the test prints the measured maxima).
-// Outside the fast ranges (|x| > 708 for exp and expm1, |x| >= 4096 for sin and cos, NaN,
-// infinities) they return the C library's result.
+// exp, expm1, log, sin and cos within 1 ulp, tanh within 3 ulp (the test prints the maxima).
+// Outside the fast ranges (|x| > 708 for exp and expm1, |x| >= 4096 for sin and cos, x <= 0 or
+// subnormal for log, NaN, infinities) they return the C library's result.
 //
 // exp: x = (64 e + j) ln2/64 + r, |r| <= ln2/128; exp(x) = 2^e (2^(j/64) (1 + p(r))) with 2^(j/64)
 // a double pair (common/core/tools/gen_exp_table.py prints and checks the table) and p the Taylor
@@ -258,6 +258,29 @@ inline double tanh(double x) {
   const double t = expm1(2.0 * a);
   const double y = a < 1.0 ? t / (t + 2.0) : 1.0 - 2.0 / (t + 2.0);
   return std::copysign(y, x);
+}
+
+// log: x = 2^k (1 + f), sqrt(2)/2 < 1 + f < sqrt(2), then fdlibm's e_log.c (s = f / (2 + f) and
+// a degree-14 polynomial in s). Used for the sensor noise and the initial drift (Box-Muller).
+inline double log(double x) {
+  if (!(x >= 0x1p-1022 && x <= 0x1.fffffffffffffp1023)) return std::log(x);  // <= 0, tiny, inf, NaN
+  constexpr double Lg1 = 6.666666666666735130e-01, Lg2 = 3.999999999940941908e-01,
+                   Lg3 = 2.857142874366239149e-01, Lg4 = 2.222219843214978396e-01,
+                   Lg5 = 1.818357216161805012e-01, Lg6 = 1.531383769920937332e-01,
+                   Lg7 = 1.479819860511658591e-01;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;  // 0x3fe62e42 fee00000
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;  // 0x3dea39ef 35793c76
+  const std::uint64_t ix = detail::to_bits(x);
+  const auto hx = static_cast<std::uint32_t>(ix >> 32);
+  const std::uint32_t m = hx & 0x000fffffu;
+  const std::uint32_t i = (m + 0x95f64u) & 0x100000u;  // 1 if the significand >= sqrt(2)
+  const int k = static_cast<int>(hx >> 20) - 1023 + static_cast<int>(i >> 20);
+  const std::uint64_t top = static_cast<std::uint64_t>(m | (i ^ 0x3ff00000u)) << 32;
+  const double f = detail::from_bits(top | (ix & 0xffffffffu)) - 1.0;  // exact
+  const double s = f / (2.0 + f), z = s * s, w = z * z;
+  const double r = z * (Lg1 + w * (Lg3 + w * (Lg5 + w * Lg7))) + w * (Lg2 + w * (Lg4 + w * Lg6));
+  const double hfsq = 0.5 * f * f, dk = k;
+  return dk * kLn2Hi - ((hfsq - (s * (hfsq + r) + dk * kLn2Lo)) - f);
 }
 
 }  // namespace fjm::fm
