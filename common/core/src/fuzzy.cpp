@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "fjm/fastmath.hpp"
+
 namespace fjm {
 
 namespace {
