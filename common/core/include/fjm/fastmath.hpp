@@ -40,8 +40,17 @@ inline std::uint64_t to_bits(double d) {
   return b;
 }
 
-// Adding 1.5 * 2^52 rounds |z| < 2^51 to the nearest integer, which then sits in the low bits.
-constexpr double kShift = 0x1.8p52;
+// z rounded to the nearest integer, as a double k and as an integer n, for |z| < 2^51: adding
+// 1.5 * 2^52 leaves the integer in the low bits.
+struct Nearest {
+  double k;
+  std::int64_t n;
+};
+inline Nearest nearest(double z) {
+  constexpr double kShift = 0x1.8p52;
+  const double shifted = z + kShift;
+  return {shifted - kShift, static_cast<std::int64_t>(to_bits(shifted) - to_bits(kShift))};
+}
 
 struct Pair {
   double hi, lo;
@@ -127,9 +136,7 @@ struct ExpParts {
 // is relative to a result as small as r itself).
 template <bool kTail = false>
 inline ExpParts exp_parts(double x) {
-  const double shifted = x * kInvLn2N + kShift;
-  const auto n = static_cast<std::int64_t>(to_bits(shifted) - to_bits(kShift));
-  const double k = shifted - kShift;
+  const auto [k, n] = nearest(x * kInvLn2N);
   const double rh = x - k * kLn2HiN;  // exact (Sterbenz, or k = 0)
   const double kl = k * kLn2LoN;
   const double r = rh - kl;
@@ -155,9 +162,7 @@ struct Reduced {
   std::int64_t n;
 };
 inline Reduced reduce_pio2(double x) {
-  const double shifted = x * kInvPio2 + kShift;
-  const auto n = static_cast<std::int64_t>(to_bits(shifted) - to_bits(kShift));
-  const double k = shifted - kShift;
+  const auto [k, n] = nearest(x * kInvPio2);
   const double a = x - k * kPio2_1;  // exact (Sterbenz)
   const double w = k * kPio2_2;      // exact
   const double h0 = a - w;           // two-sum: h0 + err = a - w exactly
@@ -190,6 +195,7 @@ inline double kernel_cos(double x, double y) {
   return o + (((1.0 - o) - hz) + (z * r - x * y));
 }
 
+constexpr double kExpFast = 708.0;  // |x| up to it: exp(x) is a normal double, the table form holds
 constexpr double kPio4 = 0x1.921fb54442d18p-1;  // pi/4 rounded down: no reduction up to it
 constexpr double kTrigFast = 4096.0;            // |x| below it: the fast reduction holds
 constexpr double kTrigTiny = 0x1p-27;  // |x| below it: sin x = x, cos x = 1 (correctly rounded)
@@ -197,7 +203,7 @@ constexpr double kTrigTiny = 0x1p-27;  // |x| below it: sin x = x, cos x = 1 (co
 }  // namespace detail
 
 inline double exp(double x) {
-  if (!(std::fabs(x) <= 708.0)) return std::exp(x);  // overflow, underflow, NaN
+  if (!(std::fabs(x) <= detail::kExpFast)) return std::exp(x);  // overflow, underflow, NaN
   const detail::ExpParts q = detail::exp_parts(x);
   return (q.hi + q.rest) * detail::pow2(q.e);
 }
@@ -235,7 +241,7 @@ inline SinCosPair sincos(double x) {
 // e^x - 1 without cancellation: near 0 its Taylor polynomial (keeps -0 and tiny x); further out
 // the exp decomposition, 2^e hi - 1 with its rounding error (none for 0.5 <= 2^e hi <= 2^53).
 inline double expm1(double x) {
-  if (!(std::fabs(x) <= 708.0)) return std::expm1(x);  // overflow, -1, NaN
+  if (!(std::fabs(x) <= detail::kExpFast)) return std::expm1(x);  // overflow, -1, NaN
   if (std::fabs(x) < 0.0325) {  // |n| <= 3, where the table form cancels: Taylor to x^8 (0.03 ulp)
     if (x == 0.0) return x;  // keeps -0
     const double x2 = x * x;
@@ -246,8 +252,8 @@ inline double expm1(double x) {
   const detail::ExpParts q = detail::exp_parts<true>(x);
   const double s = detail::pow2(q.e);
   const double h = s * q.hi;            // exact
-  const double d = h - 1.0;             // exact unless h < 0.5: then err is its rounding error
-  const double err = h - (d + 1.0);     // (fast two-sum, |-1| >= h)
+  const double d = h - 1.0;             // exact for 0.5 <= h <= 2^53 (then err = 0); below,
+  const double err = h - (d + 1.0);     // err is its rounding error (fast two-sum, |-1| >= h)
   return d + (s * q.rest + err);
 }
 

@@ -6,15 +6,9 @@
 
 namespace fjm {
 
-struct SinCos {
-  double sin, cos;
-};
+using SinCos = fm::SinCosPair;
 
-// One argument reduction for both: bit for bit fm::sin(x) and the cosine fm::sincos gives
-// (tests/core/test_fastmath.cpp).
-inline SinCos sincos_of(double x) {
-  const fm::SinCosPair p = fm::sincos(x);
-  return {p.sin, p.cos};
-}
+// One argument reduction for both: .sin is bit for bit fm::sin(x) (tests/core/test_fastmath.cpp).
+inline SinCos sincos_of(double x) { return fm::sincos(x); }
 
 }  // namespace fjm
