@@ -1,3 +1,9 @@
 find_package(benchmark REQUIRED)
 add_executable(fjm-bench-core bench_core.cpp)
 target_link_libraries(fjm-bench-core PRIVATE fjm_core benchmark::benchmark)
+
+# fjm-stall-probe: the machine's floor for the real-time mode (bench_realtime.sh runs it first)
+add_executable(fjm-stall-probe stall_probe.cpp)
+target_link_libraries(fjm-stall-probe PRIVATE fjm_app)
+add_test(NAME bench.stall_probe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stall_probe_test.sh
+  $<TARGET_FILE:fjm-stall-probe>)

@@ -1,0 +1,211 @@
+// fjm-stall-probe: how often this machine takes a CPU away from a thread that never sleeps.
+//
+// One thread per CPU in --cpu spins on CLOCK_MONOTONIC for --seconds and records every gap
+// between two consecutive clock reads longer than the smallest threshold: time the thread did not
+// run although it never blocked (the hypervisor's preemption of the vCPU, interrupts, kernel
+// work, or higher-priority threads). A real-time period can not be kept through such a gap, so
+// the share of periods touched by gaps longer than the slack (period - command latency) is a floor
+// of the late commands the real-time mode can reach on this machine, whatever the software does.
+//
+// Per CPU and threshold X it reports the gaps longer than X, the share of the periods (a grid of
+// --period-us from the start) that such a gap overlaps, and the time lost in them; the "any" row
+// counts a period once when a gap overlaps it on any of the CPUs (a command path that needs both
+// CPUs). With --rt-priority N the threads run SCHED_FIFO at N: the kernel's real-time throttling
+// (kernel.sched_rt_runtime_us, 950 ms per second by default) then takes the CPU away for 50 ms
+// every second, which the probe reports as gaps; it warns when throttling is on.
+#include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "fjm/app/realtime.hpp"
+#include "fjm/cli.hpp"
+
+namespace {
+
+using fjm::app::rt::diff_ns;
+using fjm::app::rt::monotonic_now;
+
+struct Probe {
+  int cpu = 0;
+  std::vector<std::uint64_t> gaps, lost_ns;  // per threshold
+  std::vector<std::uint8_t> hit;            // per period: bit k when a gap > threshold k overlaps
+  std::int64_t max_gap_ns = 0, spun_ns = 0;
+  int error = 0;  // errno of the affinity or priority call
+};
+
+void spin(Probe& p, const std::vector<std::int64_t>& th, std::int64_t period_ns, std::int64_t run_ns,
+          int priority) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(p.cpu, &set);
+  if (int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set)) {
+    p.error = e;
+    return;
+  }
+  if (priority > 0)
+    if (int e = fjm::app::rt::set_thread_fifo(priority)) {
+      p.error = e;
+      return;
+    }
+  const timespec t0 = monotonic_now();
+  std::int64_t prev = 0;
+  while (prev < run_ns) {
+    const std::int64_t t = diff_ns(monotonic_now(), t0);
+    const std::int64_t g = t - prev;
+    if (g > th[0]) {
+      p.max_gap_ns = std::max(p.max_gap_ns, g);
+      for (std::size_t k = 0; k < th.size() && g > th[k]; ++k) {
+        ++p.gaps[k];
+        p.lost_ns[k] += std::uint64_t(g);
+        const std::size_t last = std::min<std::size_t>(std::size_t(t / period_ns), p.hit.size() - 1);
+        for (std::size_t q = std::size_t(prev / period_ns); q <= last; ++q) p.hit[q] |= 1u << k;
+      }
+    }
+    prev = t;
+  }
+  p.spun_ns = prev;
+}
+
+std::string read_first_line(const std::string& path) {
+  std::ifstream f(path);
+  std::string s;
+  std::getline(f, s);
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "fjm-stall-probe: spins one thread per CPU on CLOCK_MONOTONIC and reports the gaps in which "
+      "it did not run (the machine's floor for the real-time mode's late commands)"};
+  double seconds = 10;
+  std::string cpus_text = "0-" + std::to_string(std::max(1u, std::thread::hardware_concurrency()) - 1);
+  int period_us = 200, priority = 0;
+  std::vector<int> thresholds_us{20, 50, 100, 200, 1000};
+  bool json = false;
+  app.add_option("--seconds", seconds, "how long each thread spins")->check(CLI::Range(0.01, 3600.0))
+      ->capture_default_str();
+  app.add_option("--cpu", cpus_text, "the CPUs to probe, one spinning thread each (\"0\", \"0,1\", \"0-1\")")
+      ->capture_default_str();
+  app.add_option("--period-us", period_us, "the period grid the gaps are counted on (200: 5 kHz)")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
+  app.add_option("--thresholds-us", thresholds_us, "gap lengths to count (ascending)")
+      ->check(CLI::Range(1, 10000000))->capture_default_str();
+  app.add_option("--rt-priority", priority, "SCHED_FIFO priority of the spinning threads (0: normal)")
+      ->check(CLI::Range(0, 99))->capture_default_str();
+  app.add_flag("--json", json, "one JSON object per CPU (and one for any CPU) instead of a table");
+  fjm::add_exit_code_footer(app);
+  if (int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
+  if (!std::is_sorted(thresholds_us.begin(), thresholds_us.end()) || thresholds_us.size() > 8) {
+    std::cerr << "--thresholds-us: at most 8 values, ascending\n";
+    return fjm::kExitUsage;
+  }
+  std::vector<int> cpus;
+  try {
+    cpus = fjm::app::rt::parse_cpu_list(cpus_text);
+  } catch (const std::exception& e) {
+    std::cerr << "--cpu: " << e.what() << "\n";
+    return fjm::kExitUsage;
+  }
+  if (priority > 0 && read_first_line("/proc/sys/kernel/sched_rt_runtime_us") != "-1")
+    std::cerr << "warning: real-time throttling is on (kernel.sched_rt_runtime_us = "
+              << read_first_line("/proc/sys/kernel/sched_rt_runtime_us")
+              << "): a SCHED_FIFO thread that spins loses the CPU for the rest of each throttling "
+                 "period, and that shows as gaps here\n";
+
+  const std::int64_t period_ns = std::int64_t(period_us) * 1000;
+  const std::int64_t run_ns = std::int64_t(seconds * 1e9);
+  std::vector<std::int64_t> th;
+  for (int x : thresholds_us) th.push_back(std::int64_t(x) * 1000);
+  const std::size_t periods = std::size_t(run_ns / period_ns) + 2;
+  std::vector<Probe> probes(cpus.size());
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < cpus.size(); ++i) {
+    probes[i].cpu = cpus[i];
+    probes[i].gaps.assign(th.size(), 0);
+    probes[i].lost_ns.assign(th.size(), 0);
+    probes[i].hit.assign(periods, 0);
+  }
+  if (!json)
+    std::cerr << "spinning on CPU " << cpus_text << " for " << seconds << " s ("
+              << (priority > 0 ? "SCHED_FIFO " + std::to_string(priority) : std::string("normal scheduling"))
+              << ")\n";
+  for (auto& p : probes) threads.emplace_back(spin, std::ref(p), std::cref(th), period_ns, run_ns, priority);
+  for (auto& t : threads) t.join();
+  for (const auto& p : probes)
+    if (p.error) {
+      std::cerr << "CPU " << p.cpu << ": " << (priority > 0 ? "affinity or SCHED_FIFO" : "affinity")
+                << " refused: " << std::strerror(p.error) << "\n";
+      return fjm::kExitError;
+    }
+
+  // The periods every probe ran through (the shortest run), and the union over the probes.
+  std::size_t n = periods;
+  for (const auto& p : probes) n = std::min(n, std::size_t(p.spun_ns / period_ns));
+  std::vector<std::uint8_t> any(n, 0);
+  for (const auto& p : probes)
+    for (std::size_t q = 0; q < n; ++q) any[q] |= p.hit[q];
+  auto share = [&](const std::vector<std::uint8_t>& hit, std::size_t k) {
+    std::size_t c = 0;
+    for (std::size_t q = 0; q < n; ++q) c += (hit[q] >> k) & 1u;
+    return n ? 100.0 * double(c) / double(n) : 0.0;
+  };
+  char buf[64];
+  auto fmt = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return std::string(buf);
+  };
+  if (json) {
+    for (std::size_t i = 0; i <= probes.size(); ++i) {
+      const bool all = i == probes.size();
+      if (all && probes.size() < 2) break;
+      std::cout << "{\"bench\": \"stall_probe\", \"cpu\": " << (all ? "\"any\"" : std::to_string(probes[i].cpu))
+                << ", \"seconds\": " << fmt(double(run_ns) / 1e9) << ", \"period_us\": " << period_us
+                << ", \"periods\": " << n << ", \"rt_priority\": " << priority;
+      if (!all) std::cout << ", \"max_gap_us\": " << fmt(double(probes[i].max_gap_ns) / 1e3);
+      std::cout << ", \"thresholds\": [";
+      for (std::size_t k = 0; k < th.size(); ++k) {
+        std::cout << (k ? ", " : "") << "{\"gap_us\": " << thresholds_us[k]
+                  << ", \"periods_percent\": " << fmt(share(all ? any : probes[i].hit, k));
+        if (!all)
+          std::cout << ", \"gaps\": " << probes[i].gaps[k] << ", \"lost_ms\": "
+                    << fmt(double(probes[i].lost_ns[k]) / 1e6);
+        std::cout << "}";
+      }
+      std::cout << "]}\n";
+    }
+    return 0;
+  }
+  std::cout << "| CPU | max gap |";
+  for (int x : thresholds_us) std::cout << " gaps > " << x << " us: count, periods, lost |";
+  std::cout << "\n|---|---|";
+  for (std::size_t k = 0; k < th.size(); ++k) std::cout << "---|";
+  std::cout << "\n";
+  for (const auto& p : probes) {
+    std::cout << "| " << p.cpu << " | " << fmt(double(p.max_gap_ns) / 1e3) << " us |";
+    for (std::size_t k = 0; k < th.size(); ++k)
+      std::cout << " " << p.gaps[k] << ", " << fmt(share(p.hit, k)) << " %, "
+                << fmt(double(p.lost_ns[k]) / 1e6) << " ms |";
+    std::cout << "\n";
+  }
+  if (probes.size() > 1) {
+    std::cout << "| any | |";
+    for (std::size_t k = 0; k < th.size(); ++k) std::cout << " " << fmt(share(any, k)) << " % |";
+    std::cout << "\n";
+  }
+  std::cout << "(" << n << " periods of " << period_us << " us; periods: the share of them a gap "
+            << "longer than the threshold overlaps)\n";
+  return 0;
+}
