@@ -208,6 +208,35 @@ TEST(FastmathSpecial, EdgesAndSpecialValues) {
   }
 }
 
+// fm::exp_pair (two lanes, for the fuzzy basis) must have fm::exp's bits in each lane: on random
+// pairs over the core's ranges and beyond, and with a lane outside the fast range or special.
+TEST(FastmathSpecial, ExpPairIsExpBitForBit) {
+  namespace fm = fjm::fm;
+  double (*volatile exp_fn)(double) = [](double x) { return fm::exp(x); };
+  std::mt19937_64 g(2022);
+  int differ = 0, n = 0;
+  auto check = [&](double a, double b) {
+    const fm::ExpPairResult r = fm::exp_pair(a, b);
+    ++n;
+    if (!same_bits(r.a, exp_fn(a)) || !same_bits(r.b, exp_fn(b)))
+      if (++differ <= 3) ADD_FAILURE() << "exp_pair(" << a << ", " << b << ") differs from fm::exp";
+  };
+  for (const double scale : {1e-6, 0.05, 1.0, 12.0, 60.0, 708.0, 720.0}) {
+    std::uniform_real_distribution<double> d(-scale, scale);
+    for (int i = 0; i < 100000; ++i) check(d(g), d(g));
+  }
+  std::uniform_real_distribution<double> u(-60.0, 1.0);
+  for (int i = 0; i < 100000; ++i) check(std::copysign(std::exp(u(g)), u(g) + 29.5), std::exp(u(g)));
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+  for (const double e : {0.0, -0.0, 708.0, -708.0, std::nextafter(708.0, 709.0), 709.5, 710.0,
+                         -740.0, -800.0, inf, -inf, nan, 1e-300, -1e-320})
+    for (const double o : {0.5, -3.0, 708.0, nan}) {
+      check(e, o);
+      check(o, e);
+    }
+  EXPECT_EQ(differ, 0) << "of " << n;
+}
+
 // The in-process simulator hands sincos_of(x1).sin to the plant's first RK4 stage, while a
 // distributed plant calls fm::sin: in-process and distributed runs are bit-identical only if the
 // two agree bit for bit, everywhere (fast path, reduced path, fallback, specials).

@@ -19,11 +19,14 @@ FuzzyBasis::FuzzyBasis(double width) : w_(width), e20_(fm::exp(20.0)), e30_(fm::
 
 Basis FuzzyBasis::operator()(const State& x) const {
   double s1 = 0.0, s2 = 0.0, den_lo = 1.0, num_hi = 1.0, den_hi = 1.0;
+  const fm::ExpPairResult b01 = fm::exp_pair(2.0 * x[0], 2.0 * x[1]);
+  const fm::ExpPairResult b23 = fm::exp_pair(2.0 * x[2], 2.0 * x[3]);
+  const double bs[4] = {b01.a, b01.b, b23.a, b23.b};  // exp(2 x_i), fm::exp's bits
   for (int i = 0; i < 4; ++i) {
     const double v = x[i];
     s1 += v;
     s2 += v * v;
-    const double b = fm::exp(2.0 * v);
+    const double b = bs[i];
     const double b3 = b * b * b;
     den_lo *= 1.0 + e20_ * (b * b);  // 1 + exp(4(v + 5))
     num_hi *= b3;                    // 1/(1 + exp(-6(v - 5))) = b^3 / (b^3 + e^30)
@@ -36,8 +39,9 @@ Basis FuzzyBasis::operator()(const State& x) const {
     p[10] = 1.0;
     for (int i = 0; i < 4; ++i) p[10] /= 1.0 + fm::exp(-6.0 * (x[i] - 5.0));
   }
-  const double e0 = fm::exp(-w_ * s2);
-  const double r = fm::exp(-2.0 * w_ * s1);  // factor per unit of c
+  const fm::ExpPairResult e0r = fm::exp_pair(-w_ * s2, -2.0 * w_ * s1);
+  const double e0 = e0r.a;
+  const double r = e0r.b;  // factor per unit of c
   const double ri = 1.0 / r;
   // c = 0 is rule index 5; c > 0 (indices 4..1) use r^c, c < 0 (indices 6..9) use ri^|c|.
   p[5] = e0 * q_[4];

@@ -134,21 +134,29 @@ struct ExpParts {
 // With kTail the rounding error of the reduced argument is carried into p: exp does not need it
 // (an absolute error of r is a relative one of the result, ~2^-60), expm1 near 0 does (there it
 // is relative to a result as small as r itself).
+// e^r - 1 to r^6, for a double or a V2 (below) of them: the same operations in the same order.
+template <class T>
+inline T exp_poly(const T& r) {
+  const T r2 = r * r;
+  return r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * ((1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0)));
+}
 template <bool kTail = false>
 inline ExpParts exp_parts(double x) {
   const auto [k, n] = nearest(x * kInvLn2N);
   const double rh = x - k * kLn2HiN;  // exact (Sterbenz, or k = 0)
   const double kl = k * kLn2LoN;
   const double r = rh - kl;
-  const double r2 = r * r;
-  double p = r + r2 * ((0.5 + r * (1.0 / 6.0)) +
-                       r2 * ((1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0)));
+  double p = exp_poly(r);
   if (kTail) p += (rh - r) - kl;  // e^(r + d) - 1 = p + d (1 + p), d ~ 2^-60
   const Pair& t = kExp2[n & 63];
   return {t.hi, t.hi * p + t.lo, n >> 6};
 }
 // 2^e for a normal exponent.
 inline double pow2(std::int64_t e) { return from_bits(static_cast<std::uint64_t>(e + 1023) << 52); }
+
+// Two doubles in one register (SSE2 on x86-64, through GCC's vector extensions; other targets
+// lower it to scalar code). + - * on it round each lane as the scalar operation does.
+typedef double V2 __attribute__((vector_size(16)));
 
 constexpr double kInvPio2 = 0x1.45f306dc9c883p-1;   // 2/pi
 constexpr double kPio2_1 = 0x1.921fb54400000p+0;    // pi/2 = kPio2_1 + kPio2_2 + kPio2_3, the
@@ -206,6 +214,32 @@ inline double exp(double x) {
   if (!(std::fabs(x) <= detail::kExpFast)) return std::exp(x);  // overflow, underflow, NaN
   const detail::ExpParts q = detail::exp_parts(x);
   return (q.hi + q.rest) * detail::pow2(q.e);
+}
+
+// exp(a) and exp(b) at once: each lane makes fm::exp's operations in the same order (only the
+// reduction's integer part and the table lookup are per lane), so each result has fm::exp's bits
+// (tests/core/test_fastmath.cpp). For two independent exponentials on a hot path: about half the
+// instructions of two calls.
+struct ExpPairResult {
+  double a, b;
+};
+inline ExpPairResult exp_pair(double a, double b) {
+  if (!(std::fabs(a) <= detail::kExpFast && std::fabs(b) <= detail::kExpFast)) return {exp(a), exp(b)};
+  using detail::V2;
+  constexpr double kShift = 0x1.8p52;  // as detail::nearest
+  const V2 x = {a, b};
+  const V2 shifted = x * detail::kInvLn2N + kShift;
+  const V2 k = shifted - kShift;
+  const std::int64_t n0 = static_cast<std::int64_t>(detail::to_bits(shifted[0]) - detail::to_bits(kShift));
+  const std::int64_t n1 = static_cast<std::int64_t>(detail::to_bits(shifted[1]) - detail::to_bits(kShift));
+  const V2 r = (x - k * detail::kLn2HiN) - k * detail::kLn2LoN;
+  const V2 p = detail::exp_poly(r);
+  const detail::Pair& t0 = detail::kExp2[n0 & 63];
+  const detail::Pair& t1 = detail::kExp2[n1 & 63];
+  const V2 hi = {t0.hi, t1.hi}, lo = {t0.lo, t1.lo};
+  const V2 scale = {detail::pow2(n0 >> 6), detail::pow2(n1 >> 6)};
+  const V2 e = (hi + (hi * p + lo)) * scale;
+  return {e[0], e[1]};
 }
 
 inline double sin(double x) {

@@ -20,7 +20,8 @@ class FuzzyBasis {
   explicit FuzzyBasis(double width = 0.01);
   // Fast evaluation: the four Gaussian memberships of one rule multiply into one exponential,
   // exp(-w sum_i (x_i + c)^2) = exp(-w S2) * exp(-2 w S1)^c * exp(-4 w c^2) with S1 = sum x_i,
-  // S2 = sum x_i^2, and the sigmoids share exp(2 x_i): 6 exponentials per call instead of 44.
+  // S2 = sum x_i^2, and the sigmoids share exp(2 x_i): 6 exponentials per call instead of 44,
+  // evaluated in pairs (fm::exp_pair, the same bits as fm::exp).
   Basis operator()(const State& x) const;
   // Straightforward evaluation of the formulas above (44 exponentials), for tests.
   Basis reference(const State& x) const;
