@@ -14,7 +14,7 @@ namespace {
 fjm::Scenario paper(fjm::Method m) {
   fjm::Scenario s;
   s.name = "bench";
-  s.plant = {{2.0, 1.0, 10.0, 0.5, 2.0, 9.8}, -8.0, 20.0, {0.5, -0.02, 1.45, -0.05}, std::nullopt};
+  s.plant = {{2.0, 1.0, 10.0, 0.5, 2.0, 9.8}, -8.0, 20.0, {0.5, -0.02, 1.45, -0.05}, std::nullopt, std::nullopt};
   s.model = {2.0, 1.0, 10.0, 0.5, 2.0, 9.8};
   s.reference.terms.push_back({0.5, 0.01 / 7, 1.0, 0.01 / 7, 0.0});
   s.reference.terms.push_back({0.2, 0.0, 1.0, 0.0, 1.5707963267948966});

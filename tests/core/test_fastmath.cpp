@@ -249,10 +249,9 @@ TEST(FastmathSpecial, SincosSineIsSinBitForBit) {
     std::uniform_real_distribution<double> d(-scale, scale);
     for (int i = 0; i < 100000; ++i, ++n) {
       const double x = d(g);
-      const fjm::SinCos sc = fjm::sincos_of(x);
-      const fjm::fm::SinCosPair p = fjm::fm::sincos(x);
-      if (!same_bits(sc.sin, sin_fn(x)) || !same_bits(sc.sin, p.sin) || !same_bits(sc.cos, p.cos))
-        if (++differ <= 3) ADD_FAILURE() << "sincos_of(" << x << ") differs from fm::sin";
+      const fjm::SinCos sc = fjm::sincos_of(x);  // fm::sincos (trig.hpp)
+      if (!same_bits(sc.sin, sin_fn(x)))
+        if (++differ <= 3) ADD_FAILURE() << "sincos_of(" << x << ").sin differs from fm::sin";
     }
   }
   EXPECT_EQ(differ, 0) << "of " << n;

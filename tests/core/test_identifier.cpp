@@ -183,7 +183,9 @@ TEST(ModelAdaptation, SimulatorCarriesTheModelToTheTruth) {
     sim.run_iteration(k);
     const auto& m = sim.previous()->model;
     ASSERT_EQ(m.size(), 5u);
-    if (k > 0) EXPECT_NE(m, last);  // every iteration goes on learning
+    if (k > 0) {
+      EXPECT_NE(m, last);  // every iteration goes on learning
+    }
     last = m;
   }
   EXPECT_NEAR(last[0], a, 1e-3 * a);
@@ -206,7 +208,9 @@ TEST(ModelAdaptation, ReanchoringZeroesEpsAtTr) {
   for (int i = 0; i <= 250; ++i) {
     const auto o = c.step(i, p.state());
     const auto o0 = c0.step(i, p0.state());
-    if (i < 250) EXPECT_EQ(o.sample.eps1, o0.sample.eps1) << i;  // the nominal model is exact
+    if (i < 250) {
+      EXPECT_EQ(o.sample.eps1, o0.sample.eps1) << i;  // the nominal model is exact
+    }
     if (i == 250) {
       EXPECT_EQ(o.sample.eps1, 0.0);
       EXPECT_NEAR(o.sample.s, 0.0, 1e-12);  // e4 / 6 * 6 may differ by an ulp
