@@ -91,13 +91,22 @@ int main(int argc, char** argv) {
       "fjm-stall-probe: spins one thread per CPU on CLOCK_MONOTONIC and reports the gaps in which "
       "it did not run (the machine's floor for the real-time mode's late commands)"};
   double seconds = 10;
-  std::string cpus_text = "0-" + std::to_string(std::max(1u, std::thread::hardware_concurrency()) - 1);
+  std::string cpus_text;  // default: every CPU this process may run on
+  {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0)
+      for (int c = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &allowed)) cpus_text += (cpus_text.empty() ? "" : ",") + std::to_string(c);
+    if (cpus_text.empty()) cpus_text = "0";
+  }
   int period_us = 200, priority = 0;
   std::vector<int> thresholds_us{20, 50, 100, 200, 1000};
   bool json = false;
   app.add_option("--seconds", seconds, "how long each thread spins")->check(CLI::Range(0.01, 3600.0))
       ->capture_default_str();
-  app.add_option("--cpu", cpus_text, "the CPUs to probe, one spinning thread each (\"0\", \"0,1\", \"0-1\")")
+  app.add_option("--cpu", cpus_text, "the CPUs to probe, one spinning thread each (\"0\", \"0,1\", \"0-1\"; default: those\n"
+                 "this process may run on)")
       ->capture_default_str();
   app.add_option("--period-us", period_us, "the period grid the gaps are counted on (200: 5 kHz)")
       ->check(CLI::Range(1, 1000000))->capture_default_str();

@@ -4,8 +4,8 @@
 # CPU's share and at most their sum, and bad arguments are usage errors (exit 2).
 set -euo pipefail
 probe=$1
-last=$(( $(nproc) - 1 ))
-cpus=0; [ "$last" -ge 1 ] && cpus=0-1
+# the first two CPUs this process may run on (a container's cpuset need not start at 0)
+cpus=$(python3 -c "import os; print(','.join(str(c) for c in sorted(os.sched_getaffinity(0))[:2]))")
 "$probe" --seconds 0.3 --cpu "$cpus" --period-us 100 --thresholds-us 1 5 20 100 --json >"${TMPDIR:-/tmp}/stall_probe.$$"
 trap 'rm -f "${TMPDIR:-/tmp}/stall_probe.$$"' EXIT
 python3 - "${TMPDIR:-/tmp}/stall_probe.$$" <<'PY'
