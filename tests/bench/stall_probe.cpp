@@ -12,10 +12,13 @@
 // counts a period once when a gap overlaps it on any of the CPUs (a command path that needs both
 // CPUs). With --rt-priority N the threads run SCHED_FIFO at N: the kernel's real-time throttling
 // (kernel.sched_rt_runtime_us, 950 ms per second by default) then takes the CPU away for 50 ms
-// every second, which the probe reports as gaps; it warns when throttling is on.
+// every second, which the probe reports as gaps; it warns when throttling is on, and refuses to
+// spin at SCHED_FIFO on every online CPU when throttling is off (nothing else would run).
 #include <pthread.h>
 #include <sched.h>
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -25,8 +28,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "fjm/app/realtime.hpp"
 #include "fjm/cli.hpp"
@@ -39,13 +40,13 @@ using fjm::app::rt::monotonic_now;
 struct Probe {
   int cpu = 0;
   std::vector<std::uint64_t> gaps, lost_ns;  // per threshold
-  std::vector<std::uint8_t> hit;            // per period: bit k when a gap > threshold k overlaps
+  std::vector<std::uint8_t> hit;             // per period: bit k when a gap > threshold k overlaps
   std::int64_t max_gap_ns = 0, spun_ns = 0;
   int error = 0;  // errno of the affinity or priority call
 };
 
-void spin(Probe& p, const std::vector<std::int64_t>& th, std::int64_t period_ns, std::int64_t run_ns,
-          int priority) {
+void spin(Probe& p, const std::vector<std::int64_t>& th, std::int64_t period_ns,
+          std::int64_t run_ns, int priority) {
   cpu_set_t set;
   CPU_ZERO(&set);
   CPU_SET(p.cpu, &set);
@@ -68,7 +69,8 @@ void spin(Probe& p, const std::vector<std::int64_t>& th, std::int64_t period_ns,
       for (std::size_t k = 0; k < th.size() && g > th[k]; ++k) {
         ++p.gaps[k];
         p.lost_ns[k] += std::uint64_t(g);
-        const std::size_t last = std::min<std::size_t>(std::size_t(t / period_ns), p.hit.size() - 1);
+        const std::size_t last =
+            std::min<std::size_t>(std::size_t(t / period_ns), p.hit.size() - 1);
         for (std::size_t q = std::size_t(prev / period_ns); q <= last; ++q) p.hit[q] |= 1u << k;
       }
     }
@@ -103,17 +105,24 @@ int main(int argc, char** argv) {
   int period_us = 200, priority = 0;
   std::vector<int> thresholds_us{20, 50, 100, 200, 1000};
   bool json = false;
-  app.add_option("--seconds", seconds, "how long each thread spins")->check(CLI::Range(0.01, 3600.0))
+  app.add_option("--seconds", seconds, "how long each thread spins")
+      ->check(CLI::Range(0.01, 3600.0))
       ->capture_default_str();
-  app.add_option("--cpu", cpus_text, "the CPUs to probe, one spinning thread each (\"0\", \"0,1\", \"0-1\"; default: those\n"
-                 "this process may run on)")
+  app.add_option(
+         "--cpu", cpus_text,
+         "the CPUs to probe, one spinning thread each (\"0\", \"0,1\", \"0-1\"; default: those\n"
+         "this process may run on)")
       ->capture_default_str();
   app.add_option("--period-us", period_us, "the period grid the gaps are counted on (200: 5 kHz)")
-      ->check(CLI::Range(1, 1000000))->capture_default_str();
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   app.add_option("--thresholds-us", thresholds_us, "gap lengths to count (ascending)")
-      ->check(CLI::Range(1, 10000000))->capture_default_str();
-  app.add_option("--rt-priority", priority, "SCHED_FIFO priority of the spinning threads (0: normal)")
-      ->check(CLI::Range(0, 99))->capture_default_str();
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  app.add_option("--rt-priority", priority,
+                 "SCHED_FIFO priority of the spinning threads (0: normal)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   app.add_flag("--json", json, "one JSON object per CPU (and one for any CPU) instead of a table");
   fjm::add_exit_code_footer(app);
   if (int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
@@ -128,11 +137,17 @@ int main(int argc, char** argv) {
     std::cerr << "--cpu: " << e.what() << "\n";
     return fjm::kExitUsage;
   }
-  if (priority > 0 && read_first_line("/proc/sys/kernel/sched_rt_runtime_us") != "-1")
-    std::cerr << "warning: real-time throttling is on (kernel.sched_rt_runtime_us = "
-              << read_first_line("/proc/sys/kernel/sched_rt_runtime_us")
+  const std::string throttle = read_first_line("/proc/sys/kernel/sched_rt_runtime_us");
+  if (priority > 0 && throttle != "-1")
+    std::cerr << "warning: real-time throttling is on (kernel.sched_rt_runtime_us = " << throttle
               << "): a SCHED_FIFO thread that spins loses the CPU for the rest of each throttling "
                  "period, and that shows as gaps here\n";
+  if (priority > 0 && throttle == "-1" && long(cpus.size()) >= sysconf(_SC_NPROCESSORS_ONLN)) {
+    std::cerr << "--rt-priority with real-time throttling off (kernel.sched_rt_runtime_us = -1) on "
+                 "every online CPU would starve the whole machine for --seconds: leave a CPU out "
+                 "of --cpu\n";
+    return fjm::kExitUsage;
+  }
 
   const std::int64_t period_ns = std::int64_t(period_us) * 1000;
   const std::int64_t run_ns = std::int64_t(seconds * 1e9);
@@ -149,9 +164,11 @@ int main(int argc, char** argv) {
   }
   if (!json)
     std::cerr << "spinning on CPU " << cpus_text << " for " << seconds << " s ("
-              << (priority > 0 ? "SCHED_FIFO " + std::to_string(priority) : std::string("normal scheduling"))
+              << (priority > 0 ? "SCHED_FIFO " + std::to_string(priority)
+                               : std::string("normal scheduling"))
               << ")\n";
-  for (auto& p : probes) threads.emplace_back(spin, std::ref(p), std::cref(th), period_ns, run_ns, priority);
+  for (auto& p : probes)
+    threads.emplace_back(spin, std::ref(p), std::cref(th), period_ns, run_ns, priority);
   for (auto& t : threads) t.join();
   for (const auto& p : probes)
     if (p.error) {
@@ -180,17 +197,19 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i <= probes.size(); ++i) {
       const bool all = i == probes.size();
       if (all && probes.size() < 2) break;
-      std::cout << "{\"bench\": \"stall_probe\", \"cpu\": " << (all ? "\"any\"" : std::to_string(probes[i].cpu))
-                << ", \"seconds\": " << fmt(double(run_ns) / 1e9) << ", \"period_us\": " << period_us
-                << ", \"periods\": " << n << ", \"rt_priority\": " << priority;
+      std::cout << "{\"bench\": \"stall_probe\", \"cpu\": "
+                << (all ? "\"any\"" : std::to_string(probes[i].cpu))
+                << ", \"seconds\": " << fmt(double(run_ns) / 1e9)
+                << ", \"period_us\": " << period_us << ", \"periods\": " << n
+                << ", \"rt_priority\": " << priority;
       if (!all) std::cout << ", \"max_gap_us\": " << fmt(double(probes[i].max_gap_ns) / 1e3);
       std::cout << ", \"thresholds\": [";
       for (std::size_t k = 0; k < th.size(); ++k) {
         std::cout << (k ? ", " : "") << "{\"gap_us\": " << thresholds_us[k]
                   << ", \"periods_percent\": " << fmt(share(all ? any : probes[i].hit, k));
         if (!all)
-          std::cout << ", \"gaps\": " << probes[i].gaps[k] << ", \"lost_ms\": "
-                    << fmt(double(probes[i].lost_ns[k]) / 1e6);
+          std::cout << ", \"gaps\": " << probes[i].gaps[k]
+                    << ", \"lost_ms\": " << fmt(double(probes[i].lost_ns[k]) / 1e6);
         std::cout << "}";
       }
       std::cout << "]}\n";

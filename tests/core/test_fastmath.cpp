@@ -225,8 +225,9 @@ TEST(FastmathSpecial, ExpPairIsExpBitForBit) {
     std::uniform_real_distribution<double> d(-scale, scale);
     for (int i = 0; i < 100000; ++i) check(d(g), d(g));
   }
-  std::uniform_real_distribution<double> u(-60.0, 1.0);
-  for (int i = 0; i < 100000; ++i) check(std::copysign(std::exp(u(g)), u(g) + 29.5), std::exp(u(g)));
+  std::uniform_real_distribution<double> u(-60.0, 1.0);  // log scale, 1e-26 .. 2.7, random sign
+  for (int i = 0; i < 100000; ++i)
+    check(std::copysign(std::exp(u(g)), u(g) + 29.5), std::exp(u(g)));
   const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
   for (const double e : {0.0, -0.0, 708.0, -708.0, std::nextafter(708.0, 709.0), 709.5, 710.0,
                          -740.0, -800.0, inf, -inf, nan, 1e-300, -1e-320})

@@ -1098,7 +1098,7 @@ TEST(SerialWorker, HandlesEventsInOrderThenFinishesOnce) {
                          if (e == 3) throw std::runtime_error("bad event");  // logged, goes on
                          j.add("e" + std::to_string(e));
                        },
-                       [&](auto) { j.add("t"); }, {}, [&](auto) { j.add("f"); }});
+                       [&](auto) { j.add("t"); }, {}, [&](auto) { j.add("f"); }, {}});
   for (int i = 1; i <= 5; ++i) w.push(i);  // queued before the thread starts
   w.start();
   w.stop();
@@ -1163,7 +1163,7 @@ TEST(SerialWorker, TimerRunsAtTheDeadlineAndOnWake) {
                          if (armed) return t0 + std::chrono::milliseconds(50);
                          return std::nullopt;
                        },
-                       {}});
+                       {}, {}});
   w.start();
   // No event at all: the timer runs at the deadline.
   ASSERT_TRUE(j.wait_for([](const auto& v) { return count_of(v, "deadline") == 1; }));

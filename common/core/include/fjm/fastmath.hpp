@@ -126,6 +126,14 @@ constexpr double kInvLn2N = 0x1.71547652b82fep+6;   // 64 / ln2
 constexpr double kLn2HiN = 0x1.62e42fec00000p-7;    // ln2/64, low 22 bits zero: k * hi exact
 constexpr double kLn2LoN = 0x1.d1cf79abc9e3bp-38;   // ln2/64 - kLn2HiN
 
+// e^r - 1 to r^6, for a double or a V2 (two lanes, below): the same operations in the same order.
+template <class T>
+inline T exp_poly(const T& r) {
+  const T r2 = r * r;
+  return r + r2 * ((0.5 + r * (1.0 / 6.0)) +
+                   r2 * ((1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0)));
+}
+
 // exp(x) = 2^e (hi + rest), hi + rest in [0.99, 2), for |x| <= 708.
 struct ExpParts {
   double hi, rest;
@@ -134,12 +142,6 @@ struct ExpParts {
 // With kTail the rounding error of the reduced argument is carried into p: exp does not need it
 // (an absolute error of r is a relative one of the result, ~2^-60), expm1 near 0 does (there it
 // is relative to a result as small as r itself).
-// e^r - 1 to r^6, for a double or a V2 (below) of them: the same operations in the same order.
-template <class T>
-inline T exp_poly(const T& r) {
-  const T r2 = r * r;
-  return r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * ((1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0)));
-}
 template <bool kTail = false>
 inline ExpParts exp_parts(double x) {
   const auto [k, n] = nearest(x * kInvLn2N);
@@ -218,20 +220,22 @@ inline double exp(double x) {
 
 // exp(a) and exp(b) at once: each lane makes fm::exp's operations in the same order (only the
 // reduction's integer part and the table lookup are per lane), so each result has fm::exp's bits
-// (tests/core/test_fastmath.cpp). For two independent exponentials on a hot path: about half the
-// instructions of two calls.
+// (tests/core/test_fastmath.cpp). For two independent exponentials on a hot path: about 65
+// instructions against 84 for two calls (callgrind, the fuzzy basis).
 struct ExpPairResult {
   double a, b;
 };
 inline ExpPairResult exp_pair(double a, double b) {
-  if (!(std::fabs(a) <= detail::kExpFast && std::fabs(b) <= detail::kExpFast)) return {exp(a), exp(b)};
+  if (!(std::fabs(a) <= detail::kExpFast && std::fabs(b) <= detail::kExpFast))
+    return {exp(a), exp(b)};  // a lane outside the fast range (or NaN): one at a time
   using detail::V2;
   constexpr double kShift = 0x1.8p52;  // as detail::nearest
   const V2 x = {a, b};
   const V2 shifted = x * detail::kInvLn2N + kShift;
   const V2 k = shifted - kShift;
-  const std::int64_t n0 = static_cast<std::int64_t>(detail::to_bits(shifted[0]) - detail::to_bits(kShift));
-  const std::int64_t n1 = static_cast<std::int64_t>(detail::to_bits(shifted[1]) - detail::to_bits(kShift));
+  const std::uint64_t base = detail::to_bits(kShift);
+  const auto n0 = static_cast<std::int64_t>(detail::to_bits(shifted[0]) - base);
+  const auto n1 = static_cast<std::int64_t>(detail::to_bits(shifted[1]) - base);
   const V2 r = (x - k * detail::kLn2HiN) - k * detail::kLn2LoN;
   const V2 p = detail::exp_poly(r);
   const detail::Pair& t0 = detail::kExp2[n0 & 63];
