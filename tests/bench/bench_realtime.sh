@@ -17,7 +17,8 @@
 #   realtime_latency.md (the table), realtime_latency.png (the histograms, gnuplot),
 #   realtime_latency.dat (us, then the count of each case).
 # Also prints the load (uptime) before and after and the scheduling of the plant's threads.
-# First, fjm-stall-probe spins on every CPU for FJM_BENCH_PROBE_S (6) s (0: skipped) and writes
+# First, fjm-stall-probe spins on every CPU for FJM_BENCH_PROBE_S (6) s (0: skipped), at normal
+# scheduling and, when an rt case is run, at SCHED_FIFO FJM_RT_PRIORITY too, and writes
 # realtime_floor.md: the share of the periods in which this machine took a spinning thread's CPU
 # away for longer than 20..1000 us, the floor of the late commands whatever the software does.
 set -euo pipefail
@@ -50,9 +51,13 @@ echo "load before: $(uptime)"
 if [ "${FJM_BENCH_PROBE_S:-6}" != 0 ]; then
   period_us=$(python3 -c "import sys; print(round(float(sys.argv[1]) * 1e6))" \
     "$(sed -n 's/^  dt: *\([0-9.e-]*\).*/\1/p' "$scen" | head -1)")
-  "$build/tests/bench/fjm-stall-probe" --seconds "${FJM_BENCH_PROBE_S:-6}" --period-us "$period_us" \
-    >"$out/realtime_floor.md"
-  echo "the machine's floor (fjm-stall-probe, quiet, normal scheduling, $period_us us periods):"
+  probe=("$build/tests/bench/fjm-stall-probe" --seconds "${FJM_BENCH_PROBE_S:-6}" --period-us "$period_us")
+  { echo "normal scheduling:"; echo; "${probe[@]}"; } >"$out/realtime_floor.md"
+  if [[ " $cases " == *"-rt "* ]]; then
+    { echo; echo "SCHED_FIFO $prio (pausing 200 ms in every second):"; echo; "${probe[@]}" --rt-priority "$prio"; } \
+      >>"$out/realtime_floor.md" 2>&1
+  fi
+  echo "the machine's floor (fjm-stall-probe, no hog, $period_us us periods):"
   cat "$out/realtime_floor.md"
 fi
 "$bin/memory/fjm-memory" --db "$T/rt.db" >"$T/memory.log" 2>&1 & pids+=($!)

@@ -10,10 +10,12 @@
 // Per CPU and threshold X it reports the gaps longer than X, the share of the periods (a grid of
 // --period-us from the start) that such a gap overlaps, and the time lost in them; the "any" row
 // counts a period once when a gap overlaps it on any of the CPUs (a command path that needs both
-// CPUs). With --rt-priority N the threads run SCHED_FIFO at N: the kernel's real-time throttling
-// (kernel.sched_rt_runtime_us, 950 ms per second by default) then takes the CPU away for 50 ms
-// every second, which the probe reports as gaps; it warns when throttling is on, and refuses to
-// spin at SCHED_FIFO on every online CPU when throttling is off (nothing else would run).
+// CPUs). With --rt-priority N the threads run SCHED_FIFO at N. A FIFO thread that spun without a
+// break would meet the kernel's real-time throttling (kernel.sched_rt_runtime_us, 950 ms per
+// second by default: the CPU taken for the other 50 ms, which would show as gaps) or, with
+// throttling off, starve everything else; so they sleep --pause-ms (200) in every second, and the
+// periods inside a pause are not counted. It warns when the pause is shorter than the throttled
+// part of a second, and refuses FIFO without pauses on every online CPU with throttling off.
 #include <pthread.h>
 #include <sched.h>
 #include <unistd.h>
@@ -41,12 +43,15 @@ struct Probe {
   int cpu = 0;
   std::vector<std::uint64_t> gaps, lost_ns;  // per threshold
   std::vector<std::uint8_t> hit;             // per period: bit k when a gap > threshold k overlaps
+  std::vector<std::uint8_t> seen;            // per period: 1 unless it lay inside a pause
   std::int64_t max_gap_ns = 0, spun_ns = 0;
   int error = 0;  // errno of the affinity or priority call
 };
 
+// pause_ns > 0: after every 1 s - pause_ns of spinning the thread sleeps pause_ns; the periods
+// wholly inside a pause are not seen (and the wake-up is no gap).
 void spin(Probe& p, const std::vector<std::int64_t>& th, std::int64_t period_ns,
-          std::int64_t run_ns, int priority) {
+          std::int64_t run_ns, int priority, std::int64_t pause_ns) {
   cpu_set_t set;
   CPU_ZERO(&set);
   CPU_SET(p.cpu, &set);
@@ -59,8 +64,15 @@ void spin(Probe& p, const std::vector<std::int64_t>& th, std::int64_t period_ns,
       p.error = e;
       return;
     }
+  const std::size_t top = p.hit.size() - 1;
+  auto period_of = [&](std::int64_t t) {
+    return std::min<std::size_t>(std::size_t(t / period_ns), top);
+  };
+  const std::int64_t burst_ns = pause_ns > 0 ? fjm::app::rt::kNsPerS - pause_ns : run_ns;
   const timespec t0 = monotonic_now();
-  std::int64_t prev = 0;
+  std::int64_t prev = 0, burst_end = burst_ns;
+  std::size_t last_q = 0;
+  p.seen[0] = 1;
   while (prev < run_ns) {
     const std::int64_t t = diff_ns(monotonic_now(), t0);
     const std::int64_t g = t - prev;
@@ -69,12 +81,20 @@ void spin(Probe& p, const std::vector<std::int64_t>& th, std::int64_t period_ns,
       for (std::size_t k = 0; k < th.size() && g > th[k]; ++k) {
         ++p.gaps[k];
         p.lost_ns[k] += std::uint64_t(g);
-        const std::size_t last =
-            std::min<std::size_t>(std::size_t(t / period_ns), p.hit.size() - 1);
-        for (std::size_t q = std::size_t(prev / period_ns); q <= last; ++q) p.hit[q] |= 1u << k;
+        for (std::size_t q = period_of(prev); q <= period_of(t); ++q) p.hit[q] |= 1u << k;
       }
     }
+    for (const std::size_t q = period_of(t); last_q < q;) p.seen[++last_q] = 1;
     prev = t;
+    if (t >= burst_end && t < run_ns) {
+      const timespec pause{time_t(pause_ns / fjm::app::rt::kNsPerS),
+                           long(pause_ns % fjm::app::rt::kNsPerS)};
+      clock_nanosleep(CLOCK_MONOTONIC, 0, &pause, nullptr);
+      prev = diff_ns(monotonic_now(), t0);
+      last_q = period_of(prev);
+      p.seen[last_q] = 1;
+      burst_end = prev + burst_ns;
+    }
   }
   p.spun_ns = prev;
 }
@@ -123,6 +143,12 @@ int main(int argc, char** argv) {
                  "SCHED_FIFO priority of the spinning threads (0: normal)")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
+  int pause_ms = -1;
+  app.add_option("--pause-ms", pause_ms,
+                 "sleep this long in every second of spinning, so that real-time throttling never "
+                 "takes the CPU and other tasks keep a share (default: 200 with --rt-priority, "
+                 "else 0); the periods inside a pause are not counted")
+      ->check(CLI::Range(0, 900));
   app.add_flag("--json", json, "one JSON object per CPU (and one for any CPU) instead of a table");
   fjm::add_exit_code_footer(app);
   if (int rc = fjm::parse_command_line(app, argc, argv); rc >= 0) return rc;
@@ -137,15 +163,20 @@ int main(int argc, char** argv) {
     std::cerr << "--cpu: " << e.what() << "\n";
     return fjm::kExitUsage;
   }
+  if (pause_ms < 0) pause_ms = priority > 0 ? 200 : 0;
   const std::string throttle = read_first_line("/proc/sys/kernel/sched_rt_runtime_us");
-  if (priority > 0 && throttle != "-1")
-    std::cerr << "warning: real-time throttling is on (kernel.sched_rt_runtime_us = " << throttle
-              << "): a SCHED_FIFO thread that spins loses the CPU for the rest of each throttling "
-                 "period, and that shows as gaps here\n";
-  if (priority > 0 && throttle == "-1" && long(cpus.size()) >= sysconf(_SC_NPROCESSORS_ONLN)) {
+  const std::string rt_period = read_first_line("/proc/sys/kernel/sched_rt_period_us");
+  if (priority > 0 && throttle != "-1" && !throttle.empty() && !rt_period.empty() &&
+      std::stol(rt_period) - std::stol(throttle) > 1000L * pause_ms)
+    std::cerr << "warning: real-time throttling (kernel.sched_rt_runtime_us = " << throttle
+              << " of " << rt_period
+              << ") takes a spinning SCHED_FIFO thread's CPU for longer than "
+              << "--pause-ms " << pause_ms << ", and that shows as gaps here\n";
+  if (priority > 0 && pause_ms == 0 && throttle == "-1" &&
+      long(cpus.size()) >= sysconf(_SC_NPROCESSORS_ONLN)) {
     std::cerr << "--rt-priority with real-time throttling off (kernel.sched_rt_runtime_us = -1) on "
-                 "every online CPU would starve the whole machine for --seconds: leave a CPU out "
-                 "of --cpu\n";
+                 "every online CPU without --pause-ms would starve the whole machine for "
+                 "--seconds: leave a CPU out of --cpu, or pause\n";
     return fjm::kExitUsage;
   }
 
@@ -161,6 +192,7 @@ int main(int argc, char** argv) {
     probes[i].gaps.assign(th.size(), 0);
     probes[i].lost_ns.assign(th.size(), 0);
     probes[i].hit.assign(periods, 0);
+    probes[i].seen.assign(periods, 0);
   }
   if (!json)
     std::cerr << "spinning on CPU " << cpus_text << " for " << seconds << " s ("
@@ -168,7 +200,8 @@ int main(int argc, char** argv) {
                                : std::string("normal scheduling"))
               << ")\n";
   for (auto& p : probes)
-    threads.emplace_back(spin, std::ref(p), std::cref(th), period_ns, run_ns, priority);
+    threads.emplace_back(spin, std::ref(p), std::cref(th), period_ns, run_ns, priority,
+                         std::int64_t(pause_ms) * 1000000);
   for (auto& t : threads) t.join();
   for (const auto& p : probes)
     if (p.error) {
@@ -177,16 +210,27 @@ int main(int argc, char** argv) {
       return fjm::kExitError;
     }
 
-  // The periods every probe ran through (the shortest run), and the union over the probes.
+  // The periods every probe ran through (the shortest run), and the union over the probes of
+  // their hits, on the periods all of them saw.
   std::size_t n = periods;
   for (const auto& p : probes) n = std::min(n, std::size_t(p.spun_ns / period_ns));
-  std::vector<std::uint8_t> any(n, 0);
+  std::vector<std::uint8_t> any(n, 0), seen_by_all(n, 1);
   for (const auto& p : probes)
-    for (std::size_t q = 0; q < n; ++q) any[q] |= p.hit[q];
-  auto share = [&](const std::vector<std::uint8_t>& hit, std::size_t k) {
+    for (std::size_t q = 0; q < n; ++q) {
+      any[q] |= p.hit[q];
+      seen_by_all[q] &= p.seen[q];
+    }
+  auto observed = [&](const std::vector<std::uint8_t>& seen) {
     std::size_t c = 0;
-    for (std::size_t q = 0; q < n; ++q) c += (hit[q] >> k) & 1u;
-    return n ? 100.0 * double(c) / double(n) : 0.0;
+    for (std::size_t q = 0; q < n; ++q) c += seen[q];
+    return c;
+  };
+  auto share = [&](const std::vector<std::uint8_t>& hit, const std::vector<std::uint8_t>& seen,
+                   std::size_t k) {
+    std::size_t c = 0;
+    for (std::size_t q = 0; q < n; ++q) c += seen[q] & (hit[q] >> k) & 1u;
+    const std::size_t m = observed(seen);
+    return m ? 100.0 * double(c) / double(m) : 0.0;
   };
   char buf[64];
   auto fmt = [&](double v) {
@@ -200,13 +244,16 @@ int main(int argc, char** argv) {
       std::cout << "{\"bench\": \"stall_probe\", \"cpu\": "
                 << (all ? "\"any\"" : std::to_string(probes[i].cpu))
                 << ", \"seconds\": " << fmt(double(run_ns) / 1e9)
-                << ", \"period_us\": " << period_us << ", \"periods\": " << n
-                << ", \"rt_priority\": " << priority;
+                << ", \"period_us\": " << period_us
+                << ", \"periods\": " << observed(all ? seen_by_all : probes[i].seen)
+                << ", \"rt_priority\": " << priority << ", \"pause_ms\": " << pause_ms;
       if (!all) std::cout << ", \"max_gap_us\": " << fmt(double(probes[i].max_gap_ns) / 1e3);
       std::cout << ", \"thresholds\": [";
       for (std::size_t k = 0; k < th.size(); ++k) {
         std::cout << (k ? ", " : "") << "{\"gap_us\": " << thresholds_us[k]
-                  << ", \"periods_percent\": " << fmt(share(all ? any : probes[i].hit, k));
+                  << ", \"periods_percent\": "
+                  << fmt(all ? share(any, seen_by_all, k)
+                             : share(probes[i].hit, probes[i].seen, k));
         if (!all)
           std::cout << ", \"gaps\": " << probes[i].gaps[k]
                     << ", \"lost_ms\": " << fmt(double(probes[i].lost_ns[k]) / 1e6);
@@ -224,16 +271,18 @@ int main(int argc, char** argv) {
   for (const auto& p : probes) {
     std::cout << "| " << p.cpu << " | " << fmt(double(p.max_gap_ns) / 1e3) << " us |";
     for (std::size_t k = 0; k < th.size(); ++k)
-      std::cout << " " << p.gaps[k] << ", " << fmt(share(p.hit, k)) << " %, "
+      std::cout << " " << p.gaps[k] << ", " << fmt(share(p.hit, p.seen, k)) << " %, "
                 << fmt(double(p.lost_ns[k]) / 1e6) << " ms |";
     std::cout << "\n";
   }
   if (probes.size() > 1) {
     std::cout << "| any | |";
-    for (std::size_t k = 0; k < th.size(); ++k) std::cout << " " << fmt(share(any, k)) << " % |";
+    for (std::size_t k = 0; k < th.size(); ++k)
+      std::cout << " " << fmt(share(any, seen_by_all, k)) << " % |";
     std::cout << "\n";
   }
-  std::cout << "(" << n << " periods of " << period_us << " us; periods: the share of them a gap "
-            << "longer than the threshold overlaps)\n";
+  std::cout << "(" << observed(seen_by_all) << " periods of " << period_us << " us"
+            << (pause_ms > 0 ? " outside the pauses" : "")
+            << "; periods: the share of them a gap longer than the threshold overlaps)\n";
   return 0;
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # fjm-stall-probe's report is consistent: per CPU the counts, shares and lost time do not grow with
-# the threshold, the period count matches --seconds / --period-us, the "any" row is at least each
-# CPU's share and at most their sum, and bad arguments are usage errors (exit 2).
+# the threshold, the period count matches --seconds / --period-us (less the pauses of
+# --pause-ms), the "any" row is at least each CPU's share and at most their sum, and bad arguments
+# are usage errors (exit 2).
 set -euo pipefail
 probe=$1
 # the first two CPUs this process may run on (a container's cpuset need not start at 0)
@@ -37,7 +38,16 @@ for a in any_rows:
         assert max(each) * (1 - 1e-3) <= t["periods_percent"] <= sum(each) * (1 + 1e-3), (t, each)  # %.4g
 print(f"stall probe: {len(cpu_rows)} CPU(s) consistent; gaps > 1 us on CPU {cpu_rows[0]['cpu']}: {cpu_rows[0]['thresholds'][0]['gaps']}")
 PY
-for bad in "--cpu x" "--thresholds-us 50 20" "--seconds 0" "--period-us 0"; do
+# --pause-ms: the periods inside the pauses are not counted (1.2 s with a 500 ms pause after
+# 500 ms: about 0.7 s observed)
+"$probe" --seconds 1.2 --cpu "${cpus%%,*}" --period-us 100 --pause-ms 500 --json >"${TMPDIR:-/tmp}/stall_probe.$$"
+python3 - "${TMPDIR:-/tmp}/stall_probe.$$" <<'PY'
+import json, sys
+r = json.loads(open(sys.argv[1]).readline())
+assert r["pause_ms"] == 500 and 5000 <= r["periods"] <= 7100, r
+print(f"stall probe: {r['periods']} of 12000 periods observed with a 500 ms pause")
+PY
+for bad in "--cpu x" "--thresholds-us 50 20" "--seconds 0" "--period-us 0" "--pause-ms 901"; do
   rc=0; "$probe" $bad >/dev/null 2>&1 || rc=$?
   [ "$rc" = 2 ] || { echo "fjm-stall-probe $bad: exit $rc, expected 2"; exit 1; }
 done
