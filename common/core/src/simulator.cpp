@@ -18,14 +18,14 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
     // sin x1 of the true state for the plant's first RK4 stage, and sin and cos for the controller
     // when it steps on the true state: one reduction, the bits of fm::sin (and of fm::sincos).
     const SinCos sc = sincos_of(x[0]);
-    TickOutput out;
-    if (measuring) {
+    // Initialised from the step's result in place (no copy of the sample per tick).
+    const TickOutput out = [&] {
+      if (!measuring) return ctrl_.step(i, x, sc);
       measured = sensor_.measure(k, i, x);
-      out = ctrl_.step(i, measured);
-      ctrl_.observe_truth(out.sample, x);
-    } else {
-      out = ctrl_.step(i, x, sc);
-    }
+      TickOutput o = ctrl_.step(i, measured);
+      ctrl_.observe_truth(o.sample, x);
+      return o;
+    }();
     if (on_tick) on_tick(out.sample);
     if (out.abort || ctrl_.done()) break;  // an abort, or a non-finite number (invalid)
     if (i < n) plant_.step(out.u, sc.sin);
