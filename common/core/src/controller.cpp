@@ -59,7 +59,7 @@ const char* nonfinite_kind(const double* v, int count) {
 
 // What was not finite, in the order a NaN propagates: the measured state, then the estimates
 // the control used, then the control itself, else the tracking error computed from the state.
-TickOutput Controller::nonfinite(int i, const State& x, double u, TickOutput& out) {
+void Controller::nonfinite(int i, const State& x, double u, TickOutput& out) {
   const Basis& th = law_->theta();
   const double d = law_->delta();
   const char* what = "tracking error NaN";
@@ -82,7 +82,6 @@ TickOutput Controller::nonfinite(int i, const State& x, double u, TickOutput& ou
   finish();
   out.abort = false;
   out.u = out.sample.u = out.sample.u_sat = std::numeric_limits<double>::quiet_NaN();
-  return out;
 }
 
 void Controller::finish() {
@@ -156,8 +155,10 @@ TickOutput Controller::step(int i, const State& x, const SinCos& sc) {
     ts.lower = ts.upper = std::numeric_limits<double>::quiet_NaN();
   }
 
-  if (!std::isfinite(a1)) [[unlikely]]
-    return nonfinite(i, x, std::numeric_limits<double>::quiet_NaN(), out);
+  if (!std::isfinite(a1)) [[unlikely]] {
+    nonfinite(i, x, std::numeric_limits<double>::quiet_NaN(), out);
+    return out;
+  }
 
   // 2. constraint: a law that enforces it (M1) aborts at tick i (unless on_violation: monitor),
   // the estimates are held for ticks i..n.
@@ -188,7 +189,10 @@ TickOutput Controller::step(int i, const State& x, const SinCos& sc) {
   // 3. control from the estimates at t_i; record learning sample i.
   const double u = law_->control(sig);
   // The estimates at t_i (theta_hat, delta_hat) all reach u: a non-finite one makes u non-finite.
-  if (!std::isfinite(u)) [[unlikely]] return nonfinite(i, x, u, out);
+  if (!std::isfinite(u)) [[unlikely]] {
+    nonfinite(i, x, u, out);
+    return out;
+  }
   record(i);
   out.u = ts.u = u;
   ts.u_sat = sat_model_.sat(u);

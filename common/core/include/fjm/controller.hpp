@@ -98,7 +98,8 @@ class Controller {
   // The iteration ends (tick n, abort or non-finite): the identifier's state into learn_.model.
   void finish();
   // The cold path of step(): tick i had a non-finite number; ends the iteration (estimates held).
-  TickOutput nonfinite(int i, const State& x, double u, TickOutput& out);
+  // It fills out: every return of step() is its one `out`, built in the caller's storage.
+  void nonfinite(int i, const State& x, double u, TickOutput& out);
 
   Scenario sc_;
   int n_;
