@@ -6,6 +6,8 @@
 // q_filter_tau. kc, when given, is only monitored. switching and delta_law are accepted and ignored (M2 always
 // uses tanh and its own delta law).
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 #include "fjm/fastmath.hpp"
 #include "fjm/laws.hpp"
@@ -18,13 +20,26 @@ class LawM2 final : public ControlLaw {
   explicit LawM2(const ControllerParams& p) : ControlLaw(p) {}
 
   double control(const TickSignals& sig) const override {
-    return -p_.c1 * sig.s - dot(theta_, sig.phi) - delta_ * fm::tanh(sig.s / p_.iota);
+    return -p_.c1 * sig.s - dot(theta_, sig.phi) - delta_ * smooth_sign(sig.s);
   }
 
   void advance(int i, const TickSignals& sig, double dt) override {
     advance_theta(i, p_.eta * sig.s, sig.phi, dt);
-    advance_delta(i, p_.alpha, p_.beta * sig.s * fm::tanh(sig.s / p_.iota), dt);
+    advance_delta(i, p_.alpha, p_.beta * sig.s * smooth_sign(sig.s), dt);
   }
+
+ private:
+  // tanh(s/iota). The controller calls control() then advance() with the same signals: the
+  // second call reuses the first's value (same bits in, same bits out), as M1 does its barrier.
+  double smooth_sign(double s) const {
+    if (std::memcmp(&s, &tanh_s_, sizeof s) != 0) {
+      tanh_s_ = s;
+      tanh_ = fm::tanh(s / p_.iota);
+    }
+    return tanh_;
+  }
+  mutable double tanh_s_ = std::numeric_limits<double>::quiet_NaN(),
+                 tanh_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace
