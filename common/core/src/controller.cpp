@@ -122,13 +122,11 @@ TickOutput Controller::step(int i, const State& x, const SinCos& sc) {
     er_t0_ = t;
   }
   const std::array<double, 4> er = er_.at(t - er_t0_);
-  TickSignals sig;
   const double eps1 = e[0] - er[0];
   const double eps2 = e[1] - er[1], eps3 = e[2] - er[2], eps4 = e[3] - er[3];
   const auto& lam = sc_.controller.lambda;
-  sig.eps1 = eps1;
-  sig.s = lam[0] * eps1 + lam[1] * eps2 + lam[2] * eps3 + eps4;
-  sig.phi = basis_(x);
+  // phi is built in place (no copy of the basis per tick).
+  const TickSignals sig{eps1, lam[0] * eps1 + lam[1] * eps2 + lam[2] * eps3 + eps4, basis_(x)};
 
   const double a1 = std::fabs(eps1);
   if (a1 > fig_.J) fig_.J = a1;
