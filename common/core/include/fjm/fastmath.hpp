@@ -42,12 +42,12 @@ inline std::uint64_t to_bits(double d) {
 
 // z rounded to the nearest integer, as a double k and as an integer n, for |z| < 2^51: adding
 // 1.5 * 2^52 leaves the integer in the low bits.
+constexpr double kShift = 0x1.8p52;
 struct Nearest {
   double k;
   std::int64_t n;
 };
 inline Nearest nearest(double z) {
-  constexpr double kShift = 0x1.8p52;
   const double shifted = z + kShift;
   return {shifted - kShift, static_cast<std::int64_t>(to_bits(shifted) - to_bits(kShift))};
 }
@@ -228,8 +228,8 @@ struct ExpPairResult {
 inline ExpPairResult exp_pair(double a, double b) {
   if (!(std::fabs(a) <= detail::kExpFast && std::fabs(b) <= detail::kExpFast))
     return {exp(a), exp(b)};  // a lane outside the fast range (or NaN): one at a time
+  using detail::kShift;  // detail::nearest in each lane
   using detail::V2;
-  constexpr double kShift = 0x1.8p52;  // as detail::nearest
   const V2 x = {a, b};
   const V2 shifted = x * detail::kInvLn2N + kShift;
   const V2 k = shifted - kShift;
