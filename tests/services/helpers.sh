@@ -14,4 +14,14 @@ wait_log() {
   done
 }
 
+# bounded SECONDS CMD...: runs CMD in the foreground; a CMD still running after SECONDS gets
+# SIGTERM (SIGKILL 5 s later) and the step fails with exit 124 and a line that says so, instead
+# of the whole test hanging until CTest's timeout kills it without logs.
+bounded() {
+  local secs=$1 rc=0; shift
+  timeout -k 5 "$secs" "$@" || rc=$?
+  [ $rc -ne 124 ] || echo "TIMEOUT: $(basename "$1") still running after ${secs}s" >&2
+  return $rc
+}
+
 sql() { sqlite3 -batch -noheader "$1" "$2"; }

@@ -7,7 +7,9 @@ start memory "$MEMORY" --db "$T/h.db"
 start plant "$PLANT" --scenario "$SHORT" --run-id killed
 # The uninterrupted reference run, stored in the same file under another run id.
 start plant_ref "$PLANT" --scenario "$SHORT" --run-id ref
-"$CONTROLLER" --scenario "$SHORT" --run-id ref --json >"$T/ref.jsonl" 2>"$T/ref.log" || fail "reference run"
+# Every foreground run bounded (a run of this scenario takes 5-10 s): a hang fails with the logs.
+bounded 120 "$CONTROLLER" --scenario "$SHORT" --run-id ref --json >"$T/ref.jsonl" 2>"$T/ref.log" ||
+  fail "reference run (exit $?)"
 kill -9 "$PID_plant_ref"
 
 start controller1 "$CONTROLLER" --scenario "$SHORT" --run-id killed --json --log-level debug
@@ -22,8 +24,8 @@ last=$(sql "$T/h.db" "SELECT MAX(iteration) FROM iterations WHERE run_id = 'kill
 [ "$last" = 0 ] || fail "after the kill the memory holds iterations up to '$last', expected 0"
 # The plant notices (command timeout or lost liveliness) and waits for a new start.
 wait_log "$T/plant.log" "aborted" 5
-"$CONTROLLER" --scenario "$SHORT" --run-id killed --json >"$T/second.jsonl" 2>"$T/controller2.log" \
-  || fail "restarted controller exit $?"
+bounded 120 "$CONTROLLER" --scenario "$SHORT" --run-id killed --json --log-level debug \
+  >"$T/second.jsonl" 2>"$T/controller2.log" || fail "restarted controller exit $?"
 grep -q "resumes at iteration 1" "$T/controller2.log" || fail "did not resume at iteration 1"
 grep '"iteration": 0' "$T/controller1.log" >"$T/killed.jsonl" || fail "first controller printed no iteration 0"
 cat "$T/second.jsonl" >>"$T/killed.jsonl"
