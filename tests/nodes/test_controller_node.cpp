@@ -189,6 +189,22 @@ TEST(ControllerNode, WaitsForEveryMemoryEndpointThenRequests) {
   EXPECT_EQ(r.node.phase(), Phase::Requesting);
 }
 
+// A plant half seen (its state writer matched, its trial and command readers not: a discovery or
+// a secured key exchange not finished) is named topic by topic in the waiting line.
+TEST(ControllerNode, WaitingForAPlantHalfSeenSaysWhichTopicsMatched) {
+  LogCapture log;
+  Rig r;
+  r.trial.matched_ = 0;
+  r.cmd.matched_ = 0;
+  r.start_new_run();
+  r.node.on_timer(r.clock.now);
+  EXPECT_EQ(log.count("waiting for the plant (fjm-plant --run-id r) on domain 0; peers matched per "
+                      "topic: fjm/trial_command 0, fjm/control_command 0, fjm/plant_state 1\n"),
+            1)
+      << log.text();
+  EXPECT_EQ(r.node.phase(), Phase::WaitingPlant);
+}
+
 TEST(ControllerNode, NoMemoryExitsWith4AfterTheTimeout) {
   Rig r;
   r.chunks.matched_ = 0;
@@ -199,6 +215,12 @@ TEST(ControllerNode, NoMemoryExitsWith4AfterTheTimeout) {
   EXPECT_TRUE(r.node.finished());
   EXPECT_EQ(r.node.exit_code(), kExitNoMemory);
   EXPECT_NE(r.node.message().find("no learning memory"), std::string::npos) << r.node.message();
+  // which of the memory's topics matched (here all but the chunk reader)
+  EXPECT_NE(r.node.message().find("(peers matched per topic: fjm/resume_request 1, fjm/resume_reply "
+                                  "1, fjm/learning_restore 1, fjm/learning_chunk 0, "
+                                  "fjm/learning_committed 1)"),
+            std::string::npos)
+      << r.node.message();
   EXPECT_TRUE(r.req.sent_.empty());
   EXPECT_TRUE(r.trial.sent_.empty());
 }
@@ -479,6 +501,8 @@ TEST(ControllerNode, WaitingForThePlantIsLoggedEveryTenSeconds) {
   LogCapture log;
   Rig r;
   r.state_link.matched_ = 0;
+  r.trial.matched_ = 0;
+  r.cmd.matched_ = 0;
   r.start_new_run();
   r.node.on_timer(r.clock.now);
   EXPECT_EQ(log.count("waiting for the plant (fjm-plant --run-id r) on domain 0\n"), 1) << log.text();
@@ -491,6 +515,8 @@ TEST(ControllerNode, WaitingForThePlantIsLoggedEveryTenSeconds) {
   EXPECT_EQ(log.count("(20 s so far)"), 1);
   EXPECT_EQ(log.count("plant found"), 0);
   r.state_link.matched_ = 1;
+  r.trial.matched_ = 1;
+  r.cmd.matched_ = 1;
   r.begin();
   EXPECT_EQ(log.count("plant found"), 1);
 }

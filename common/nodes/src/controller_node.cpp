@@ -244,6 +244,18 @@ std::string ControllerNode::seen_runs() const {
   return out;
 }
 
+std::string ControllerNode::memory_matched() const {
+  return fmt::format("fjm/resume_request {}, fjm/resume_reply {}, fjm/learning_restore {}, "
+                     "fjm/learning_chunk {}, fjm/learning_committed {}",
+                     io_.request.matched(), io_.reply.matched(), io_.restore.matched(),
+                     io_.chunks.matched(), io_.committed.matched());
+}
+
+std::string ControllerNode::plant_matched() const {
+  return fmt::format("fjm/trial_command {}, fjm/control_command {}, fjm/plant_state {}", io_.trial.matched(),
+                     io_.command.matched(), io_.state.matched());
+}
+
 void ControllerNode::foreign_state(const std::string& run_id) {
   auto it = foreign_runs_.find(run_id);
   if (it != foreign_runs_.end()) {
@@ -394,7 +406,8 @@ void ControllerNode::on_timer(TimePoint now) {
       } else if (now > deadline_) {
         fail(kExitNoMemory, "no learning memory (fjm-memory) answered on domain " +
                                 std::to_string(cfg_.domain_id) + " within " +
-                                std::to_string(cfg_.memory_timeout.count()) + " ms");
+                                std::to_string(cfg_.memory_timeout.count()) +
+                                " ms (peers matched per topic: " + memory_matched() + ")");
       }
       return;
     case Phase::Requesting:
@@ -426,11 +439,15 @@ void ControllerNode::on_timer(TimePoint now) {
       }
       // No timeout: a controller may be started before its plant. Say so every plant_wait_log.
       if (now >= next_wait_log_) {
-        spdlog::info("waiting for the plant (fjm-plant --run-id {}) on domain {}{}{}", cfg_.run_id,
+        // A plant half seen (some of its topics matched, not all: discovery or, secured, the
+        // endpoints' key exchange not finished): which ones.
+        const bool partly = io_.trial.matched() > 0 || io_.command.matched() > 0 || io_.state.matched() > 0;
+        spdlog::info("waiting for the plant (fjm-plant --run-id {}) on domain {}{}{}{}", cfg_.run_id,
                      cfg_.domain_id,
                      waited_ ? fmt::format(" ({:.0f} s so far)", duration<double>(now - wait_since_).count())
                              : "",
-                     foreign_runs_.empty() ? "" : "; plant states seen of " + seen_runs());
+                     foreign_runs_.empty() ? "" : "; plant states seen of " + seen_runs(),
+                     partly ? "; peers matched per topic: " + plant_matched() : "");
         next_wait_log_ += cfg_.plant_wait_log;
       }
       waited_ = true;

@@ -190,6 +190,10 @@ class ControllerNode {
   bool plausible(const State& x) const;
   std::string envelope() const;
   std::string seen_runs() const;
+  // "fjm/resume_request 1, fjm/resume_reply 0, ...": the peers matched on each of the memory's (or the
+  // plant's) topics, for the messages that say a peer was not found (which half of it was seen).
+  std::string memory_matched() const;
+  std::string plant_matched() const;
   void accept_reply(const ResumeReply& r, TimePoint now);
   void add_restore(const LearningChunk& c, TimePoint now);
   void iteration_committed(TimePoint now);
