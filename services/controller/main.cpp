@@ -4,6 +4,7 @@
 // (woken at once when the node has pending work) drives it, and its exit code ends the program.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <random>
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
   fjm::nodes::ControllerConfig cfg;
   std::string scenario_path;
   bool json = false;
-  int memory_ms = 10000, plant_ms = 2000, commit_ms = 5000;
+  int memory_ms = 10000, plant_ms = 2000, commit_ms = 5000, stall_ms = 3000;
   fjm::app::rt::Options rt;
   app.add_option("--scenario", scenario_path, "Scenario YAML file")->required();
   fjm::app::add_common_options(app, common);
@@ -51,6 +52,13 @@ int main(int argc, char** argv) {
   app.add_option("--commit-timeout", commit_ms,
                  "Send an iteration to the memory again after this many ms without a commit (default 5000)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--handshake-stall", stall_ms,
+                 "Secured: a DDS-Security handshake with a peer of this identity CA still pending "
+                 "after this many ms, while the memory or the plant is not found, makes a new DDS "
+                 "participant (each time waiting twice as long, up to 60 s; the run resumes from "
+                 "the memory). Fast DDS 2.9.1 can leave a handshake hanging for good (default "
+                 "3000; 0: never)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--max-angle", cfg.max_angle,
                  "Refuse plant states with |q1| or |q2| above this many rad: the trial is aborted "
                  "and the iteration started again, the state never stored (default 100)");
@@ -72,47 +80,60 @@ int main(int argc, char** argv) {
     cfg.memory_timeout = milliseconds(memory_ms);
     cfg.plant_timeout = milliseconds(plant_ms);
     cfg.commit_timeout = milliseconds(commit_ms);
+    cfg.handshake_stall = milliseconds(stall_ms);
     cfg.seed = (std::uint64_t(std::random_device{}()) << 32) ^ std::random_device{}();
     fjm::app::rt::apply(rt, "fjm-controller");  // before the participant: its threads inherit it
-    auto part = fjm::app::make_backend(common, "fjm-controller");
-    cfg.domain_id = part.domain_id();
-    Out<fjm::TrialCommand> trial(part, fjm::TOPIC_TRIAL_COMMAND);
-    Out<fjm::ControlCommand> cmd(
-        part, fjm::TOPIC_CONTROL_COMMAND, qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(fjm::transport::kCommandLivelinessLease));
-    Out<fjm::TrackingError> track(part, fjm::TOPIC_TRACKING_ERROR);
-    // The commit (summary + chunks) is written outside the node's mutex (fjm/backend.hpp).
-    fjm::app::DeferredOutbox<fjm::IterationSummary> summary(part, fjm::TOPIC_ITERATION_SUMMARY);
-    fjm::app::DeferredOutbox<fjm::LearningChunk> chunks(part, fjm::TOPIC_LEARNING_CHUNK);
-    Out<fjm::ResumeRequest> req(part, fjm::TOPIC_RESUME_REQUEST);
-    fjm::app::NodeDriver<ControllerNode> drv({&summary, &chunks});
-    In<fjm::PlantState> state(
-        part, fjm::TOPIC_PLANT_STATE, drv.to<fjm::PlantState>(&ControllerNode::on_state));
-    In<fjm::LearningCommitted> committed(
-        part, fjm::TOPIC_LEARNING_COMMITTED, drv.to<fjm::LearningCommitted>(&ControllerNode::on_committed));
-    In<fjm::ResumeReply> reply(
-        part, fjm::TOPIC_RESUME_REPLY, drv.to<fjm::ResumeReply>(&ControllerNode::on_reply));
-    In<fjm::LearningChunk> restore(
-        part, fjm::TOPIC_LEARNING_RESTORE, drv.to<fjm::LearningChunk>(&ControllerNode::on_restore));
-    ControllerNode node(sc, cfg, {trial, cmd, track, summary, chunks, req, state, committed, reply, restore});
-    const auto attached = drv.attach(node);
-    drv.call([](ControllerNode& n, fjm::nodes::TimePoint now) { n.start(now); });
+    // Each pass: one DDS participant and one node. A handshake that hung
+    // (ControllerNode::wants_new_participant) ends the pass; the next one resumes the run from
+    // the memory, as a restarted controller would.
     bool header = false;
-    drv.run(milliseconds(20),
-            [](ControllerNode& n) {
-              if (fjm::app::stop_requested()) n.interrupt(fjm::nodes::Clock::now());
-              return n.finished();
-            },
-            [&](ControllerNode& n) {
-              if (!header && n.resumed()) {
-                if (!json && n.first() < n.last()) std::cout << fjm::table_header(sc.plant.measurement.has_value()) << "\n" << std::flush;
-                header = true;
-              }
-              for (const auto& f : n.take_results())
-                std::cout << (json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;
-            });
-    if (node.exit_code() != fjm::kExitOk) throw fjm::ExitError(node.exit_code(), node.message());
-    // Give reliable writers a moment to deliver the stop and the last summary.
-    std::this_thread::sleep_for(milliseconds(100));
-    return fjm::kExitOk;
+    for (;;) {
+      auto part = fjm::app::make_backend(common, "fjm-controller");
+      cfg.domain_id = part.domain_id();
+      Out<fjm::TrialCommand> trial(part, fjm::TOPIC_TRIAL_COMMAND);
+      Out<fjm::ControlCommand> cmd(
+          part, fjm::TOPIC_CONTROL_COMMAND, qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(fjm::transport::kCommandLivelinessLease));
+      Out<fjm::TrackingError> track(part, fjm::TOPIC_TRACKING_ERROR);
+      // The commit (summary + chunks) is written outside the node's mutex (fjm/backend.hpp).
+      fjm::app::DeferredOutbox<fjm::IterationSummary> summary(part, fjm::TOPIC_ITERATION_SUMMARY);
+      fjm::app::DeferredOutbox<fjm::LearningChunk> chunks(part, fjm::TOPIC_LEARNING_CHUNK);
+      Out<fjm::ResumeRequest> req(part, fjm::TOPIC_RESUME_REQUEST);
+      fjm::app::NodeDriver<ControllerNode> drv({&summary, &chunks});
+      In<fjm::PlantState> state(
+          part, fjm::TOPIC_PLANT_STATE, drv.to<fjm::PlantState>(&ControllerNode::on_state));
+      In<fjm::LearningCommitted> committed(
+          part, fjm::TOPIC_LEARNING_COMMITTED, drv.to<fjm::LearningCommitted>(&ControllerNode::on_committed));
+      In<fjm::ResumeReply> reply(
+          part, fjm::TOPIC_RESUME_REPLY, drv.to<fjm::ResumeReply>(&ControllerNode::on_reply));
+      In<fjm::LearningChunk> restore(
+          part, fjm::TOPIC_LEARNING_RESTORE, drv.to<fjm::LearningChunk>(&ControllerNode::on_restore));
+      const fjm::app::BackendHandshakes handshakes(part);  // before the node: it points at it
+      ControllerNode node(sc, cfg, {trial, cmd, track, summary, chunks, req, state, committed, reply, restore});
+      node.watch_handshakes(handshakes);
+      const auto attached = drv.attach(node);
+      drv.call([](ControllerNode& n, fjm::nodes::TimePoint now) { n.start(now); });
+      drv.run(milliseconds(20),
+              [](ControllerNode& n) {
+                if (fjm::app::stop_requested()) n.interrupt(fjm::nodes::Clock::now());
+                return n.finished();
+              },
+              [&](ControllerNode& n) {
+                if (!header && n.resumed()) {
+                  if (!json && n.first() < n.last()) std::cout << fjm::table_header(sc.plant.measurement.has_value()) << "\n" << std::flush;
+                  header = true;
+                }
+                for (const auto& f : n.take_results())
+                  std::cout << (json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;
+              });
+      if (node.wants_new_participant()) {
+        if (node.resumed()) cfg.new_run = false;  // the run exists now: never archive it again
+        cfg.handshake_stall = std::min(2 * cfg.handshake_stall, milliseconds(60000));
+        continue;
+      }
+      if (node.exit_code() != fjm::kExitOk) throw fjm::ExitError(node.exit_code(), node.message());
+      // Give reliable writers a moment to deliver the stop and the last summary.
+      std::this_thread::sleep_for(milliseconds(100));
+      return fjm::kExitOk;
+    }
   }, [](const std::string& m) { spdlog::error("{}", m); });
 }

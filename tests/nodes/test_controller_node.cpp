@@ -1375,4 +1375,89 @@ TEST(ControllerNode, ResumeRestoresTheModelStateBitIdentically) {
   (void)other;
 }
 
+namespace {
+
+// --- a hung DDS-Security handshake (ControllerConfig::handshake_stall) -------------------------
+
+struct FakeHandshakes : fjm::nodes::Handshakes {
+  std::optional<TimePoint> since;
+  std::optional<TimePoint> oldest_pending() const override { return since; }
+};
+
+ControllerConfig with_stall(std::chrono::milliseconds stall) {
+  ControllerConfig c = Rig::config();
+  c.handshake_stall = stall;
+  return c;
+}
+
+TEST(ControllerNodeHandshake, APendingHandshakeWhileTheMemoryIsMissingAsksForANewParticipant) {
+  LogCapture log;
+  Rig r(small_scenario(), with_stall(3000ms));
+  FakeHandshakes h;
+  r.node.watch_handshakes(h);
+  r.chunks.matched_ = 0;  // the memory not (fully) seen
+  r.node.start(r.clock.now);
+  h.since = r.clock.now;
+  r.node.on_timer(r.clock.advance(2999ms));
+  EXPECT_FALSE(r.node.finished());
+  r.node.on_timer(r.clock.advance(1ms));
+  ASSERT_TRUE(r.node.finished());
+  EXPECT_TRUE(r.node.wants_new_participant());
+  EXPECT_EQ(log.count("a DDS-Security handshake has been pending for 3.0 s while waiting for the "
+                      "learning memory"),
+            1)
+      << log.text();
+  EXPECT_TRUE(r.req.sent_.empty());
+  EXPECT_TRUE(r.trial.sent_.empty());
+}
+
+TEST(ControllerNodeHandshake, OffWithoutAStallTimeOrAPortOrAPendingPeer) {
+  for (int variant = 0; variant < 3; ++variant) {
+    Rig r(small_scenario(), with_stall(variant == 0 ? 0ms : 3000ms));
+    FakeHandshakes h;
+    if (variant != 1) r.node.watch_handshakes(h);  // variant 1: no port
+    if (variant != 2) h.since = r.clock.now;       // variant 2: nothing pending
+    r.chunks.matched_ = 0;
+    r.node.start(r.clock.now);
+    r.node.on_timer(r.clock.advance(9000ms));
+    EXPECT_FALSE(r.node.finished()) << variant;
+    r.node.on_timer(r.clock.advance(1001ms));  // the memory timeout, as without the watch
+    EXPECT_TRUE(r.node.finished()) << variant;
+    EXPECT_FALSE(r.node.wants_new_participant()) << variant;
+    EXPECT_EQ(r.node.exit_code(), kExitNoMemory) << variant;
+  }
+}
+
+TEST(ControllerNodeHandshake, AMatchedMemoryOrPlantIsUsedWhateverIsPending) {
+  Rig r(small_scenario(), with_stall(3000ms));
+  FakeHandshakes h;
+  r.node.watch_handshakes(h);
+  h.since = r.clock.now - 60000ms;  // another peer (a foreign one, say) pending for a minute
+  r.start_new_run();                // the memory is matched: the request goes out, the run starts
+  EXPECT_FALSE(r.node.wants_new_participant());
+  EXPECT_EQ(r.begin().iteration(), 0);  // the plant is matched: the trial starts
+  EXPECT_FALSE(r.node.wants_new_participant());
+}
+
+TEST(ControllerNodeHandshake, APendingHandshakeWhileThePlantIsMissingAsksForANewParticipant) {
+  LogCapture log;
+  Rig r(small_scenario(), with_stall(3000ms));
+  FakeHandshakes h;
+  r.node.watch_handshakes(h);
+  r.state_link.matched_ = 0;
+  r.start_new_run();
+  ASSERT_EQ(r.node.phase(), Phase::WaitingPlant);
+  h.since = r.clock.now;
+  r.node.on_timer(r.clock.advance(2000ms));
+  EXPECT_FALSE(r.node.finished());
+  r.node.on_timer(r.clock.advance(1000ms));
+  ASSERT_TRUE(r.node.finished());
+  EXPECT_TRUE(r.node.wants_new_participant());
+  EXPECT_TRUE(r.node.resumed());  // the caller then never starts the run afresh (--new-run)
+  EXPECT_EQ(log.count("while waiting for the plant"), 1) << log.text();
+  EXPECT_TRUE(r.trial.sent_.empty());
+}
+
+}  // namespace
+
 }  // namespace fjm::nodes

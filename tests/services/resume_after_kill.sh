@@ -48,4 +48,8 @@ sums=$(sql "$T/h.db" "SELECT COUNT(*) FROM iterations a JOIN iterations b ON a.i
 if grep -q "^  measurement:" "$SHORT"; then
   [ "$(grep -c '"J_true": ' "$T/sim.jsonl")" -eq 3 ] || fail "no true-state figures with plant.measurement"
 fi
+# Secured: a handshake that hung made the controller start a new DDS participant (fjm-controller
+# --handshake-stall); the results above are unchanged by it. Say how often.
+n_new=$(cat "$T/ref.log" "$T/controller1.log" "$T/controller2.log" | grep -c "DDS participant again" || true)
+[ "$n_new" = 0 ] || note "NEW PARTICIPANT: $n_new hung DDS-Security handshake(s) replaced by a new controller participant"
 echo "ok: resumed at iteration 1; JSON lines and all $n stored learning samples and $m model_state rows equal the uninterrupted run"

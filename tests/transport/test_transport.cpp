@@ -569,8 +569,9 @@ Applied from_cyclone(dds_entity_t e) {
     dds_duration_t cleanup;
     dds_history_kind_t k;
     int32_t d, s1, s2, s3;
-    if (dds_qget_durability_service(q, &cleanup, &k, &d, &s1, &s2, &s3) && k == DDS_HISTORY_KEEP_LAST)
+    if (dds_qget_durability_service(q, &cleanup, &k, &d, &s1, &s2, &s3) && k == DDS_HISTORY_KEEP_LAST) {
       EXPECT_EQ(d, a.depth) << "durability service depth";
+    }
   }
   dds_delete_qos(q);
   return a;
@@ -812,3 +813,52 @@ TEST(TransportMixed, PlantStateFromCycloneToFastDdsAndBack) {
   }
 }
 #endif
+
+// --- the handshake watch (fjm/transport/handshake_watch.hpp): pure bookkeeping ---------------
+
+TEST(HandshakeWatch, APeerIsPendingFromItsDiscoveryUntilAnAnswer) {
+  using fjm::transport::HandshakeWatch;
+  HandshakeWatch w;
+  const auto t0 = HandshakeWatch::Clock::now();
+  EXPECT_FALSE(w.oldest_pending());
+  w.discovered("b", t0 + std::chrono::seconds(2));
+  w.discovered("a", t0 + std::chrono::seconds(1));
+  w.discovered("c", t0 + std::chrono::seconds(3));
+  ASSERT_TRUE(w.oldest_pending());
+  EXPECT_EQ(w.oldest_pending()->peer, "a");
+  EXPECT_EQ(w.oldest_pending()->since, t0 + std::chrono::seconds(1));
+  EXPECT_EQ(w.pending(), 3);
+  w.authenticated("a");
+  EXPECT_EQ(w.oldest_pending()->peer, "b");
+  w.refused("b");  // "NOT authenticated" is an answer: not pending
+  EXPECT_EQ(w.oldest_pending()->peer, "c");
+  w.removed("c");
+  EXPECT_FALSE(w.oldest_pending());
+  EXPECT_EQ(w.pending(), 0);
+}
+
+TEST(HandshakeWatch, ARediscoveryKeepsTheFirstTimeAndAPeerOfAnotherCaIsNotCounted) {
+  using fjm::transport::HandshakeWatch;
+  HandshakeWatch w;
+  const auto t0 = HandshakeWatch::Clock::now();
+  w.discovered("a", t0);
+  w.discovered("a", t0 + std::chrono::seconds(5));  // announced again: still pending since t0
+  EXPECT_EQ(w.oldest_pending()->since, t0);
+  w.discovered("x", t0 - std::chrono::seconds(9), /*counted=*/false);
+  EXPECT_EQ(w.oldest_pending()->peer, "a");
+  EXPECT_EQ(w.pending(), 1);
+  w.removed("a");  // removed, then discovered again: a new handshake, pending from then
+  w.discovered("a", t0 + std::chrono::seconds(7));
+  EXPECT_EQ(w.oldest_pending()->since, t0 + std::chrono::seconds(7));
+  w.authenticated("never-seen");  // an answer from a peer never discovered changes nothing
+  EXPECT_EQ(w.pending(), 1);
+}
+
+// Without DDS-Security a participant watches nothing: never a pending handshake.
+TEST(HandshakeWatch, AnUnsecuredParticipantHasNothingPending) {
+  fjm::transport::Participant p(test_domain(), FJM_PROFILE_FILE);
+  fjm::transport::Participant q(test_domain(), FJM_PROFILE_FILE);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // they discover each other
+  EXPECT_FALSE(p.oldest_pending_handshake());
+  EXPECT_FALSE(q.oldest_pending_handshake());
+}

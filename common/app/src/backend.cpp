@@ -33,6 +33,12 @@ int Backend::domain_id() const {
 #endif
   return impl_->fast->domain_id();
 }
+std::optional<nodes::TimePoint> Backend::oldest_pending_handshake() const {
+  if (!impl_->fast) return std::nullopt;
+  const auto p = impl_->fast->oldest_pending_handshake();
+  if (!p) return std::nullopt;
+  return p->since;
+}
 
 namespace {
 

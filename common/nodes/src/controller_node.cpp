@@ -256,6 +256,21 @@ std::string ControllerNode::plant_matched() const {
                      io_.command.matched(), io_.state.matched());
 }
 
+bool ControllerNode::handshake_stalled(TimePoint now, const char* waiting_for) {
+  if (handshakes_ == nullptr || cfg_.handshake_stall.count() <= 0) return false;
+  const auto since = handshakes_->oldest_pending();
+  if (!since || now - *since < cfg_.handshake_stall) return false;
+  spdlog::warn("a DDS-Security handshake has been pending for {:.1f} s while waiting for {} "
+               "(a Fast DDS 2.9.1 handshake that hung: deploy/DEPLOYMENT.md 10.8): starting this "
+               "controller's DDS participant again",
+               duration<double>(now - *since).count(), waiting_for);
+  phase_ = Phase::Finished;
+  pending_ = false;
+  new_participant_ = true;
+  message_ = "DDS-Security handshake pending (new participant)";
+  return true;
+}
+
 void ControllerNode::foreign_state(const std::string& run_id) {
   auto it = foreign_runs_.find(run_id);
   if (it != foreign_runs_.end()) {
@@ -403,6 +418,8 @@ void ControllerNode::on_timer(TimePoint now) {
         spdlog::info("learning memory found: resume request sent ({:.1f} ms after the start)",
                      ms_between(t_start_, now));
         send_request(now);
+      } else if (handshake_stalled(now, "the learning memory")) {
+        return;
       } else if (now > deadline_) {
         fail(kExitNoMemory, "no learning memory (fjm-memory) answered on domain " +
                                 std::to_string(cfg_.domain_id) + " within " +
@@ -437,6 +454,7 @@ void ControllerNode::on_timer(TimePoint now) {
         if (waited_) spdlog::info("plant found");
         return begin_trial(now);
       }
+      if (handshake_stalled(now, "the plant")) return;
       // No timeout: a controller may be started before its plant. Say so every plant_wait_log.
       if (now >= next_wait_log_) {
         // A plant half seen (some of its topics matched, not all: discovery or, secured, the

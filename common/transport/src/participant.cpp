@@ -13,9 +13,14 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
+#include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
+#include <fastdds/rtps/common/Token.h>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <openssl/pem.h>
+#include <openssl/x509.h>
 
 #include "participant_core.hpp"
 
@@ -127,28 +132,48 @@ bool dds_trace_on() {
   return v != nullptr && *v != '\0' && std::string(v) != "0";
 }
 
-class TraceListener : public fdds::DomainParticipantListener {
+// The participant's listener: the FJM_DDS_TRACE lines (when on) and, secured, the handshake
+// watch (fjm/transport/handshake_watch.hpp). `ca_sn`: this participant's identity CA subject as
+// Fast DDS puts it in identity tokens ("dds.ca.sn", X509_NAME_oneline); a peer whose token names
+// another CA is not waited for. Empty: every peer with a PKI-DH token is.
+class PeerListener : public fdds::DomainParticipantListener {
  public:
-  explicit TraceListener(std::string name) : name_(std::move(name)) {}
+  PeerListener(std::string name, bool trace, HandshakeWatch* watch, std::string ca_sn)
+      : name_(std::move(name)), trace_(trace), watch_(watch), ca_sn_(std::move(ca_sn)) {}
   void on_participant_discovery(fdds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using I = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
-    const char* what = info.status == I::DISCOVERED_PARTICIPANT    ? "discovered"
-                       : info.status == I::CHANGED_QOS_PARTICIPANT ? "changed"
-                       : info.status == I::REMOVED_PARTICIPANT     ? "removed"
-                                                                   : "dropped (lease expired)";
     if (info.status == I::CHANGED_QOS_PARTICIPANT) return;  // every announcement
-    line(std::string("participant ") + what + " " + guid(info.info.m_guid) + " '" +
+    const std::string peer = guid(info.info.m_guid);
+    if (watch_ != nullptr) {
+      if (info.status == I::DISCOVERED_PARTICIPANT)
+        watch_->discovered(peer, HandshakeWatch::Clock::now(), counted(info.info));
+      else
+        watch_->removed(peer);
+    }
+    if (!trace_) return;
+    const char* what = info.status == I::DISCOVERED_PARTICIPANT ? "discovered"
+                       : info.status == I::REMOVED_PARTICIPANT  ? "removed"
+                                                                : "dropped (lease expired)";
+    line(std::string("participant ") + what + " " + peer + " '" +
          info.info.m_participantName.to_string() + "'");
   }
   void onParticipantAuthentication(
       fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
     using A = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
-    line(std::string("participant ") + guid(info.guid) +
-         (info.status == A::AUTHORIZED_PARTICIPANT ? " authenticated" : " NOT authenticated"));
+    const bool ok = info.status == A::AUTHORIZED_PARTICIPANT;
+    const std::string peer = guid(info.guid);
+    if (watch_ != nullptr) ok ? watch_->authenticated(peer) : watch_->refused(peer);
+    if (trace_) line("participant " + peer + (ok ? " authenticated" : " NOT authenticated"));
   }
 
  private:
+  bool counted(const eprosima::fastrtps::rtps::ParticipantProxyData& p) const {
+    const std::string* sn =
+        eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(p.identity_token_, "dds.ca.sn");
+    if (sn == nullptr) return false;  // no PKI-DH identity: refused at once, nothing to wait for
+    return ca_sn_.empty() || *sn == ca_sn_;
+  }
   static std::string guid(const eprosima::fastrtps::rtps::GUID_t& g) {
     std::ostringstream s;
     s << g.guidPrefix;
@@ -160,7 +185,28 @@ class TraceListener : public fdds::DomainParticipantListener {
     std::fprintf(stderr, "[dds-trace %8.3f %s] %s\n", t, name_.c_str(), text.c_str());
   }
   std::string name_;
+  bool trace_;
+  HandshakeWatch* watch_;
+  std::string ca_sn_;
 };
+
+// The subject of the certificate in `path` (a file: or plain path) as X509_NAME_oneline prints it
+// (what Fast DDS 2.9 announces as "dds.ca.sn"); empty if it cannot be read.
+std::string certificate_subject(std::string path) {
+  if (path.rfind("file:", 0) == 0) path = path.substr(5);
+  FILE* f = std::fopen(path.c_str(), "r");
+  if (f == nullptr) return {};
+  X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);
+  std::fclose(f);
+  if (cert == nullptr) return {};
+  std::string out;
+  if (char* s = X509_NAME_oneline(X509_get_subject_name(cert), nullptr, 0)) {
+    out = s;
+    OPENSSL_free(s);
+  }
+  X509_free(cert);
+  return out;
+}
 
 bool is_loopback_address(const std::string& a) {
   return a.rfind("127.", 0) == 0 || a == "localhost" || a == "lo" || a == "::1";
@@ -223,8 +269,12 @@ Participant::Participant(const ParticipantOptions& options)
   core_->loopback_only = transports_loopback_only(qos);
   core_->secured = options.security.enabled;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  if (dds_trace_on())
-    core_->listener = std::make_unique<TraceListener>(options.name.empty() ? "participant" : options.name);
+  const bool trace = dds_trace_on();
+  if (trace || options.security.enabled)
+    core_->listener = std::make_unique<PeerListener>(
+        options.name.empty() ? "participant" : options.name, trace,
+        options.security.enabled ? &core_->handshakes : nullptr,
+        options.security.enabled ? certificate_subject(options.security.identity_ca) : std::string());
   core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id),
                                                    qos, core_->listener.get(), fdds::StatusMask::none());
   if (core_->participant == nullptr) {
@@ -262,6 +312,9 @@ int Participant::domain_id() const { return static_cast<int>(core_->participant-
 bool Participant::data_sharing() const { return core_->data_sharing; }
 bool Participant::loopback_only() const { return core_->loopback_only; }
 bool Participant::secured() const { return core_->secured; }
+std::optional<HandshakeWatch::Pending> Participant::oldest_pending_handshake() const {
+  return core_->handshakes.oldest_pending();
+}
 std::string Participant::name() const { return core_->participant->get_qos().name().to_string(); }
 fdds::DomainParticipant* Participant::raw() const { return core_->participant; }
 fdds::Publisher* Participant::publisher() const { return core_->publisher; }

@@ -12,6 +12,8 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include "fjm/transport/handshake_watch.hpp"
+
 namespace fjm::transport::detail {
 
 struct ParticipantCore {
@@ -23,7 +25,10 @@ struct ParticipantCore {
   bool secured = false;
   std::mutex mutex;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics;
-  // FJM_DDS_TRACE set: logs participant discovery and authentication events (participant.cpp)
+  // Secured: the handshakes with the peers, fed by the listener (declared before it: the
+  // listener points at it).
+  HandshakeWatch handshakes;
+  // Secured or FJM_DDS_TRACE set: discovery and authentication events (participant.cpp)
   std::unique_ptr<eprosima::fastdds::dds::DomainParticipantListener> listener;
 
   ParticipantCore() = default;

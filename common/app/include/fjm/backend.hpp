@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,10 +45,24 @@ class Backend {
 
   Dds vendor() const;
   int domain_id() const;
+  // Secured (Fast DDS): when the peer longest discovered and neither authenticated nor refused
+  // since was discovered (fjm/transport/handshake_watch.hpp); none otherwise (Cyclone: the
+  // services do not secure it).
+  std::optional<nodes::TimePoint> oldest_pending_handshake() const;
   Impl& impl() { return *impl_; }
 
  private:
   std::unique_ptr<Impl> impl_;
+};
+
+// The node port of a Backend's handshakes (ControllerNode::watch_handshakes).
+class BackendHandshakes : public nodes::Handshakes {
+ public:
+  explicit BackendHandshakes(const Backend& b) : b_(b) {}
+  std::optional<nodes::TimePoint> oldest_pending() const override { return b_.oldest_pending_handshake(); }
+
+ private:
+  const Backend& b_;
 };
 
 // With --dds fastdds: make_participant's participant (profile, security, ...); with cyclonedds:

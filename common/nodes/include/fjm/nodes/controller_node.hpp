@@ -104,6 +104,12 @@ struct ControllerConfig {
   // After a trial aborted for an implausible state, the next START waits this long (a broken
   // sensor does not make the controller and the plant spin).
   std::chrono::milliseconds implausible_delay{200};
+  // With a Handshakes port (watch_handshakes): while the memory is looked for, or the plant is
+  // waited for, a peer's DDS-Security handshake pending this long ends the node with
+  // wants_new_participant() (0: never). A Fast DDS 2.9.1 handshake can hang for good
+  // (fjm/transport/handshake_watch.hpp); the program then starts again with a new participant
+  // and the run resumes from the memory, as after a restart.
+  std::chrono::milliseconds handshake_stall{0};
 };
 
 // What the node publishes on and which readers it asks for matched writers.
@@ -150,6 +156,11 @@ class ControllerNode {
   // loop at once).
   bool has_pending_work() const { return pending_ || phase_ == Phase::Finished; }
   bool finished() const { return phase_ == Phase::Finished; }
+  // Finished because a handshake hung (ControllerConfig::handshake_stall): the caller makes a new
+  // participant and a new node; nothing of this run is lost (every iteration done is committed).
+  bool wants_new_participant() const { return new_participant_; }
+  // The handshakes of this node's participant (optional; it must outlive the node).
+  void watch_handshakes(const Handshakes& h) { handshakes_ = &h; }
   int exit_code() const { return exit_code_; }
   const std::string& message() const { return message_; }
 
@@ -193,6 +204,8 @@ class ControllerNode {
   // "fjm/resume_request 1, fjm/resume_reply 0, ...": the peers matched on each of the memory's (or the
   // plant's) topics, for the messages that say a peer was not found (which half of it was seen).
   std::string memory_matched() const;
+  // A handshake pending for cfg_.handshake_stall: finishes the node with wants_new_participant().
+  bool handshake_stalled(TimePoint now, const char* waiting_for);
   std::string plant_matched() const;
   void accept_reply(const ResumeReply& r, TimePoint now);
   void add_restore(const LearningChunk& c, TimePoint now);
@@ -243,6 +256,8 @@ class ControllerNode {
   std::vector<LearningChunk> chunks_;
   std::uint64_t checksum_ = 0;
   TimePoint t_commit_{}, commit_sent_{};
+  const Handshakes* handshakes_ = nullptr;
+  bool new_participant_ = false;
   int state_writers_ = 0;                      // io_.state.matched() at the last look in a trial
   std::optional<TimePoint> new_plant_at_;      // a plant state writer matched during the trial
   int chunk_readers_ = 0;                      // io_.chunks.matched() at the last look

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 
 namespace fjm::nodes {
 
@@ -29,6 +30,15 @@ class Outbox : public Link {
  public:
   // false: the sample could not be written (the node logs it).
   virtual bool publish(const T& sample) = 0;
+};
+
+// The DDS-Security handshakes of the node's participant with its peers: when the peer
+// discovered longest ago that has neither authenticated nor been refused was discovered (none:
+// nothing pending, or no security).
+class Handshakes {
+ public:
+  virtual ~Handshakes() = default;
+  virtual std::optional<TimePoint> oldest_pending() const = 0;
 };
 
 }  // namespace fjm::nodes

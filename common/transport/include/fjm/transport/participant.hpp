@@ -3,11 +3,13 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "fjm/transport/handshake_watch.hpp"
 #include "fjm/transport/qos_table.hpp"  // TransportError
 
 namespace eprosima::fastdds::dds {
@@ -81,6 +83,9 @@ class Participant {
   bool loopback_only() const;
   // Whether the DDS-Security plugins are on.
   bool secured() const;
+  // Secured: the peer (of this participant's identity CA) discovered longest ago that has
+  // neither authenticated nor been refused since; none without security.
+  std::optional<HandshakeWatch::Pending> oldest_pending_handshake() const;
   eprosima::fastdds::dds::DomainParticipant* raw() const;
   eprosima::fastdds::dds::Publisher* publisher() const;
   eprosima::fastdds::dds::Subscriber* subscriber() const;
