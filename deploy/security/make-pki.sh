@@ -101,8 +101,12 @@ make_ca() {  # NAME CN
   if [ -s "$key" ] && [ -s "$cert" ]; then return; fi
   openssl ecparam -name prime256v1 -genkey -noout -out "$key" 2>/dev/null
   chmod 0600 "$key"
+  # A subject of its own (a random OU): peers announce their CA's subject before they
+  # authenticate ("dds.ca.sn"), and fjm-controller waits only for peers of its own identity CA
+  # (--handshake-stall, deploy/DEPLOYMENT.md 10.8); a stranger with another PKI is then not one.
+  # FJM_PKI_CA_OU sets the OU (tests: two PKIs whose CAs have the same subject).
   openssl req -new -x509 -sha256 -key "$key" -out "$cert" -days "$ca_days" \
-    -subj "/O=fjm-ailc/CN=$cn" \
+    -subj "/O=fjm-ailc/OU=${FJM_PKI_CA_OU:-$(openssl rand -hex 4)}/CN=$cn" \
     -addext "basicConstraints=critical,CA:TRUE" \
     -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" 2>/dev/null
   chmod 0644 "$cert"
