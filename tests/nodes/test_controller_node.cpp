@@ -1458,6 +1458,28 @@ TEST(ControllerNodeHandshake, APendingHandshakeWhileThePlantIsMissingAsksForANew
   EXPECT_TRUE(r.trial.sent_.empty());
 }
 
+// The plant matched is another run's (it ignores this run's START): no state comes within
+// plant_timeout, and a handshake is hanging (perhaps with this run's plant): a new participant
+// instead of another trial, the trial aborted first.
+TEST(ControllerNodeHandshake, ATrialWithoutAnyStateAndAPendingHandshakeAsksForANewParticipant) {
+  Rig r(small_scenario(), with_stall(3000ms));
+  FakeHandshakes h;
+  r.node.watch_handshakes(h);
+  r.start_new_run();
+  h.since = r.clock.now;
+  EXPECT_EQ(r.begin().iteration(), 0);
+  r.node.on_timer(r.clock.advance(2001ms));  // plant_timeout, but the handshake is 2 s old
+  EXPECT_FALSE(r.node.finished());
+  EXPECT_EQ(r.node.restarts(), 1);
+  ASSERT_EQ(r.trial.take().back().command(), TRIAL_ABORT);
+  EXPECT_EQ(r.begin().iteration(), 0);
+  r.node.on_timer(r.clock.advance(2001ms));  // 4 s: the handshake hangs
+  ASSERT_TRUE(r.node.finished());
+  EXPECT_TRUE(r.node.wants_new_participant());
+  EXPECT_EQ(r.node.restarts(), 1);
+  EXPECT_EQ(r.trial.take().back().command(), TRIAL_ABORT);
+}
+
 }  // namespace
 
 }  // namespace fjm::nodes

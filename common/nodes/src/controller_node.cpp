@@ -487,6 +487,12 @@ void ControllerNode::on_timer(TimePoint now) {
         return;
       }
       if (now - last_progress_ > cfg_.plant_timeout) {
+        // Not one state of this attempt and a handshake hanging: maybe with this run's plant
+        // (the plant matched is another run's); a new participant rather than a new trial.
+        if (ctrl_.next_tick() == 0 && handshake_stalled(now, "this run's plant")) {
+          send_trial(TRIAL_ABORT, k_, attempt_);
+          return;
+        }
         ++restarts_;
         if (ctrl_.next_tick() == 0)  // not one state of this attempt: is there a plant of this run?
           spdlog::warn("no plant answers run '{}': no state of iteration {} within {} ms of its "

@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -146,10 +147,12 @@ class PeerListener : public fdds::DomainParticipantListener {
     if (info.status == I::CHANGED_QOS_PARTICIPANT) return;  // every announcement
     const std::string peer = guid(info.info.m_guid);
     if (watch_ != nullptr) {
-      if (info.status == I::DISCOVERED_PARTICIPANT)
+      if (info.status == I::DISCOVERED_PARTICIPANT) {
+        space_discoveries();
         watch_->discovered(peer, HandshakeWatch::Clock::now(), counted(info.info));
-      else
+      } else {
         watch_->removed(peer);
+      }
     }
     if (!trace_) return;
     const char* what = info.status == I::DISCOVERED_PARTICIPANT ? "discovered"
@@ -165,6 +168,23 @@ class PeerListener : public fdds::DomainParticipantListener {
     const std::string peer = guid(info.guid);
     if (watch_ != nullptr) ok ? watch_->authenticated(peer) : watch_->refused(peer);
     if (trace_) line("participant " + peer + (ok ? " authenticated" : " NOT authenticated"));
+  }
+
+  // Secured, Fast DDS 2.9.1: right after this callback returns, the discovering thread matches
+  // the new peer's handshake endpoints through one temporary proxy per kind that the
+  // SecurityManager shares between threads (the multicast and the unicast discovery threads
+  // both discover). Two peers discovered at once then race: seen here as an abort at start-up
+  // ("StatelessWriter::matched_reader_add: Assertion `data.guid() != c_Guid_Unknown' failed")
+  // and as handshakes that never completed (upstream replaced the temporaries by pools in
+  // 2.9.2, eProsima/Fast-DDS e5fa64f). Fast DDS calls this listener under one mutex; a peer
+  // discovered within kDiscoverySpacing of the previous one is held back until then, so the
+  // previous thread has done its matching (a fraction of a millisecond, when it is not
+  // preempted). Costs that much per peer discovered together, at start-up only.
+  static constexpr std::chrono::milliseconds kDiscoverySpacing{50};
+  void space_discoveries() {
+    std::lock_guard<std::mutex> lock(spacing_mutex_);
+    std::this_thread::sleep_until(last_discovery_ + kDiscoverySpacing);
+    last_discovery_ = std::chrono::steady_clock::now();
   }
 
  private:
@@ -188,6 +208,8 @@ class PeerListener : public fdds::DomainParticipantListener {
   bool trace_;
   HandshakeWatch* watch_;
   std::string ca_sn_;
+  std::mutex spacing_mutex_;
+  std::chrono::steady_clock::time_point last_discovery_{};
 };
 
 // The subject of the certificate in `path` (a file: or plain path) as X509_NAME_oneline prints it

@@ -105,8 +105,8 @@ struct ControllerConfig {
   // sensor does not make the controller and the plant spin).
   std::chrono::milliseconds implausible_delay{200};
   // With a Handshakes port (watch_handshakes): while the memory is looked for, or the plant is
-  // waited for, a peer's DDS-Security handshake pending this long ends the node with
-  // wants_new_participant() (0: never). A Fast DDS 2.9.1 handshake can hang for good
+  // waited for (also: a trial that got no state within plant_timeout), a peer's DDS-Security
+  // handshake pending this long ends the node with wants_new_participant() (0: never). A Fast DDS 2.9.1 handshake can hang for good
   // (fjm/transport/handshake_watch.hpp); the program then starts again with a new participant
   // and the run resumes from the memory, as after a restart.
   std::chrono::milliseconds handshake_stall{0};
