@@ -170,6 +170,7 @@ class PeerListener : public fdds::DomainParticipantListener {
     if (trace_) line("participant " + peer + (ok ? " authenticated" : " NOT authenticated"));
   }
 
+ private:
   // Secured, Fast DDS 2.9.1: right after this callback returns, the discovering thread matches
   // the new peer's handshake endpoints through one temporary proxy per kind that the
   // SecurityManager shares between threads (the multicast and the unicast discovery threads
@@ -186,8 +187,6 @@ class PeerListener : public fdds::DomainParticipantListener {
     std::this_thread::sleep_until(last_discovery_ + kDiscoverySpacing);
     last_discovery_ = std::chrono::steady_clock::now();
   }
-
- private:
   bool counted(const eprosima::fastrtps::rtps::ParticipantProxyData& p) const {
     const std::string* sn =
         eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(p.identity_token_, "dds.ca.sn");
