@@ -8,7 +8,7 @@ start memory "$MEMORY" --db "$T/h.db"
 start plant "$PLANT" --scenario "$SHORT" --run-id mine
 start plant_foreign "$PLANT" --scenario "$T/other.yaml" --run-id intruder
 start foreign "$CONTROLLER" --scenario "$T/other.yaml" --run-id intruder --iterations 3 --json
-"$CONTROLLER" --scenario "$SHORT" --run-id mine --json >"$T/ctl.jsonl" 2>"$T/controller.log" || fail "controller"
+bounded 120 "$CONTROLLER" --scenario "$SHORT" --run-id mine --json >"$T/ctl.jsonl" 2>"$T/controller.log" || fail "controller"
 wait "$PID_foreign" || fail "foreign controller"
 cmp "$T/sim.jsonl" "$T/ctl.jsonl" || fail "JSON lines changed by the foreign run"
 grep -q "of other runs" "$T/controller.log" || fail "no count of foreign samples"

@@ -6,7 +6,7 @@ source "$(dirname "$0")/lib.sh"
 "$SIM" "$SHORT" --json -q >"$T/sim.jsonl"
 start memory "$MEMORY" --db "$T/h.db"
 start plant "$PLANT" --scenario "$SHORT" --run-id ident
-"$CONTROLLER" --scenario "$SHORT" --run-id ident --json >"$T/ctl.jsonl" 2>"$T/controller.log" \
+bounded 120 "$CONTROLLER" --scenario "$SHORT" --run-id ident --json >"$T/ctl.jsonl" 2>"$T/controller.log" \
   || fail "controller exit $?"
 cmp "$T/sim.jsonl" "$T/ctl.jsonl" || { diff "$T/sim.jsonl" "$T/ctl.jsonl" | head; fail "JSON lines differ"; }
 [ "$(wc -l <"$T/ctl.jsonl")" -eq 3 ] || fail "expected 3 iterations"
