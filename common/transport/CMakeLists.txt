@@ -9,7 +9,6 @@ set_target_properties(fjm_transport_qos PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # readers with the QoS of the topics table, XML profile loading.
 find_package(fastrtps REQUIRED)
 find_package(spdlog REQUIRED)
-find_package(OpenSSL REQUIRED)
 
 add_library(fjm_transport STATIC
   src/participant.cpp
@@ -19,5 +18,5 @@ add_library(fjm_transport STATIC
 target_include_directories(fjm_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fjm_transport
   PUBLIC fjm_transport_qos fjm_idl_fastdds fastrtps
-  PRIVATE spdlog::spdlog OpenSSL::Crypto)
+  PRIVATE spdlog::spdlog)
 target_compile_features(fjm_transport PUBLIC cxx_std_17)

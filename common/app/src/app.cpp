@@ -121,6 +121,7 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
     const security::Identity id = security::check(f);
     po.security.enabled = true;
     po.security.identity_ca = f.identity_ca;
+    po.security.identity_ca_subject = id.ca_subject;
     po.security.certificate = f.cert;
     po.security.private_key = f.key;
     po.security.permissions_ca = f.permissions_ca;

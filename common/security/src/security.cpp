@@ -240,6 +240,10 @@ Identity check(const Files& f) {
   Identity id;
   id.subject = subject;
   id.not_after = asn1_time(X509_get0_notAfter(cert.get()));
+  if (char* s = X509_NAME_oneline(X509_get_subject_name(ca.get()), nullptr, 0)) {
+    id.ca_subject = s;
+    OPENSSL_free(s);
+  }
   return id;
 }
 

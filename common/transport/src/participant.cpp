@@ -20,9 +20,6 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
-#include <openssl/pem.h>
-#include <openssl/x509.h>
-
 #include "participant_core.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
@@ -135,8 +132,8 @@ bool dds_trace_on() {
 
 // The participant's listener: the FJM_DDS_TRACE lines (when on) and, secured, the handshake
 // watch (fjm/transport/handshake_watch.hpp). `ca_sn`: this participant's identity CA subject as
-// Fast DDS puts it in identity tokens ("dds.ca.sn", X509_NAME_oneline); a peer whose token names
-// another CA is not waited for. Empty: every peer with a PKI-DH token is.
+// Fast DDS puts it in identity tokens ("dds.ca.sn", SecurityOptions::identity_ca_subject); a peer
+// whose token names another CA is not waited for. Empty: every peer with a PKI-DH token is.
 class PeerListener : public fdds::DomainParticipantListener {
  public:
   PeerListener(std::string name, bool trace, HandshakeWatch* watch, std::string ca_sn)
@@ -211,24 +208,6 @@ class PeerListener : public fdds::DomainParticipantListener {
   std::chrono::steady_clock::time_point last_discovery_{};
 };
 
-// The subject of the certificate in `path` (a file: or plain path) as X509_NAME_oneline prints it
-// (what Fast DDS 2.9 announces as "dds.ca.sn"); empty if it cannot be read.
-std::string certificate_subject(std::string path) {
-  if (path.rfind("file:", 0) == 0) path = path.substr(5);
-  FILE* f = std::fopen(path.c_str(), "r");
-  if (f == nullptr) return {};
-  X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);
-  std::fclose(f);
-  if (cert == nullptr) return {};
-  std::string out;
-  if (char* s = X509_NAME_oneline(X509_get_subject_name(cert), nullptr, 0)) {
-    out = s;
-    OPENSSL_free(s);
-  }
-  X509_free(cert);
-  return out;
-}
-
 bool is_loopback_address(const std::string& a) {
   return a.rfind("127.", 0) == 0 || a == "localhost" || a == "lo" || a == "::1";
 }
@@ -295,7 +274,7 @@ Participant::Participant(const ParticipantOptions& options)
     core_->listener = std::make_unique<PeerListener>(
         options.name.empty() ? "participant" : options.name, trace,
         options.security.enabled ? &core_->handshakes : nullptr,
-        options.security.enabled ? certificate_subject(options.security.identity_ca) : std::string());
+        options.security.identity_ca_subject);
   core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id),
                                                    qos, core_->listener.get(), fdds::StatusMask::none());
   if (core_->participant == nullptr) {

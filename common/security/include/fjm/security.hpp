@@ -32,6 +32,9 @@ Files locate(const std::string& dir, const std::string& role);
 struct Identity {
   std::string subject;    // of cert.pem, RFC 2253 ("CN=fjm-plant")
   std::string not_after;  // of cert.pem, "2027-12-15 15:57:55 UTC"
+  // The identity CA's subject as X509_NAME_oneline prints it ("/O=fjm-ailc/OU=.../CN=..."): what
+  // Fast DDS 2.9 announces of a participant's CA before the handshake ("dds.ca.sn").
+  std::string ca_subject;
 };
 
 // Every file readable; each certificate parses and is valid now (not expired, not before its

@@ -106,9 +106,9 @@ struct ControllerConfig {
   std::chrono::milliseconds implausible_delay{200};
   // With a Handshakes port (watch_handshakes): while the memory is looked for, or the plant is
   // waited for (also: a trial that got no state within plant_timeout), a peer's DDS-Security
-  // handshake pending this long ends the node with wants_new_participant() (0: never). A Fast DDS 2.9.1 handshake can hang for good
-  // (fjm/transport/handshake_watch.hpp); the program then starts again with a new participant
-  // and the run resumes from the memory, as after a restart.
+  // handshake pending this long ends the node with wants_new_participant() (0: never). A Fast
+  // DDS 2.9.1 handshake can hang for good (fjm/transport/handshake_watch.hpp); the program then
+  // starts again with a new participant and the run resumes from the memory, as after a restart.
   std::chrono::milliseconds handshake_stall{0};
 };
 
@@ -204,9 +204,9 @@ class ControllerNode {
   // "fjm/resume_request 1, fjm/resume_reply 0, ...": the peers matched on each of the memory's (or the
   // plant's) topics, for the messages that say a peer was not found (which half of it was seen).
   std::string memory_matched() const;
+  std::string plant_matched() const;
   // A handshake pending for cfg_.handshake_stall: finishes the node with wants_new_participant().
   bool handshake_stalled(TimePoint now, const char* waiting_for);
-  std::string plant_matched() const;
   void accept_reply(const ResumeReply& r, TimePoint now);
   void add_restore(const LearningChunk& c, TimePoint now);
   void iteration_committed(TimePoint now);
