@@ -203,7 +203,8 @@ PIDS=()
 # log) in $T/NAME.log, pid in PID_NAME (ip netns exec execs CMD: the pid is the service's).
 start() {
   local name=$1 ns=$2; shift 2
-  ip netns exec "$ns" "$@" >"$T/$name.out" 2>"$T/$name.log" &
+  : >"$T/$name.out"; : >"$T/$name.log"  # emptied now, not later in the child (see services/lib.sh)
+  ip netns exec "$ns" "$@" >>"$T/$name.out" 2>>"$T/$name.log" &
   PIDS+=($!)
   printf -v "PID_$name" '%s' $!
 }

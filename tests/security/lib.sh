@@ -6,7 +6,8 @@ make_pki() { bash "$PKI_SH" "$@" >"$T/make-pki.log" 2>&1 || { cat "$T/make-pki.l
 # probe NAME ARGS...: fjm-probe in the background (stdout in $T/NAME.out), pid in PID_NAME
 probe() {
   local name=$1; shift
-  "$FJM_PROBE" --domain "$FJM_DOMAIN" "$@" >"$T/$name.out" 2>"$T/$name.log" &
+  : >"$T/$name.out"; : >"$T/$name.log"  # emptied now, not later in the child (see services/lib.sh)
+  "$FJM_PROBE" --domain "$FJM_DOMAIN" "$@" >>"$T/$name.out" 2>>"$T/$name.log" &
   PIDS+=($!)
   printf -v "PID_$name" '%s' $!
 }

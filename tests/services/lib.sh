@@ -40,10 +40,13 @@ trap cleanup EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/helpers.sh"
 
 # start NAME CMD... : runs CMD in the background with its stderr+stdout in $T/NAME.log;
-# the pid is in PID_<NAME>.
+# the pid is in PID_<NAME>. The log is emptied here, before CMD starts: the redirection of a
+# background command happens in the child, later, and a wait_log right after a restart under the
+# same NAME could otherwise read the previous run's log (services.dds_flag once did, in CI).
 start() {
   local name=$1; shift
-  "$@" >"$T/$name.log" 2>&1 &
+  : >"$T/$name.log"
+  "$@" >>"$T/$name.log" 2>&1 &
   PIDS+=($!)
   printf -v "PID_$name" '%s' $!
 }
