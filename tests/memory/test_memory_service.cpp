@@ -27,6 +27,7 @@
 
 #include "scenario_text.hpp"
 #include "temp_dir.hpp"
+#include "test_domain.hpp"
 
 #include "fjm.h"
 #include "fjmPubSubTypes.h"
@@ -48,10 +49,10 @@ namespace ft = fjm::transport;
 namespace fp = fjm::protocol;
 using namespace std::chrono_literals;
 
-// 20..99: clear of the real runs' default 0, of test_transport (100..199) and of the service
-// script tests (200+).
-// Domains 20..59 (monitor test 60..99, transport tests 100..199, service tests 200..209).
-int test_domain() { return 20 + static_cast<int>(getpid() % 40); }
+// Domains 20..59, one per running test process (tests/common/test_domain.hpp): clear of the real
+// runs' default 0, of the monitor test (60..99), the transport tests (100..189) and the
+// fixed-domain script tests (FJM_TEST_DOMAIN_BASE, 190 on).
+int test_domain() { return fjm::testing::claim_test_domain(20, 40); }
 
 // Generous: a loaded CI machine can take many seconds for discovery.
 constexpr auto kWait = std::chrono::seconds(30);

@@ -7,6 +7,7 @@ if(NOT TARGET fjm_transport)
 endif()
 add_executable(test_transport test_transport.cpp)
 target_link_libraries(test_transport PRIVATE fjm_transport GTest::gtest_main)
+target_include_directories(test_transport PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
 if(TARGET fjm_transport_cyclone)
   target_link_libraries(test_transport PRIVATE fjm_transport_cyclone)
   target_compile_definitions(test_transport PRIVATE FJM_HAVE_CYCLONEDDS

@@ -3,6 +3,7 @@
 // same tests); the converters fastddsgen C++ <-> idlc C round-trip every field; the QoS each
 // vendor applied (read back from the entities) is the one table's; the Fast DDS XML profiles load
 // and apply; a missing or broken profile file gives a clear error.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -23,6 +24,8 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <gtest/gtest.h>
 
+#include "test_domain.hpp"
+
 #include "fjm.h"
 #include "fjmPubSubTypes.h"
 #include "fjm/transport/participant.hpp"
@@ -42,7 +45,8 @@ using namespace std::chrono_literals;
 
 namespace {
 
-int test_domain() { return 100 + static_cast<int>(getpid() % 90); }  // 100..189
+// 100..189, one per running test process (tests/common/test_domain.hpp).
+int test_domain() { return fjm::testing::claim_test_domain(100, 90); }
 
 // Collects the samples a Reader's callback hands over.
 template <class T>
@@ -861,4 +865,29 @@ TEST(HandshakeWatch, AnUnsecuredParticipantHasNothingPending) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // they discover each other
   EXPECT_FALSE(p.oldest_pending_handshake());
   EXPECT_FALSE(q.oldest_pending_handshake());
+}
+
+// The test processes' domain ids (tests/common/test_domain.hpp): while this process holds its id,
+// another process cannot lock it; an id nobody holds (231, outside every test range) it can.
+TEST(TestDomain, TwoRunningProcessesNeverShareAnId) {
+  if (std::getenv("FJM_TEST_DOMAIN") != nullptr) GTEST_SKIP() << "FJM_TEST_DOMAIN chooses the id";
+  const int mine = test_domain();
+  ASSERT_GE(mine, 100);
+  ASSERT_LT(mine, 190);
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const bool got[2] = {fjm::testing::lock_test_domain(mine), fjm::testing::lock_test_domain(231)};
+    _exit(write(fds[1], got, sizeof got) == static_cast<ssize_t>(sizeof got) ? 0 : 1);
+  }
+  bool got[2] = {true, false};
+  ASSERT_EQ(read(fds[0], got, sizeof got), static_cast<ssize_t>(sizeof got));
+  int status = 0;
+  waitpid(child, &status, 0);
+  close(fds[0]);
+  close(fds[1]);
+  EXPECT_FALSE(got[0]) << "another process locked id " << mine << " while this one holds it";
+  EXPECT_TRUE(got[1]) << "a free id could not be locked";
 }
