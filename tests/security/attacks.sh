@@ -26,7 +26,9 @@ n_ticks=5000
 start memory0 "$MEMORY" --db "$T/plain.db"
 start plant0 "$PLANT" --scenario "$SHORT" --run-id att
 probe control --run-id att --seconds 120 --until "$T/stop0" listen inject
-sleep 0.5
+# the run starts once the probe's commands reach the plant (a fixed 0.5 s was too short for a
+# loaded machine's discovery: the run was then over before the probe was heard)
+wait_log "$T/control.out" "first match fjm/control_command" 30
 timeout 60 "$CONTROLLER" --scenario "$SHORT" --run-id att --json >"$T/control.jsonl" 2>"$T/controller0.log" || true
 touch "$T/stop0"
 wait_probe control

@@ -22,6 +22,8 @@
 //   writer TOPIC created|refused     reader TOPIC created|refused
 //   published TOPIC N                received TOPIC N            matched TOPIC N (peers at end)
 //   participant refused (Fast DDS could not create it)
+//   first match fjm/control_command  (as soon as the inject writer matched a reader: the test
+//                                     starts the run under attack only then)
 #include <fastdds/dds/log/Log.hpp>
 
 #include <CLI/CLI.hpp>
@@ -267,6 +269,7 @@ int main(int argc, char** argv) {
 
   const auto end = steady_clock::now() + duration_cast<steady_clock::duration>(duration<double>(seconds));
   int round = 0;
+  bool cmd_matched = false;
   auto stop_file = [&] {
     if (until.empty()) return false;
     std::FILE* f = std::fopen(until.c_str(), "r");
@@ -284,6 +287,10 @@ int main(int argc, char** argv) {
       tick = seen.tick;
     }
     if (cmd) send_command(it, att, tick);
+    if (cmd && !cmd_matched && cmd->matched_count() > 0) {
+      cmd_matched = true;
+      say("first match " + std::string(fjm::TOPIC_CONTROL_COMMAND));
+    }
     if (round % 10 == 0) {
       auto trial_cmd = [&](long kind) {
         fjm::TrialCommand t;
