@@ -93,6 +93,35 @@ TEST(Plant, Rk4IsFourthOrder) {
   }
 }
 
+// The stage sines computed ahead (PlantModel::rk4_sines, before the torque is known) give the
+// bits of the classic step that evaluates each stage's derivative in turn, for any state, torque
+// and step: the textbook RK4 on derivative() is the reference, compared bit for bit.
+TEST(Plant, Rk4WithSinesAheadIsTheClassicStepBitForBit) {
+  const fjm::PlantModel m(paper_plant());
+  std::mt19937_64 rng(12453);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-20.0, 20.0), torque(-8.0, 20.0);
+  for (int trial = 0; trial < 20000; ++trial) {
+    const fjm::State x{angle(rng), rate(rng), angle(rng), rate(rng)};
+    const double u = torque(rng), h = trial % 2 ? 0.0002 : 0.001 * (1 + trial % 7);
+    const fjm::State k1 = m.derivative(x, u);
+    fjm::State xt;
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + 0.5 * h * k1[j];
+    const fjm::State k2 = m.derivative(xt, u);
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + 0.5 * h * k2[j];
+    const fjm::State k3 = m.derivative(xt, u);
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + h * k3[j];
+    const fjm::State k4 = m.derivative(xt, u);
+    fjm::State want;
+    for (int j = 0; j < 4; ++j)
+      want[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    const fjm::State got = m.rk4_step(x, u, h, m.rk4_sines(x, h, fjm::fm::sin(x[0])));
+    ASSERT_EQ(std::memcmp(got.data(), want.data(), sizeof want), 0)
+        << "trial " << trial << ": x1 " << got[0] << " vs " << want[0];
+    const fjm::State plain = m.rk4_step(x, u, h);
+    ASSERT_EQ(std::memcmp(plain.data(), want.data(), sizeof want), 0) << "trial " << trial;
+  }
+}
+
 TEST(Plant, DerivativeIsEquations1To3) {
   const auto p = paper_plant();
   const fjm::PlantModel m(p);

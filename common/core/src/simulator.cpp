@@ -18,6 +18,9 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
     // sin x1 of the true state for the plant's first RK4 stage, and sin and cos for the controller
     // when it steps on the true state: one reduction, the bits of fm::sin (and of fm::sincos).
     const SinCos sc = sincos_of(x[0]);
+    // The plant's stage sines of this step need no torque: computed first, the CPU overlaps
+    // them with the controller's step (the same bits as computing them in plant_.step).
+    const PlantModel::Rk4Sines stage_sines = plant_.sines(sc.sin);
     // Initialised from the step's result in place (no copy of the sample per tick).
     const TickOutput out = [&] {
       if (!measuring) return ctrl_.step(i, x, sc);
@@ -28,7 +31,7 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
     }();
     if (on_tick) on_tick(out.sample);
     if (out.abort || ctrl_.done()) break;  // an abort, or a non-finite number (invalid)
-    if (i < n) plant_.step(out.u, sc.sin);
+    if (i < n) plant_.step(out.u, stage_sines);
   }
   const IterationFigures& f = ctrl_.figures();
   last_in_prev_ = !(sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0);

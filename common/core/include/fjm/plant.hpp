@@ -23,7 +23,21 @@ class PlantModel {
   }
   // The same with sin_x1 = fm::sin(x[0]) computed by the caller (the in-process simulator
   // shares the controller's: one sine less per tick, the same bits).
-  State rk4_step(const State& x, double u_sat, double dt, double sin_x1) const;
+  State rk4_step(const State& x, double u_sat, double dt, double sin_x1) const {
+    return rk4_step(x, u_sat, dt, rk4_sines(x, dt, sin_x1));
+  }
+  // The sines of the link angle at the four RK4 stages of a step from x. None depends on the
+  // torque: the torque enters the motor's acceleration, which reaches the link's angle only in
+  // the next step (stage angles x1, x1 + h/2 x2, x1 + h/2 k2[0], x1 + h k3[0], where k2[0] and
+  // k3[0] are stage velocities of the link, driven by sin and the spring, not by u). So they can
+  // be computed before the control is known; the in-process simulator does that, and the CPU
+  // then works on them while the controller steps (bits unchanged: the same operations).
+  struct Rk4Sines {
+    double s1, s2, s3, s4;
+  };
+  Rk4Sines rk4_sines(const State& x, double dt, double sin_x1) const;
+  // One RK4 step with those sines.
+  State rk4_step(const State& x, double u_sat, double dt, const Rk4Sines& s) const;
 
  private:
   double K_over_I_, MgL_over_I_, K_over_J_, inv_J_;
@@ -38,9 +52,13 @@ class PlantSimulator {
   // Applies sat(u) for one tick; returns the applied (saturated) torque.
   double step(double u) { return step(u, fm::sin(x_[0])); }
   // The same with sin_x1 = fm::sin(state()[0]) computed by the caller.
-  double step(double u, double sin_x1) {
+  double step(double u, double sin_x1) { return step(u, sines(sin_x1)); }
+  // The stage sines of the next step (PlantModel::rk4_sines), before the torque is known.
+  PlantModel::Rk4Sines sines(double sin_x1) const { return model_.rk4_sines(x_, dt_, sin_x1); }
+  // The step with sines(...) of the current state.
+  double step(double u, const PlantModel::Rk4Sines& s) {
     const double us = model_.sat(u);
-    x_ = model_.rk4_step(x_, us, dt_, sin_x1);
+    x_ = model_.rk4_step(x_, us, dt_, s);
     return us;
   }
   const PlantModel& model() const { return model_; }
