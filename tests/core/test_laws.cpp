@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <random>
 #include <string>
@@ -502,6 +503,48 @@ TEST(Controller, TicksMustComeInOrder) {
   EXPECT_THROW(c.step(2, x), std::logic_error);
   EXPECT_THROW(c.step(0, x), std::logic_error);
   EXPECT_NO_THROW(c.step(1, x));
+}
+
+// control() then advance() is step(), bit for bit, over whole iterations of every law (an M1
+// abort included: paper_m1_kc0.4 aborts at tick 28 238), with the plant stepped in between as
+// the simulator does; and a control() that was not advanced refuses the next one.
+TEST(Controller, ControlThenAdvanceIsStepBitForBit) {
+  for (const char* name : {"paper_m1", "paper_m1_kc0.4", "paper_m2_eta10", "paper_m3"}) {
+    auto sc = golden(name);
+    sc.timing.T = std::min(sc.timing.T, 6.0);
+    fjm::Controller whole(sc), halves(sc);
+    fjm::PlantSimulator plant(sc.plant, sc.timing.dt);
+    fjm::LearningTrajectory prev_w, prev_h;
+    for (int k = 0; k < 2; ++k) {
+      whole.begin_iteration(k, k ? &prev_w : nullptr);
+      halves.begin_iteration(k, k ? &prev_h : nullptr);
+      plant.reset(sc.plant.initial_state);
+      for (int i = 0; i <= whole.n(); ++i) {
+        const fjm::State x = plant.state();
+        const fjm::TickOutput a = whole.step(i, x);
+        const fjm::TickOutput b = halves.control(i, x, fjm::sincos_of(x[0]));
+        if (!b.abort && !halves.done()) plant.step(b.u);
+        halves.advance();
+        ASSERT_EQ(std::memcmp(&a.u, &b.u, sizeof a.u), 0) << name << " k " << k << " tick " << i;
+        ASSERT_EQ(a.abort, b.abort);
+        ASSERT_EQ(whole.done(), halves.done()) << name << " tick " << i;
+        if (whole.done()) break;
+      }
+      ASSERT_EQ(fjm::checksum(whole.learning()), fjm::checksum(halves.learning())) << name;
+      EXPECT_EQ(whole.figures().J, halves.figures().J);
+      EXPECT_EQ(whole.figures().abort_tick, halves.figures().abort_tick);
+      prev_w = whole.learning();
+      prev_h = halves.learning();
+    }
+  }
+  auto sc = golden("paper_m1");
+  fjm::Controller c(sc);
+  c.begin_iteration(0, nullptr);
+  const fjm::State x = sc.plant.initial_state;
+  c.control(0, x, fjm::sincos_of(x[0]));
+  EXPECT_THROW(c.control(1, x, fjm::sincos_of(x[0])), std::logic_error);
+  c.advance();
+  EXPECT_NO_THROW(c.control(1, x, fjm::sincos_of(x[0])));
 }
 
 // The tracking sample carries the constraint band around y_d + e_r.

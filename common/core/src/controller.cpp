@@ -32,6 +32,7 @@ void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
   ref_steps_ = ReferenceStepper(Reference(sc_.reference, k), dt_);
   k_ = k;
   next_tick_ = 0;
+  pending_ = -1;
   done_ = false;
   fig_ = IterationFigures{};
   fig_.iteration = k;
@@ -95,8 +96,11 @@ void Controller::record(int i) {
   learn_.delta[std::size_t(i)] = law_->delta();
 }
 
-TickOutput Controller::step(int i, const State& x, const SinCos& sc) {
+TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
   if (done_) throw std::logic_error("Controller::step: iteration is over");
+  if (pending_ >= 0)
+    throw std::logic_error("Controller::control: tick " + std::to_string(pending_) +
+                           " was not advanced");
   if (i != next_tick_)
     throw std::logic_error("Controller::step: tick " + std::to_string(i) + ", expected " +
                            std::to_string(next_tick_));
@@ -125,8 +129,9 @@ TickOutput Controller::step(int i, const State& x, const SinCos& sc) {
   const double eps1 = e[0] - er[0];
   const double eps2 = e[1] - er[1], eps3 = e[2] - er[2], eps4 = e[3] - er[3];
   const auto& lam = sc_.controller.lambda;
-  // phi is built in place (no copy of the basis per tick).
-  const TickSignals sig{eps1, lam[0] * eps1 + lam[1] * eps2 + lam[2] * eps3 + eps4, basis_(x)};
+  // phi is built in place (no copy of the basis per tick), kept for advance().
+  sig_ = TickSignals{eps1, lam[0] * eps1 + lam[1] * eps2 + lam[2] * eps3 + eps4, basis_(x)};
+  const TickSignals& sig = sig_;
 
   const double a1 = std::fabs(eps1);
   if (a1 > fig_.J) fig_.J = a1;
@@ -194,10 +199,17 @@ TickOutput Controller::step(int i, const State& x, const SinCos& sc) {
   record(i);
   out.u = ts.u = u;
   ts.u_sat = sat_model_.sat(u);
+  pending_ = i;
+  return out;
+}
 
+void Controller::advance() {
+  if (pending_ < 0) return;  // an abort or a non-finite number ended the iteration in control()
+  const int i = pending_;
+  pending_ = -1;
   // 4. estimates advance by explicit Euler (the plant integrates elsewhere).
   if (i < n_) {
-    law_->advance(i, sig, dt_);
+    law_->advance(i, sig_, dt_);
     next_tick_ = i + 1;
   } else {
     fig_.delta_T = law_->delta();
@@ -205,7 +217,6 @@ TickOutput Controller::step(int i, const State& x, const SinCos& sc) {
     done_ = true;
     finish();
   }
-  return out;
 }
 
 // Simulation only: the true-state figures (plant.measurement). Not part of the tick order above.

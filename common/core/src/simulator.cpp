@@ -22,16 +22,19 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
     // them with the controller's step (the same bits as computing them in plant_.step).
     const PlantModel::Rk4Sines stage_sines = plant_.sines(sc.sin);
     // Initialised from the step's result in place (no copy of the sample per tick).
+    // The controller's step in its two halves with the plant's step in between (the same bits
+    // as ctrl_.step then plant_.step; the CPU overlaps the plant's step with the law's update).
     const TickOutput out = [&] {
-      if (!measuring) return ctrl_.step(i, x, sc);
+      if (!measuring) return ctrl_.control(i, x, sc);
       measured = sensor_.measure(k, i, x);
-      TickOutput o = ctrl_.step(i, measured);
+      TickOutput o = ctrl_.control(i, measured, sincos_of(measured[0]));
       ctrl_.observe_truth(o.sample, x);
       return o;
     }();
     if (on_tick) on_tick(out.sample);
     if (out.abort || ctrl_.done()) break;  // an abort, or a non-finite number (invalid)
     if (i < n) plant_.step(out.u, stage_sines);
+    ctrl_.advance();
   }
   const IterationFigures& f = ctrl_.figures();
   last_in_prev_ = !(sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0);

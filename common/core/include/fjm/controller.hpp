@@ -72,7 +72,19 @@ class Controller {
   TickOutput step(int tick, const State& x) { return step(tick, x, sincos_of(x[0])); }
   // The same with sc = sincos_of(x[0]) computed by the caller (the in-process simulator shares
   // it with the plant's RK4 step: one sincos less per tick, the same bits).
-  TickOutput step(int tick, const State& x, const SinCos& sc);
+  TickOutput step(int tick, const State& x, const SinCos& sc) {
+    TickOutput out = control(tick, x, sc);
+    advance();
+    return out;
+  }
+  // step() in two halves, for a caller that applies the control before the estimates advance:
+  // control() is the tick up to u (and its sample), advance() the rest (the estimates to
+  // t_{i+1}, or the end of the iteration after tick n; nothing after an abort or a non-finite
+  // number, which control() already ended). The in-process simulator steps the plant in between,
+  // so the CPU overlaps the plant's step with the law's update: the same bits as step().
+  // Every control() must be followed by advance() before the next one.
+  TickOutput control(int tick, const State& x, const SinCos& sc);
+  void advance();
   // Simulation only (plant.measurement): the true state of the tick just stepped, `s` being
   // that step's sample. Updates figures().truth and nothing else: the control, the estimates and
   // every golden figure come from the measured state alone.
@@ -119,6 +131,8 @@ class Controller {
   bool done_ = true;
   IterationFigures fig_;
   LearningTrajectory learn_;
+  TickSignals sig_{};            // tick pending_'s signals, from control() to advance()
+  int pending_ = -1;             // the tick control() stepped and advance() has not (-1: none)
 };
 
 }  // namespace fjm
