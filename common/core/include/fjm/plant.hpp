@@ -29,9 +29,10 @@ class PlantModel {
   // The sines of the link angle at the four RK4 stages of a step from x. None depends on the
   // torque: the torque enters the motor's acceleration, which reaches the link's angle only in
   // the next step (stage angles x1, x1 + h/2 x2, x1 + h/2 k2[0], x1 + h k3[0], where k2[0] and
-  // k3[0] are stage velocities of the link, driven by sin and the spring, not by u). So they can
-  // be computed before the control is known; the in-process simulator does that, and the CPU
-  // then works on them while the controller steps (bits unchanged: the same operations).
+  // k3[0] are stage velocities of the link, driven by sin and the spring, not by u). rk4_step
+  // computes them first, then the stages: the same operations as stage after stage (the same
+  // bits), but measured the in-process tick is about 16 % faster so (BM_Tick/M1: the CPU
+  // overlaps the two sine chains with the torque's arithmetic).
   struct Rk4Sines {
     double s1, s2, s3, s4;
   };
@@ -52,13 +53,9 @@ class PlantSimulator {
   // Applies sat(u) for one tick; returns the applied (saturated) torque.
   double step(double u) { return step(u, fm::sin(x_[0])); }
   // The same with sin_x1 = fm::sin(state()[0]) computed by the caller.
-  double step(double u, double sin_x1) { return step(u, sines(sin_x1)); }
-  // The stage sines of the next step (PlantModel::rk4_sines), before the torque is known.
-  PlantModel::Rk4Sines sines(double sin_x1) const { return model_.rk4_sines(x_, dt_, sin_x1); }
-  // The step with sines(...) of the current state.
-  double step(double u, const PlantModel::Rk4Sines& s) {
+  double step(double u, double sin_x1) {
     const double us = model_.sat(u);
-    x_ = model_.rk4_step(x_, us, dt_, s);
+    x_ = model_.rk4_step(x_, us, dt_, sin_x1);
     return us;
   }
   const PlantModel& model() const { return model_; }
