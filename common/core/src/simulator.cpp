@@ -19,8 +19,8 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
     // when it steps on the true state: one reduction, the bits of fm::sin (and of fm::sincos).
     const SinCos sc = sincos_of(x[0]);
     // The controller's step in its two halves with the plant's step in between: the same bits as
-    // ctrl_.step then plant_.step, and measured about 5 % faster (the CPU overlaps the plant's
-    // step with the law's update). The sample is initialised in place (no copy per tick).
+    // ctrl_.step then plant_.step, and measured about 5 % faster (the order lets the CPU overlap
+    // more of the tick). The sample is initialised in place (no copy per tick).
     const TickOutput out = [&] {
       if (!measuring) return ctrl_.control(i, x, sc);
       measured = sensor_.measure(k, i, x);
