@@ -315,15 +315,10 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
     not_before_ = now + cfg_.implausible_delay;
     return;
   }
-  const TickOutput out = ctrl_.step(i, x);
-  // plant.measurement (simulation only): the plant's true state, for the true-state figures.
-  if (sc_.plant.measurement)
-    ctrl_.observe_truth(out.sample, State{s.x_true()[0], s.x_true()[1], s.x_true()[2], s.x_true()[3]});
-  last_progress_ = now;
-  if (out.abort) {
-    send_trial(TRIAL_ABORT, ctrl_.iteration(), attempt_);
-    spdlog::info("iteration {}: |eps1| >= kc at tick {}: trial aborted (M1)", ctrl_.iteration(), i);
-  } else if (!ctrl_.done()) {
+  // The command goes out before the law's estimates advance (Controller::control, then
+  // advance): the plant waits for nothing but u. The same bits as Controller::step.
+  const TickOutput out = ctrl_.control(i, x, sincos_of(x[0]));
+  if (!out.abort && !ctrl_.done() && i < ctrl_.n()) {  // no command after tick n
     ControlCommand c;
     c.run_id(cfg_.run_id);
     c.iteration(ctrl_.iteration());
@@ -331,6 +326,15 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
     c.tick(i);
     c.u(out.u);
     io_.command.publish(c);
+  }
+  ctrl_.advance();
+  // plant.measurement (simulation only): the plant's true state, for the true-state figures.
+  if (sc_.plant.measurement)
+    ctrl_.observe_truth(out.sample, State{s.x_true()[0], s.x_true()[1], s.x_true()[2], s.x_true()[3]});
+  last_progress_ = now;
+  if (out.abort) {
+    send_trial(TRIAL_ABORT, ctrl_.iteration(), attempt_);
+    spdlog::info("iteration {}: |eps1| >= kc at tick {}: trial aborted (M1)", ctrl_.iteration(), i);
   }
   if (i % cfg_.trace_every == 0 || ctrl_.done()) {
     trace_.push_back(proto::to_tracking_error(cfg_.run_id, ctrl_.iteration(), out.sample));
