@@ -1,6 +1,6 @@
 // A DDS domain id of its own for a GoogleTest process that talks DDS (CTest runs each TEST in a
 // process of its own, two at a time with -j2). The id used to be first + pid % count: two tests
-// running at once could get the same id and hear each other (CI stop 20 failed a memory test so,
+// running at once could get the same id and hear each other (a CI run failed a memory test so,
 // most likely). Now the process takes the first id of [first, first + count), from pid % count on,
 // whose lock file in the temporary directory it can flock; it holds the lock until it exits, so
 // no two test processes on the host (of this checkout or another) share an id while both run.
