@@ -3,7 +3,8 @@ find_package(GTest REQUIRED)
 # FJM_TEST_DOMAIN_BASE on (190, 191, ... in the order the tests are declared). Two checkouts can run
 # their suites at once on one host with different bases (e.g. -DFJM_TEST_DOMAIN_BASE=140); the
 # GoogleTest DDS tests claim a free id per process with a lock file (tests/common/test_domain.hpp:
-# memory 20..59, transport 100..189), the monitor test takes 60 + pid % 40. Ids stop at 230 (Fast DDS allows 232; Cyclone 0.10 refuses a governance naming 231).
+# memory 20..59, transport 100..189), the monitor test takes 60 + pid % 40. Ids stop at 230
+# (Fast DDS allows 232; Cyclone 0.10 refuses a governance naming 231).
 set(FJM_TEST_DOMAIN_BASE 190 CACHE STRING "first DDS domain id of the fixed-domain tests")
 set_property(GLOBAL PROPERTY FJM_NEXT_TEST_DOMAIN ${FJM_TEST_DOMAIN_BASE})
 function(fjm_test_domain var)

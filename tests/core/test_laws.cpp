@@ -522,7 +522,7 @@ TEST(Controller, ControlThenAdvanceIsStepBitForBit) {
       for (int i = 0; i <= whole.n(); ++i) {
         const fjm::State x = plant.state();
         const fjm::TickOutput a = whole.step(i, x);
-        const fjm::TickOutput b = halves.control(i, x, fjm::sincos_of(x[0]));
+        const fjm::TickOutput b = halves.control(i, x);
         if (!b.abort && !halves.done()) plant.step(b.u);
         halves.advance();
         ASSERT_EQ(std::memcmp(&a.u, &b.u, sizeof a.u), 0) << name << " k " << k << " tick " << i;
@@ -541,10 +541,10 @@ TEST(Controller, ControlThenAdvanceIsStepBitForBit) {
   fjm::Controller c(sc);
   c.begin_iteration(0, nullptr);
   const fjm::State x = sc.plant.initial_state;
-  c.control(0, x, fjm::sincos_of(x[0]));
-  EXPECT_THROW(c.control(1, x, fjm::sincos_of(x[0])), std::logic_error);
+  c.control(0, x);
+  EXPECT_THROW(c.control(1, x), std::logic_error);
   c.advance();
-  EXPECT_NO_THROW(c.control(1, x, fjm::sincos_of(x[0])));
+  EXPECT_NO_THROW(c.control(1, x));
 }
 
 // The tracking sample carries the constraint band around y_d + e_r.

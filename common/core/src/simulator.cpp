@@ -24,7 +24,7 @@ IterationFigures Simulator::run_iteration(int k, const TickCallback& on_tick) {
     const TickOutput out = [&] {
       if (!measuring) return ctrl_.control(i, x, sc);
       measured = sensor_.measure(k, i, x);
-      TickOutput o = ctrl_.control(i, measured, sincos_of(measured[0]));
+      TickOutput o = ctrl_.control(i, measured);
       ctrl_.observe_truth(o.sample, x);
       return o;
     }();

@@ -317,7 +317,7 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
   }
   // The command goes out before the law's estimates advance (Controller::control, then
   // advance): the plant waits for nothing but u. The same bits as Controller::step.
-  const TickOutput out = ctrl_.control(i, x, sincos_of(x[0]));
+  const TickOutput out = ctrl_.control(i, x);
   if (!out.abort && !ctrl_.done() && i < ctrl_.n()) {  // no command after tick n
     ControlCommand c;
     c.run_id(cfg_.run_id);

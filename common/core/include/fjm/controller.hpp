@@ -83,6 +83,7 @@ class Controller {
   // number, which control() already ended). The in-process simulator steps the plant in between:
   // the same bits as step(), and measured about 5 % faster than step() then the plant's step.
   // Every control() must be followed by advance() before the next one.
+  TickOutput control(int tick, const State& x) { return control(tick, x, sincos_of(x[0])); }
   TickOutput control(int tick, const State& x, const SinCos& sc);
   void advance();
   // Simulation only (plant.measurement): the true state of the tick just stepped, `s` being
