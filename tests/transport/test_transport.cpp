@@ -3,13 +3,18 @@
 // same tests); the converters fastddsgen C++ <-> idlc C round-trip every field; the QoS each
 // vendor applied (read back from the entities) is the one table's; the Fast DDS XML profiles load
 // and apply; a missing or broken profile file gives a clear error.
+#include <dirent.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -666,6 +671,83 @@ TEST(CycloneSharedMemory, EnabledOnlyByAConfigurationThatSetsItTrueLast) {
   EXPECT_FALSE(fjm::cyclone::shared_memory_enabled("file://" FJM_CYCLONE_CONFIG));
   EXPECT_TRUE(fjm::cyclone::shared_memory_enabled("file://" + dir + "/cyclonedds_shm.xml"));
   EXPECT_FALSE(fjm::cyclone::shared_memory_enabled("file:///nonexistent/fjm.xml"));
+}
+
+// ---- the real-time mode: Cyclone's housekeeping threads below the tick path ----
+
+TEST(CycloneRealtime, HousekeepingFragmentOnlyUnderARealtimePolicy) {
+  namespace fcy = fjm::cyclone;
+  EXPECT_EQ(fcy::realtime_threads_config(SCHED_OTHER, 0), "");
+  EXPECT_EQ(fcy::realtime_threads_config(SCHED_BATCH, 0), "");
+  EXPECT_EQ(fcy::realtime_threads_config(SCHED_IDLE, 0), "");
+  const std::string f50 = fcy::realtime_threads_config(SCHED_FIFO, 50);
+  for (const char* name : {"tev", "gc", "dq.builtins"})
+    EXPECT_NE(f50.find(std::string("<Thread Name=\"") + name +
+                       "\"><Scheduling><Class>realtime</Class><Priority>48</Priority>"),
+              std::string::npos)
+        << name << " in " << f50;
+  // The receive threads and the user data's delivery queue keep the inherited priority.
+  for (const char* name : {"recv", "recvUC", "recvMC", "dq.user"})
+    EXPECT_EQ(f50.find(std::string("\"") + name + "\""), std::string::npos) << name;
+  EXPECT_NE(fcy::realtime_threads_config(SCHED_RR, 10).find("<Priority>8</Priority>"), std::string::npos);
+  EXPECT_NE(fcy::realtime_threads_config(SCHED_FIFO, 3).find("<Priority>1</Priority>"), std::string::npos);
+  for (int p : {1, 2}) {  // no room below the period thread (p - 1): normal scheduling
+    const std::string f = fcy::realtime_threads_config(SCHED_FIFO, p);
+    EXPECT_NE(f.find("<Class>timeshare</Class>"), std::string::npos) << p;
+    EXPECT_EQ(f.find("<Class>realtime</Class>"), std::string::npos) << p;
+  }
+  EXPECT_FALSE(fcy::shared_memory_enabled(f50));
+  // Under normal scheduling the configuration is what it was: the fixed part, then the user's.
+  if (sched_getscheduler(0) == SCHED_OTHER) {
+    EXPECT_EQ(fcy::effective_config("file:///x.xml"), std::string(fcy::kFixedConfig) + ",file:///x.xml");
+  }
+}
+
+namespace {
+// The policy and priority of every thread of this process with the name `comm`.
+std::vector<std::pair<int, int>> threads_named(const std::string& comm) {
+  std::vector<std::pair<int, int>> out;
+  std::unique_ptr<DIR, int (*)(DIR*)> dir(opendir("/proc/self/task"), &closedir);
+  if (!dir) return out;
+  while (const dirent* e = readdir(dir.get())) {
+    if (e->d_name[0] == '.') continue;
+    std::ifstream f(std::string("/proc/self/task/") + e->d_name + "/comm");
+    std::string name;
+    if (!std::getline(f, name) || name != comm) continue;
+    const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+    sched_param sp{};
+    const int policy = sched_getscheduler(tid);
+    sched_getparam(tid, &sp);
+    out.emplace_back(policy, sp.sched_priority);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(CycloneRealtime, AParticipantMadeAtFifoPutsItsHousekeepingTwoBelow) {
+  sched_param rt{};
+  rt.sched_priority = 20;
+  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &rt); e != 0)
+    GTEST_SKIP() << "SCHED_FIFO refused here (" << std::strerror(e) << "): needs CAP_SYS_NICE";
+  {
+    fjm::cyclone::Participant p(test_domain(), "file://" FJM_CYCLONE_CONFIG);
+    const sched_param normal{};
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);  // this test's thread only
+    for (const char* name : {"tev", "gc", "dq.builtins"}) {
+      const auto t = threads_named(name);
+      ASSERT_EQ(t.size(), 1u) << name;
+      EXPECT_EQ(t[0].first, SCHED_FIFO) << name;
+      EXPECT_EQ(t[0].second, 18) << name;
+    }
+    const auto uc = threads_named("recvUC");
+    ASSERT_EQ(uc.size(), 1u);
+    EXPECT_EQ(uc[0], std::make_pair(int(SCHED_FIFO), 20));  // the receive thread inherits 20
+  }
+  // Under normal scheduling nothing is lowered or raised: every thread inherits SCHED_OTHER.
+  fjm::cyclone::Participant q(test_domain(), "file://" FJM_CYCLONE_CONFIG);
+  const auto t = threads_named("tev");
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].first, SCHED_OTHER);
 }
 
 // ---- the converters fastddsgen C++ <-> idlc C ----

@@ -1,5 +1,6 @@
 #include "fjm/cyclone/participant.hpp"
 
+#include <sched.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdlib>
@@ -64,6 +65,19 @@ void release_domain(int id, const std::string& config) {
   d.entries.erase(it);
 }
 
+// The calling thread's scheduling policy and priority (SCHED_OTHER, 0 if unknown).
+struct ThreadSched {
+  int policy = SCHED_OTHER;
+  int priority = 0;
+};
+ThreadSched calling_thread_sched() {
+  ThreadSched t;
+  sched_param sp{};
+  const int policy = sched_getscheduler(0);
+  if (policy >= 0 && sched_getparam(0, &sp) == 0) t = {policy, sp.sched_priority};
+  return t;
+}
+
 }  // namespace
 
 std::string effective_config(const std::string& config) {
@@ -72,7 +86,20 @@ std::string effective_config(const std::string& config) {
   if (rest.empty())
     if (const char* env = std::getenv("CYCLONEDDS_URI"); env && *env) rest = env;
   if (!rest.empty()) c += "," + rest;
+  const ThreadSched t = calling_thread_sched();
+  if (const std::string rt = realtime_threads_config(t.policy, t.priority); !rt.empty()) c += "," + rt;
   return c;
+}
+
+std::string realtime_threads_config(int policy, int priority) {
+  if (policy != SCHED_FIFO && policy != SCHED_RR) return {};
+  const std::string sched = priority >= 3 ? "<Class>realtime</Class><Priority>" +
+                                                std::to_string(priority - 2) + "</Priority>"
+                                          : "<Class>timeshare</Class><Priority>0</Priority>";
+  std::string x = "<CycloneDDS><Domain Id=\"any\"><Threads>";
+  for (const char* name : {"tev", "gc", "dq.builtins"})
+    x += std::string("<Thread Name=\"") + name + "\"><Scheduling>" + sched + "</Scheduling></Thread>";
+  return x + "</Threads></Domain></CycloneDDS>";
 }
 
 bool shared_memory_enabled(const std::string& config) {
@@ -125,6 +152,12 @@ Participant::Participant(const ParticipantOptions& o) {
   core->domain_id = o.domain_id;
   core->config = config;
   core->shared_memory = shared_memory_enabled(config);
+  if (const ThreadSched t = calling_thread_sched(); !realtime_threads_config(t.policy, t.priority).empty())
+    spdlog::info("Cyclone DDS housekeeping threads (tev, gc, dq.builtins) at {}, below the "
+                 "receive threads (real-time priority {}, inherited)",
+                 t.priority >= 3 ? "SCHED_FIFO " + std::to_string(t.priority - 2)
+                                 : std::string("normal scheduling"),
+                 t.priority);
   if (core->shared_memory)
     spdlog::info("Cyclone DDS shared memory (iceoryx) on: fjm/plant_state and fjm/control_command "
                  "use it, the other topics the network");

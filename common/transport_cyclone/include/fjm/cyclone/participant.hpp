@@ -33,8 +33,24 @@ struct ParticipantOptions {
 inline constexpr const char* kFixedConfig =
     "<CycloneDDS><Domain Id=\"any\"><Internal><Watermarks><WhcHigh>64MB</WhcHigh>"
     "</Watermarks></Internal></Domain></CycloneDDS>";
-// kFixedConfig, then `config` (or $CYCLONEDDS_URI when it is empty), comma separated.
+// kFixedConfig, then `config` (or $CYCLONEDDS_URI when it is empty), then, when the calling
+// thread runs at a real-time policy, realtime_threads_config() of its priority; comma separated.
 std::string effective_config(const std::string& config);
+
+// The real-time mode (--rt-priority N): every thread Cyclone creates inherits the policy and
+// priority of the thread that creates the participant, so its housekeeping threads would share
+// the tick path's priority. Measured (perf sched, plant and controller on one CPU at SCHED_FIFO
+// 50): "tev" sends the participant announcements (SPDP, to every participant index's port,
+// every SPDPInterval) in bursts of 150-300 us, and it preempted the plant's period thread (N - 1)
+// twice a second in each process: 28 of the 46 delays over 100 us of that thread in a 6 s trial.
+// So under SCHED_FIFO or SCHED_RR at `priority` this returns a configuration fragment that puts
+// the housekeeping threads "tev" (timed events: announcements, heartbeats), "gc" and
+// "dq.builtins" (discovery data) at SCHED_FIFO priority - 2, below the period thread; at priority
+// 1 or 2 (no room below the period thread) at normal scheduling. The receive threads ("recv",
+// "recvUC", "recvMC"; they deliver the samples to the listeners) and "dq.user" keep the
+// inherited priority. Other policies: "". It comes last in effective_config: Cyclone takes the
+// first <Thread> entry of a name, so a user's configuration that sets one of these threads wins.
+std::string realtime_threads_config(int policy, int priority);
 
 // Whether a configuration list (as effective_config returns: comma-separated file:// URIs and XML
 // fragments) enables Cyclone's shared memory (SharedMemory/Enable true in the last fragment that
