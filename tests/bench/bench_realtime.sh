@@ -17,14 +17,6 @@
 #   realtime_latency.md (the table), realtime_latency.png (the histograms, gnuplot),
 #   realtime_latency.dat (us, then the count of each case).
 # Also prints the load (uptime) before and after and the scheduling of the plant's threads.
-# FJM_BENCH_OTHERS_CPU (e.g. 1): the learning memory (the one non-real-time service) runs on these
-# CPUs (taskset), so that with --cpu 0 for plant and controller nothing else of the cell shares
-# their CPU (on this kernel, PREEMPT_NONE, a normal task inside a system call delays a SCHED_FIFO
-# wake-up on its CPU until it leaves the kernel).
-# DAMON: where the kernel's data access monitor runs (/sys/kernel/mm/damon/admin/kdamonds/*/state
-# "on"; this VM samples every 0.5 s, which stalls both CPUs for about a millisecond), the script
-# says so; FJM_BENCH_DAMON_OFF=1 switches it off for the run and back on at exit (root only: a
-# machine-wide setting, never changed without that variable).
 # First, fjm-stall-probe spins on every CPU for FJM_BENCH_PROBE_S (6) s (0: skipped), at normal
 # scheduling and, when an rt case is run, at SCHED_FIFO FJM_RT_PRIORITY too, and writes
 # realtime_floor.md: the share of the periods in which this machine took a spinning thread's CPU
@@ -43,10 +35,8 @@ export FJM_QOS_PROFILE=$top/deploy/qos/fjm_fastdds_profiles.xml
 T=$(mktemp -d)
 pids=()
 hog=""
-damon_off=()  # the kdamond states this run switched off (restored by cleanup)
 cleanup() {
   [ -n "$hog" ] && kill "$hog" 2>/dev/null || true
-  for s in "${damon_off[@]}"; do echo on >"$s" 2>/dev/null || echo "could not switch $s back on" >&2; done
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
   wait 2>/dev/null || true
   rm -rf "$T"
@@ -58,17 +48,6 @@ if [ -n "${FJM_BENCH_DT:-}" ]; then  # e.g. FJM_BENCH_DT=0.001: the same scenari
 fi
 
 echo "load before: $(uptime)"
-for s in /sys/kernel/mm/damon/admin/kdamonds/*/state; do
-  [ -f "$s" ] && [ "$(cat "$s" 2>/dev/null)" = on ] || continue
-  d=${s%/state}; us=$(cat "$d"/contexts/0/monitoring_attrs/intervals/sample_us 2>/dev/null || echo "?")
-  if [ "${FJM_BENCH_DAMON_OFF:-0}" = 1 ] && echo off >"$s" 2>/dev/null; then
-    damon_off+=("$s"); echo "DAMON ($d, sampling every $us us): switched off for this run (FJM_BENCH_DAMON_OFF=1)"
-  else
-    echo "DAMON ($d) is on, sampling every $us us: its samples stall the CPUs (FJM_BENCH_DAMON_OFF=1 switches it off for the run)"
-  fi
-done
-others=()
-[ -n "${FJM_BENCH_OTHERS_CPU:-}" ] && others=(taskset -c "$FJM_BENCH_OTHERS_CPU")
 if [ "${FJM_BENCH_PROBE_S:-6}" != 0 ]; then
   period_us=$(python3 -c "import sys; print(round(float(sys.argv[1]) * 1e6))" \
     "$(sed -n 's/^  dt: *\([0-9.e-]*\).*/\1/p' "$scen" | head -1)")
@@ -81,7 +60,7 @@ if [ "${FJM_BENCH_PROBE_S:-6}" != 0 ]; then
   echo "the machine's floor (fjm-stall-probe, no hog, $period_us us periods):"
   cat "$out/realtime_floor.md"
 fi
-"${others[@]}" "$bin/memory/fjm-memory" --db "$T/rt.db" >"$T/memory.log" 2>&1 & pids+=($!)
+"$bin/memory/fjm-memory" --db "$T/rt.db" >"$T/memory.log" 2>&1 & pids+=($!)
 for c in $cases; do
   rt=()
   [ "${c#*-}" = rt ] && rt=(--rt-priority "$prio")
