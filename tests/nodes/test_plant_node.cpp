@@ -335,6 +335,9 @@ TEST(PlantNode, RealtimeHoldsTheLatestCommandAndCountsLateOnes) {
   EXPECT_EQ(s[2].tick(), 3);
   expect_state(s[2], ref.state());
   EXPECT_EQ(r.node.late(), 1);
+  ASSERT_EQ(r.node.late_bursts().bursts(), 1);  // the command of tick 1
+  EXPECT_EQ(r.node.late_bursts().burst(0).first, 1);
+  EXPECT_EQ(r.node.late_bursts().burst(0).periods, 1);
   // No command within the timeout: the trial is aborted.
   EXPECT_TRUE(r.node.on_period(r.clock.advance(501ms)));
   EXPECT_FALSE(r.node.active());

@@ -84,6 +84,33 @@ TEST(RealtimePath, TheCounterCountsAllocations) {
   EXPECT_GE(allocations([] { std::vector<int> v; for (int i = 0; i < 100; ++i) v.push_back(i); }), 2);
 }
 
+TEST(LateBursts, ConsecutiveTicksFormOneBurstAndTheFirstOnesAreKept) {
+  LateBursts b;
+  EXPECT_EQ(b.bursts(), 0);
+  EXPECT_EQ(b.ticks_text(), "");
+  EXPECT_EQ(late_bursts_text(b), "");
+  for (int t : {0, 5, 6, 7, 9}) b.add(t);
+  EXPECT_EQ(b.bursts(), 3);
+  EXPECT_EQ(b.longest(), 3);
+  ASSERT_EQ(b.kept(), 3);
+  EXPECT_EQ(b.burst(1).first, 5);
+  EXPECT_EQ(b.burst(1).periods, 3);
+  EXPECT_EQ(b.ticks_text(), "0, 5-7, 9");
+  EXPECT_EQ(late_bursts_text(b), "; late in 3 bursts (longest 3 periods): ticks 0, 5-7, 9");
+  // Beyond kKept bursts: counted, the longest still followed, the text ends in "...".
+  for (int k = 0; k < LateBursts::kKept; ++k) b.add(100 + 10 * k);
+  for (int t = 1000; t < 1010; ++t) b.add(t);  // a burst of 10, not kept
+  EXPECT_EQ(b.bursts(), 3 + LateBursts::kKept + 1);
+  EXPECT_EQ(b.longest(), 10);
+  EXPECT_EQ(b.kept(), LateBursts::kKept);
+  EXPECT_EQ(b.burst(LateBursts::kKept - 1).first, 100 + 10 * (LateBursts::kKept - 4));
+  EXPECT_NE(b.ticks_text().find(", ..."), std::string::npos);
+  EXPECT_EQ(allocations([&] { b.add(2000); b.add(2001); }), 0);  // the period thread's part
+  b.clear();
+  b.add(3);
+  EXPECT_EQ(late_bursts_text(b), "; late in 1 burst (longest 1 period): ticks 3");
+}
+
 TEST(LatencyHistogram, QuantilesAndMaximum) {
   LatencyHistogram h;
   EXPECT_EQ(h.quantile_us(0.5), -1);

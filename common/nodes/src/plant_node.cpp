@@ -65,6 +65,7 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
     attempt_ = c.attempt();
     tick_ = 0;
     late_ = late_starts_ = 0;
+    late_bursts_.clear();
     held_u_ = 0.0;
     cmd_tick_ = -1;
     plant_.reset(initial_state_for_iteration(sc_.plant, k_));
@@ -151,7 +152,10 @@ bool PlantNode::on_period(TimePoint now, TimePoint due) {
   if (!active_) return false;
   // The command of this tick has not arrived (the last one is held) or came after the period
   // was due.
-  if (cmd_tick_ != tick_ || last_cmd_time_ > due) ++late_;
+  if (cmd_tick_ != tick_ || last_cmd_time_ > due) {
+    ++late_;
+    late_bursts_.add(tick_);
+  }
   if (now - due > duration<double>(dt_ / 2)) ++late_starts_;
   if (now - last_cmd_time_ > cfg_.command_timeout) {
     ++timeouts_;
@@ -210,10 +214,18 @@ void PlantNode::realtime_summary() {
   latency_total_.merge(latency_);
   spdlog::info("iteration {} realtime: {} periods, {} late commands ({:.2f}%); command latency "
                "p50 {:.0f} us, p99 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us; {} periods started "
-               "over dt/2 late",
+               "over dt/2 late{}",
                k_, tick_, late_, tick_ ? 100.0 * double(late_) / double(tick_) : 0.0,
                latency_.quantile_us(0.5), latency_.quantile_us(0.99), latency_.quantile_us(0.999),
-               latency_.max_us(), late_starts_);
+               latency_.max_us(), late_starts_, late_bursts_text(late_bursts_));
+}
+
+// "; late in B bursts (longest L periods): ticks 812-815, 2561, ..." ("" when none was late).
+std::string late_bursts_text(const LateBursts& b) {
+  if (b.bursts() == 0) return {};
+  return "; late in " + std::to_string(b.bursts()) + (b.bursts() == 1 ? " burst" : " bursts") +
+         " (longest " + std::to_string(b.longest()) + (b.longest() == 1 ? " period" : " periods") +
+         "): ticks " + b.ticks_text();
 }
 
 std::string PlantNode::counters() const {

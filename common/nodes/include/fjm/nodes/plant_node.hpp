@@ -25,6 +25,7 @@
 #include <string>
 
 #include "fjm.h"
+#include "fjm/nodes/late_bursts.hpp"
 #include "fjm/nodes/latency_histogram.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
@@ -83,6 +84,8 @@ class PlantNode {
   long late() const { return late_; }
   // Realtime: the periods of this trial that ran more than half a period after they were due.
   long late_starts() const { return late_starts_; }
+  // Realtime: this trial's late commands as bursts of consecutive ticks (logged with the summary).
+  const LateBursts& late_bursts() const { return late_bursts_; }
   // Realtime: the command latency of the current (or last) iteration, and of all finished ones.
   const LatencyHistogram& latency() const { return latency_; }
   const LatencyHistogram& latency_total() const { return latency_total_; }
@@ -114,6 +117,7 @@ class PlantNode {
   std::uint32_t attempt_ = 0;
   int tick_ = 0;
   long late_ = 0, late_starts_ = 0;
+  LateBursts late_bursts_;
   double held_u_ = 0;
   int cmd_tick_ = -1;
   static constexpr int kPeriodRing = 64;  // the start times of the last periods, by tick
@@ -124,5 +128,9 @@ class PlantNode {
   std::set<std::string> foreign_starts_;
   bool foreign_overflow_ = false;
 };
+
+// The summary's tail for b: "; late in B bursts (longest L periods): ticks 812-815, 2561, ...",
+// "" when no command was late.
+std::string late_bursts_text(const LateBursts& b);
 
 }  // namespace fjm::nodes
