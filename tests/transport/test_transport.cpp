@@ -722,6 +722,17 @@ std::vector<std::pair<int, int>> threads_named(const std::string& comm) {
   }
   return out;
 }
+// threads_named(comm), waiting up to 5 s for one to exist: a Cyclone thread names itself once
+// it runs, a moment after the participant is created.
+std::vector<std::pair<int, int>> wait_threads_named(const std::string& comm) {
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  auto t = threads_named(comm);
+  while (t.empty() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(5ms);
+    t = threads_named(comm);
+  }
+  return t;
+}
 }  // namespace
 
 TEST(CycloneRealtime, AParticipantMadeAtFifoPutsItsHousekeepingTwoBelow) {
@@ -734,18 +745,18 @@ TEST(CycloneRealtime, AParticipantMadeAtFifoPutsItsHousekeepingTwoBelow) {
     const sched_param normal{};
     pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);  // this test's thread only
     for (const char* name : {"tev", "gc", "dq.builtins"}) {
-      const auto t = threads_named(name);
+      const auto t = wait_threads_named(name);
       ASSERT_EQ(t.size(), 1u) << name;
       EXPECT_EQ(t[0].first, SCHED_FIFO) << name;
       EXPECT_EQ(t[0].second, 18) << name;
     }
-    const auto uc = threads_named("recvUC");
+    const auto uc = wait_threads_named("recvUC");
     ASSERT_EQ(uc.size(), 1u);
     EXPECT_EQ(uc[0], std::make_pair(int(SCHED_FIFO), 20));  // the receive thread inherits 20
   }
   // Under normal scheduling nothing is lowered or raised: every thread inherits SCHED_OTHER.
   fjm::cyclone::Participant q(test_domain(), "file://" FJM_CYCLONE_CONFIG);
-  const auto t = threads_named("tev");
+  const auto t = wait_threads_named("tev");
   ASSERT_EQ(t.size(), 1u);
   EXPECT_EQ(t[0].first, SCHED_OTHER);
 }
