@@ -21,14 +21,29 @@ using fjm::transport::qos_for_topic;
 namespace {
 
 // --realtime: one on_period per dt on an absolute CLOCK_MONOTONIC grid (sleep, then a short
-// spin: fjm/app/realtime.hpp); the grid restarts while no trial runs.
+// spin: fjm/app/realtime.hpp); the grid restarts while no trial runs, and is anchored at each
+// trial's start (the START arrives in the command listener, which writes state(0) at once): the
+// first period is due one dt after state(0), not at the idle grid's next point, which could come
+// before command(0) could arrive or, when the period thread was held up, lie in the past and make
+// the first periods run back to back, each one late.
 void realtime_loop(fjm::app::NodeDriver<PlantNode>& drv, double dt, const fjm::app::rt::Options& rt) {
   fjm::app::rt::PeriodicTimer timer = fjm::app::rt::periodic_thread(rt, dt);
+  TimePoint anchored{};  // the trial start the grid is anchored at
   while (!fjm::app::stop_requested()) {
     timer.wait();
-    bool active = true;
-    drv.call([&](PlantNode& n, TimePoint now) { active = n.on_period(now, timer.due()); });
-    if (!active) timer.restart();
+    bool active = true, new_trial = false;
+    TimePoint start{};
+    drv.call([&](PlantNode& n, TimePoint now) {
+      start = n.trial_start();
+      new_trial = n.active() && start != anchored;
+      if (!new_trial) active = n.on_period(now, timer.due());
+    });
+    if (new_trial) {
+      timer.restart_at(start);  // period 0 at start + dt
+      anchored = start;
+    } else if (!active) {
+      timer.restart();
+    }
   }
 }
 

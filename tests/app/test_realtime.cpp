@@ -259,6 +259,15 @@ TEST(Realtime, PeriodicTimerKeepsAnAbsoluteGrid) {
   const timespec m1 = monotonic_now();
   EXPECT_LE(std::int64_t(m0.tv_sec) * kNsPerS + m0.tv_nsec, s.time_since_epoch().count());
   EXPECT_GE(std::int64_t(m1.tv_sec) * kNsPerS + m1.tv_nsec, s.time_since_epoch().count());
+  // restart_at(t): the next deadline is t + period, whether t lies ahead or behind.
+  const auto t0 = std::chrono::steady_clock::now();
+  timer.restart_at(t0 - std::chrono::milliseconds(10));
+  EXPECT_GE(timer.wait(), 8'000'000);  // 10 ms ago + 1 ms: at once, 9 ms late
+  EXPECT_EQ(timer.due(), t0 - std::chrono::milliseconds(9));
+  timer.restart_at(t0 + std::chrono::milliseconds(2));
+  EXPECT_GE(timer.wait(), 0);
+  EXPECT_EQ(timer.due(), t0 + std::chrono::milliseconds(3));
+  EXPECT_GE(std::chrono::steady_clock::now(), t0 + std::chrono::milliseconds(3));
   // restart(): the grid starts anew from now (bounded by two readings: no timing assumption).
   const timespec r0 = monotonic_now();
   timer.restart();

@@ -202,6 +202,11 @@ PeriodicTimer::PeriodicTimer(std::int64_t period_ns, std::int64_t spin_ns)
 
 void PeriodicTimer::restart() { next_ = monotonic_now(); }
 
+void PeriodicTimer::restart_at(std::chrono::steady_clock::time_point t) {
+  const std::int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  next_ = add_ns(timespec{0, 0}, ns);
+}
+
 std::int64_t PeriodicTimer::wait() {
   next_ = add_ns(next_, period_ns_);
   timespec now = monotonic_now();

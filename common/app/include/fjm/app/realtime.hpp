@@ -83,6 +83,8 @@ class PeriodicTimer {
  public:
   PeriodicTimer(std::int64_t period_ns, std::int64_t spin_ns);
   void restart();
+  // The grid anew from t (on steady_clock, the nodes' clock): the next deadline is t + period.
+  void restart_at(std::chrono::steady_clock::time_point t);
   // Waits for the next deadline; returns how late the wake-up was, in ns (>= 0).
   std::int64_t wait();
   const timespec& deadline() const { return next_; }

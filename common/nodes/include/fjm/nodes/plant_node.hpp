@@ -74,6 +74,9 @@ class PlantNode {
   bool has_pending_work() const { return false; }
 
   bool active() const { return active_; }
+  // When the current (or last) trial started: state(0) was written then, and realtime period i
+  // is due at trial_start() + (i + 1) dt (the plant's loop anchors its grid there).
+  TimePoint trial_start() const { return t_start_; }
   int iteration() const { return k_; }
   std::uint32_t attempt() const { return attempt_; }
   int tick() const { return tick_; }
