@@ -2,7 +2,7 @@
 # (fjm_test_domain, tests/CMakeLists.txt).
 find_program(SQLITE3 sqlite3 REQUIRED)
 set(FJM_SERVICE_TESTS lockstep_identity resume_after_kill memory_restart fast_restart scenario_mismatch
-    foreign_run run_id_mismatch implausible_state multi_robot)
+    foreign_run run_id_mismatch implausible_state multi_robot realtime_trial)
 # fjm_service_test(NAME SCRIPT [SCENARIO]): tests/services/SCRIPT.sh as services.NAME, on its own
 # domain; SCENARIO replaces the short scenario the script runs (FJM_TEST_SCENARIO, lib.sh).
 # fjm_service_test_env(NAME SCRIPT SCENARIO ENV...): the same with a scenario ("" for the
@@ -54,4 +54,5 @@ if(TARGET fjm_transport_cyclone)
   set_tests_properties(services.shared_memory PROPERTIES SKIP_RETURN_CODE 77)
   fjm_service_test_env(mixed_vendor mixed_vendor "")
   fjm_service_test_env(dds_flag dds_flag "")
+  fjm_service_test_env(realtime_trial_cyclone realtime_trial "" FJM_DDS=cyclonedds)
 endif()
