@@ -51,7 +51,10 @@ fjm::LearningStore open_store(const std::string& path) {
 // the run, with 4 KiB pages ~1 500 page faults (~3 ms of a 30 ms run). They are taken from the
 // heap instead of fresh mappings, and the heap they use is advised to transparent huge pages
 // (the kernel's madvise mode): a handful of faults. Only the speed changes, never a result.
-void* heap_pad = nullptr;  // reserve_learning_heap's alignment block (a global: never elided)
+// reserve_learning_heap's alignment block. volatile: a pointer of internal linkage that is only
+// written lets the compiler drop the store and then the malloc itself (GCC 12 did, and the
+// buffers then started wherever the heap's top was: 2 of their 3 huge pages, ~420 page faults).
+void* volatile heap_pad = nullptr;
 
 void reserve_learning_heap(const fjm::Scenario& sc) {
 #if defined(__linux__) && defined(__GLIBC__)
