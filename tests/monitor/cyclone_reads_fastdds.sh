@@ -34,10 +34,16 @@ note "monitor matched the controller's writers"
 start memory "$MEMORY" --db "$T/h.db"
 start plant "$PLANT" --scenario "$SHORT" --run-id $RUN
 
-# 4. A late monitor (aligned table, this run only) once iteration 0 is summarised.
+# 4. A late monitor (aligned table, this run only) once iteration 0 is summarised. The memory is
+#    held (SIGSTOP) until the late monitor has matched the controller's writers: the controller
+#    then waits at a commit instead of finishing the short run (about 1 s) first, which it did
+#    once in CI on a loaded machine (the late monitor found no writer and gave up after 30 s).
 wait_log "$T/mon.csv" "^summary,$RUN,0," 60
+kill -STOP "$PID_memory"
 "$MONITOR" --run-id $RUN --iterations 3 --timeout 30 >"$T/late.txt" 2>"$T/late.log" &
 PIDS+=($!); PID_late=$!
+wait_log "$T/late.log" "fjm/iteration_summary: 1 writer(s) matched" 30
+kill -CONT "$PID_memory"
 
 wait "$PID_controller" || fail "controller exit $?"
 wait "$PID_monitor" || fail "monitor exit $?"
