@@ -70,6 +70,10 @@ struct ThreadSched {
   int policy = SCHED_OTHER;
   int priority = 0;
 };
+// The housekeeping threads' SCHED_FIFO priority under a real-time `priority` (two below it), or 0:
+// no room below the period thread (priority - 1), normal scheduling.
+int housekeeping_priority(int priority) { return priority >= 3 ? priority - 2 : 0; }
+
 ThreadSched calling_thread_sched() {
   ThreadSched t;
   sched_param sp{};
@@ -93,9 +97,9 @@ std::string effective_config(const std::string& config) {
 
 std::string realtime_threads_config(int policy, int priority) {
   if (policy != SCHED_FIFO && policy != SCHED_RR) return {};
-  const std::string sched = priority >= 3 ? "<Class>realtime</Class><Priority>" +
-                                                std::to_string(priority - 2) + "</Priority>"
-                                          : "<Class>timeshare</Class><Priority>0</Priority>";
+  const int hk = housekeeping_priority(priority);
+  const std::string sched = hk > 0 ? "<Class>realtime</Class><Priority>" + std::to_string(hk) + "</Priority>"
+                                   : "<Class>timeshare</Class><Priority>0</Priority>";
   std::string x = "<CycloneDDS><Domain Id=\"any\"><Threads>";
   for (const char* name : {"tev", "gc", "dq.builtins"})
     x += std::string("<Thread Name=\"") + name + "\"><Scheduling>" + sched + "</Scheduling></Thread>";
@@ -155,8 +159,9 @@ Participant::Participant(const ParticipantOptions& o) {
   if (const ThreadSched t = calling_thread_sched(); !realtime_threads_config(t.policy, t.priority).empty())
     spdlog::info("Cyclone DDS housekeeping threads (tev, gc, dq.builtins) at {}, below the "
                  "receive threads (real-time priority {}, inherited)",
-                 t.priority >= 3 ? "SCHED_FIFO " + std::to_string(t.priority - 2)
-                                 : std::string("normal scheduling"),
+                 housekeeping_priority(t.priority) > 0
+                     ? "SCHED_FIFO " + std::to_string(housekeeping_priority(t.priority))
+                     : std::string("normal scheduling"),
                  t.priority);
   if (core->shared_memory)
     spdlog::info("Cyclone DDS shared memory (iceoryx) on: fjm/plant_state and fjm/control_command "
