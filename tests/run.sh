@@ -11,7 +11,7 @@
 # FJM_FUZZ_SECONDS (30) per target from the committed corpora, seeded (FJM_FUZZ_SEED, 1). Last,
 # an ASan + UBSan build (gcc, build-asan) runs the unit tests and the services' identity, resume,
 # soak and recovery tests (tests/sanitize.sh --ci): about 12 min cold on 2 cores (10 min build,
-# 2 min tests; measured quiet, session 5); FJM_SANITIZE=0 skips it.
+# 2 min tests; measured quiet); FJM_SANITIZE=0 skips it.
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # podman, buildah, runc, debootstrap, docker-compose: container tests; iproute2, nftables,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ASan + UBSan build of the default suite and its ctest run (issue 10), without the container
+# ASan + UBSan build of the default suite and its ctest run, without the container
 # and network-namespace tests (they need root / podman, and run the Release binaries).
 #
 #   bash tests/sanitize.sh [ctest arguments]     e.g. bash tests/sanitize.sh -L nodes

@@ -1,5 +1,5 @@
 # fjm_app: what every service process shares: common flags, logging, QoS profile lookup, signals,
-# and the vendor-neutral DDS facade (fjm/backend.hpp) over fjm_transport (Fast DDS) and, when
+# and the vendor-neutral DDS facade (fjm/app/backend.hpp) over fjm_transport (Fast DDS) and, when
 # Cyclone DDS is installed, fjm_transport_cyclone (--dds cyclonedds).
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)

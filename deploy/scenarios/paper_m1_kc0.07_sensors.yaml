@@ -1,4 +1,4 @@
-# Paper, proposed method M1, kc = 0.07, with a sensor model (plant.measurement, issue 9):
+# Paper, proposed method M1, kc = 0.07, with a sensor model (plant.measurement):
 # the controller sees 20-bit link and motor angles (2 pi / 2^20 rad, rounded to the nearest
 # count) and the plant's velocities with N(0, (1e-4 rad/s)^2) noise, seeded from (seed, k, tick);
 # the plant integrates the true state. Everything else as paper_m1_kc0.07.yaml. The JSON lines
@@ -15,7 +15,7 @@ plant:
   u_min: -8.0       # actuator saturation
   u_max: 20.0
   initial_state: [0.5, -0.02, 1.45, -0.05]   # [q1, q1', q2, q2'] (nonzero initial error)
-  measurement:                                 # what the controller receives (fjm/sensor.hpp)
+  measurement:                                 # what the controller receives (fjm/core/sensor.hpp)
     angle_resolution: 5.992112452678286e-06    # 2 pi / 2^20: 20-bit angles (q1, q2)
     noise_std: [0.0, 1.0e-4, 0.0, 1.0e-4]      # [q1, q1', q2, q2'] Gaussian noise std
     seed: 1

@@ -6,7 +6,7 @@
 // --qos services (the default): each topic's QoS from the services' table (qos_for_topic: reliable,
 // keep last kLockstepDepth, volatile) and the commands' 1 s liveliness lease, as fjm-plant and
 // fjm-controller create them; --qos keep-all: reliable, keep all, volatile (the QoS this benchmark
-// used up to session 4). Without --role the binary forks
+// used earlier). Without --role the binary forks
 // into both roles (before any DDS entity exists); with --role ping|pong run it twice with the
 // same --domain.
 //

@@ -1,6 +1,6 @@
 // fjm-controller: the learning controller as a DDS service. The logic (resume handshake, lockstep
 // trials, the commit gate) is fjm::nodes::ControllerNode; this file parses the flags and wires the
-// node to DDS, either vendor (fjm/backend.hpp): listeners call it under one mutex, a 20 ms timer loop
+// node to DDS, either vendor (fjm/app/backend.hpp): listeners call it under one mutex, a 20 ms timer loop
 // (woken at once when the node has pending work) drives it, and its exit code ends the program.
 #include <spdlog/spdlog.h>
 
@@ -10,13 +10,13 @@
 #include <random>
 #include <thread>
 
-#include "fjm/app.hpp"
+#include "fjm/app/app.hpp"
 #include "fjm/app/realtime.hpp"
-#include "fjm/cli.hpp"
-#include "fjm/backend.hpp"
+#include "fjm/cli/cli.hpp"
+#include "fjm/app/backend.hpp"
 #include "fjm/nodes/controller_node.hpp"
-#include "fjm/report.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 #include "fjm.h"
 
 using namespace std::chrono;
@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
       Out<fjm::ControlCommand> cmd(
           part, fjm::TOPIC_CONTROL_COMMAND, qos_for_topic(fjm::TOPIC_CONTROL_COMMAND).with_liveliness(fjm::transport::kCommandLivelinessLease));
       Out<fjm::TrackingError> track(part, fjm::TOPIC_TRACKING_ERROR);
-      // The commit (summary + chunks) is written outside the node's mutex (fjm/backend.hpp).
+      // The commit (summary + chunks) is written outside the node's mutex (fjm/app/backend.hpp).
       fjm::app::DeferredOutbox<fjm::IterationSummary> summary(part, fjm::TOPIC_ITERATION_SUMMARY);
       fjm::app::DeferredOutbox<fjm::LearningChunk> chunks(part, fjm::TOPIC_LEARNING_CHUNK);
       Out<fjm::ResumeRequest> req(part, fjm::TOPIC_RESUME_REQUEST);

@@ -7,16 +7,16 @@
 #include <string>
 #include <vector>
 
-#include "fjm/cli.hpp"
-#include "fjm/report.hpp"
-#include "fjm/store.hpp"
-#include "fjm/history.hpp"
+#include "fjm/cli/cli.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/store/store.hpp"
+#include "fjm/history/history.hpp"
 
 namespace {
 
 using namespace fjm::history;
 
-// The --help footer: the one exit-code table (fjm/exit_codes.hpp), then how the file is read.
+// The --help footer: the one exit-code table (fjm/cli/exit_codes.hpp), then how the file is read.
 std::string help_footer() {
   return std::string(fjm::exit_code_table()) +
          "Errors are one line on stderr (\"fjm-history: error: no run 'X' in PATH; runs: a, b\").\n"

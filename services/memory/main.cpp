@@ -1,5 +1,5 @@
 // fjm-memory: the learning memory service. The logic is fjm::nodes::MemoryNode (common/nodes);
-// this is its DDS wiring (either vendor, fjm/backend.hpp): the listeners only queue the samples,
+// this is its DDS wiring (either vendor, fjm/app/backend.hpp): the listeners only queue the samples,
 // one worker thread feeds them to the node in arrival order (so a listener never waits, not even
 // for a commit) and calls its timer at its deadlines and when a reply/restore reader matches.
 #include <CLI/CLI.hpp>
@@ -13,12 +13,12 @@
 #include <variant>
 
 #include "fjm.h"
-#include "fjm/app.hpp"
+#include "fjm/app/app.hpp"
 #include "fjm/app/serial_worker.hpp"
-#include "fjm/backend.hpp"
-#include "fjm/cli.hpp"
+#include "fjm/app/backend.hpp"
+#include "fjm/cli/cli.hpp"
 #include "fjm/nodes/memory_node.hpp"
-#include "fjm/store.hpp"
+#include "fjm/store/store.hpp"
 
 namespace {
 

@@ -1,16 +1,16 @@
 // fjm-plant: the simulated flexible-joint manipulator as a DDS service. The logic (lockstep
 // trials, attempt ids, the command watchdog, the realtime zero-order hold) is
 // fjm::nodes::PlantNode; this file parses the flags and wires the node to DDS, either vendor
-// (fjm/backend.hpp): listeners call it under one mutex, and a 20 ms timer loop (lockstep) or a
+// (fjm/app/backend.hpp): listeners call it under one mutex, and a 20 ms timer loop (lockstep) or a
 // periodic loop at dt (--realtime; --rt-priority, --cpu: fjm/app/realtime.hpp) drives it.
 #include <spdlog/spdlog.h>
 
-#include "fjm/app.hpp"
+#include "fjm/app/app.hpp"
 #include "fjm/app/realtime.hpp"
-#include "fjm/cli.hpp"
-#include "fjm/backend.hpp"
+#include "fjm/cli/cli.hpp"
+#include "fjm/app/backend.hpp"
 #include "fjm/nodes/plant_node.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 #include "fjm.h"
 
 using namespace std::chrono;

@@ -4,7 +4,7 @@ add_executable(fjm-sim main.cpp)
 target_link_libraries(fjm-sim PRIVATE fjm_core fjm_scenario_io fjm_store fjm_cli CLI11::CLI11)
 install(TARGETS fjm-sim RUNTIME DESTINATION bin)
 
-# Start-up (issue 12): a whole paper run is a few tens of ms, and the dynamic loader took ~2 ms of
+# Start-up: a whole paper run is a few tens of ms, and the dynamic loader took ~2 ms of
 # it (3 500 relocations against libstdc++, yaml-cpp and SQLite). Where the static archives exist
 # (Debian's -dev packages ship them) fjm-sim links those and the C++ runtime statically; libc and
 # libm stay shared, so the in-process and the distributed runs call the same libm.

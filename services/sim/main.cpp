@@ -19,12 +19,12 @@
 #include <sys/mman.h>
 #endif
 
-#include "fjm/cli.hpp"
-#include "fjm/report.hpp"
-#include "fjm/run_recorder.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
-#include "fjm/store.hpp"
+#include "fjm/cli/cli.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/store/run_recorder.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
+#include "fjm/store/store.hpp"
 
 namespace {
 
@@ -46,7 +46,7 @@ fjm::LearningStore open_store(const std::string& path) {
   }
 }
 
-// Page faults (issue 12): the two learning trajectories (this iteration's and the previous one,
+// Page faults: the two learning trajectories (this iteration's and the previous one,
 // (n + 1) x (kRules + 1) doubles each: 5.8 MB for the paper scenario) are first written during
 // the run, with 4 KiB pages ~1 500 page faults (~3 ms of a 30 ms run). They are taken from the
 // heap instead of fresh mappings, and the heap they use is advised to transparent huge pages

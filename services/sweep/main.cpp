@@ -16,11 +16,11 @@
 #include <thread>
 #include <vector>
 
-#include "fjm/cli.hpp"
-#include "fjm/gnuplot.hpp"
-#include "fjm/report.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/sweep.hpp"
+#include "fjm/cli/cli.hpp"
+#include "fjm/cli/gnuplot.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/sweep/sweep.hpp"
 
 namespace {
 

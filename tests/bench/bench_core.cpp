@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "fjm/fuzzy.hpp"
-#include "fjm/sensor.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/core/fuzzy.hpp"
+#include "fjm/core/sensor.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace {
 

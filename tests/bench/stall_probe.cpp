@@ -32,7 +32,7 @@
 #include <vector>
 
 #include "fjm/app/realtime.hpp"
-#include "fjm/cli.hpp"
+#include "fjm/cli/cli.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "fjm/scenario_io.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 namespace fjm::testing {
 

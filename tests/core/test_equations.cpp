@@ -6,10 +6,10 @@
 #include <cstring>
 #include <random>
 
-#include "fjm/error_trajectory.hpp"
-#include "fjm/fuzzy.hpp"
-#include "fjm/plant.hpp"
-#include "fjm/reference.hpp"
+#include "fjm/core/error_trajectory.hpp"
+#include "fjm/core/fuzzy.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/core/reference.hpp"
 
 namespace {
 

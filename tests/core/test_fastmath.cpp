@@ -1,4 +1,4 @@
-// fjm/fastmath.hpp: the core's exp, expm1, sin, cos, tanh and log. Errors in ulps against x87 long
+// fjm/core/fastmath.hpp: the core's exp, expm1, sin, cos, tanh and log. Errors in ulps against x87 long
 // double references (64-bit significand: their own error is ~2^-11 ulp of a double), on seeded
 // random inputs over the ranges the core uses and beyond, near multiples of pi/2, at the edges of
 // the fast ranges and at special values; and the bit-for-bit agreements the in-process and
@@ -14,8 +14,8 @@
 #include <random>
 #include <string>
 
-#include "fjm/fastmath.hpp"
-#include "fjm/trig.hpp"
+#include "fjm/core/fastmath.hpp"
+#include "fjm/core/trig.hpp"
 
 namespace {
 

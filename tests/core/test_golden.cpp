@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace {
 

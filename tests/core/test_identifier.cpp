@@ -1,4 +1,4 @@
-// Issue 9, model error: the model identifier (fjm/identifier.hpp) and controller.model_adaptation.
+// Model adaptation: the model identifier (fjm/core/identifier.hpp) and controller.model_adaptation.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "fjm/controller.hpp"
-#include "fjm/identifier.hpp"
-#include "fjm/plant.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/core/controller.hpp"
+#include "fjm/core/identifier.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace {
 

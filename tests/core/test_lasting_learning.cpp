@@ -10,11 +10,11 @@
 #include <limits>
 #include <vector>
 
-#include "fjm/laws.hpp"
-#include "fjm/q_filter.hpp"
-#include "fjm/report.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/core/laws.hpp"
+#include "fjm/core/q_filter.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace {
 

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "fjm/controller.hpp"
-#include "fjm/laws.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/core/controller.hpp"
+#include "fjm/core/laws.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace {
 

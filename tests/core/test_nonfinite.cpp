@@ -1,4 +1,4 @@
-// Issue 10, defect 7: a non-finite number in a run (state, tracking error, estimates, control) ends
+// A non-finite number in a run (state, tracking error, estimates, control) ends
 // the iteration at that tick and marks it invalid (IterationFigures::invalid(), nonfinite_message):
 // never J = 0 and "violated: no" with NaN estimates. A valid run is not touched (the golden tests).
 #include <gtest/gtest.h>
@@ -7,9 +7,9 @@
 #include <limits>
 #include <string>
 
-#include "fjm/controller.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/core/controller.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace {
 

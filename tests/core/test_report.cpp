@@ -4,7 +4,7 @@
 #include <fstream>
 #include <string>
 
-#include "fjm/report.hpp"
+#include "fjm/core/report.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// plant.measurement (issue 9, item 1): the quantiser, the counter-based Gaussian noise, the
+// plant.measurement: the quantiser, the counter-based Gaussian noise, the
 // Sensor (velocity: measured | difference), the Simulator stepping the controller on the measured
 // state only, the true-state figures, and the scenario keys (parse, defaults, dump, errors).
 #include <gmock/gmock.h>
@@ -13,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "fjm/controller.hpp"
-#include "fjm/plant.hpp"
-#include "fjm/report.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/sensor.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/core/controller.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/sensor.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 10), built with -DFJM_BUILD_FUZZ=ON by clang only; the top-level
+# libFuzzer targets, built with -DFJM_BUILD_FUZZ=ON by clang only; the top-level
 # CMakeLists.txt then instruments every library (-fsanitize=fuzzer-no-link,address,undefined).
 # tests/fuzz/run_fuzz.sh configures, builds and runs them.
 #

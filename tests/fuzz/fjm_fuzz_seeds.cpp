@@ -29,7 +29,7 @@
 #include "fjm/nodes/memory_node.hpp"
 #include "fjm/nodes/plant_node.hpp"
 #include "fjm/nodes/testing.hpp"
-#include "fjm/store.hpp"
+#include "fjm/store/store.hpp"
 
 namespace {
 

@@ -34,8 +34,8 @@
 #include <fastcdr/exceptions/Exception.h>
 #include <fastcdr/exceptions/NotEnoughMemoryException.h>
 
-#include "fjm/scenario.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/core/scenario.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 namespace fjm::fuzz {
 
@@ -136,8 +136,8 @@ inline const Scenario& scenario() {
   return sc;
 }
 
-// FJM_FUZZ_STRICT=1: also abort on a non-finite number a node publishes (issue 10, defect 7:
-// any non-finite number in a run is a failure).
+// FJM_FUZZ_STRICT=1: also abort on a non-finite number a node publishes
+// (any non-finite number in a run is a failure).
 inline bool strict() {
   static const bool on = [] {
     const char* v = std::getenv("FJM_FUZZ_STRICT");

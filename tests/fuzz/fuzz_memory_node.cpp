@@ -27,8 +27,8 @@
 #include "fjm.h"
 #include "fjm/nodes/memory_node.hpp"
 #include "fjm/nodes/testing.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/store.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/store/store.hpp"
 
 namespace {
 

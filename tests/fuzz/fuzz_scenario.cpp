@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "fjm/scenario.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/core/scenario.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -4,7 +4,7 @@
 // first iterations, integrity_check. Then the same bytes are opened read-write (what fjm-memory
 // does at start) and read again. A std::runtime_error (or SQLite::Exception, one) is the expected
 // answer to a bad file; a crash, UB, a leak or another exception is a finding.
-// FJM_FUZZ_STRICT=1 adds the oracle of issue 10 defect 6: a file the read-write open accepts
+// FJM_FUZZ_STRICT=1 adds the damaged-file oracle: a file the read-write open accepts
 // must pass integrity_check.
 #include <unistd.h>
 
@@ -16,7 +16,7 @@
 #include <string>
 
 #include "fuzz_common.hpp"
-#include "fjm/store.hpp"
+#include "fjm/store/store.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #   - `plot` writes non-empty SVG and PNG files of the requested size;
 #   - missing file (6), non-fjm SQLite file (7), newer schema (8), unknown run (9), unknown
 #     iteration (10), missing gnuplot (11): one line on stderr and the exit code of the one table
-#     (fjm/exit_codes.hpp);
+#     (fjm/cli/exit_codes.hpp);
 #   - fjm-sim --db of the same scenario stores the same learning checksums (and trace rows);
 #   - the database file's sha256 is unchanged by every subcommand.
 source "$(dirname "$0")/../services/lib.sh"

@@ -34,9 +34,9 @@
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
 #include <fastdds/dds/topic/TopicDataType.hpp>
-#include "fjm/protocol.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/store.hpp"
+#include "fjm/protocol/protocol.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/store/store.hpp"
 #include "fjm/transport/participant.hpp"
 #include "fjm/transport/qos.hpp"
 #include "fjm/transport/reader.hpp"
@@ -508,7 +508,7 @@ TEST_F(MemoryService, OrderingUnknownRunsAndRestartedIterations) {
   EXPECT_EQ(count(db, "SELECT abort_tick FROM iterations WHERE run_id='r' AND iteration=3"), 400);
   EXPECT_EQ(count(db, "SELECT count(*) FROM traces WHERE run_id='r' AND iteration=3"), 11);
 
-  // A summary with a non-finite number: rejected and counted, nothing failed (issue 10: anyone
+  // A summary with a non-finite number: rejected and counted, nothing failed (anyone
   // on the domain can write one, and a failed iteration ends the controller's run); the real
   // summary then commits the iteration.
   from = ctl.commits.size();
@@ -660,7 +660,7 @@ TEST_F(MemoryService, ResumeOfA30001TickIteration) {
     std::printf("[ timing ] memory: %s\n", log.substr(at, log.find('\n', at) - at).c_str());
 }
 
-// Issue 10, defect 3: junk samples of iterations that never complete were buffered for ever
+// Junk samples of iterations that never complete were buffered for ever
 // (fjm-memory's RSS 21 MB -> 115 MB after 200 chunks of 200 iterations, 209 MB after 200 tracking
 // errors of 200 iterations, on a 10 001-tick run). Now at most a window of iterations is
 // buffered: the RSS stays bounded (goal < 64 MB), and the real iteration still commits.
@@ -751,7 +751,7 @@ class UnboundedChunkType : public eprosima::fastdds::dds::TopicDataType {
   bool is_bounded() const override { return false; }
 };
 
-// Issue 10, defect 3: one learning chunk of 80 MB (count 1, 10 million theta values) left
+// One learning chunk of 80 MB (count 1, 10 million theta values) left
 // fjm-memory at 294 MB (here: 19 -> 98 MB, peak 254 MB). With the bounded type its reader drops
 // a sample larger than the bound before it is reassembled; the real iteration still commits.
 TEST_F(MemoryService, OversizedChunkIsDroppedAndTheMemoryStaysSmall) {
@@ -799,7 +799,7 @@ TEST_F(MemoryService, OversizedChunkIsDroppedAndTheMemoryStaysSmall) {
                                        : "no SampleLost / SampleRejected status");
 }
 
-// Issue 10, defect 2: one chunk whose count does not match its sequences, for the iteration the
+// One chunk whose count does not match its sequences, for the iteration the
 // controller is about to commit, was answered with LearningCommitted ok = false (the controller
 // then exits 5). Now it is rejected and counted, and the real iteration commits.
 TEST_F(MemoryService, MalformedChunkFailsNothing) {

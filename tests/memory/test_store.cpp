@@ -27,10 +27,10 @@
 
 #include "temp_dir.hpp"
 
-#include "fjm/learning_trajectory.hpp"
-#include "fjm/report.hpp"
-#include "fjm/store.hpp"
-#include "fjm/tracking_sample.hpp"
+#include "fjm/core/learning_trajectory.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/store/store.hpp"
+#include "fjm/core/tracking_sample.hpp"
 
 namespace {
 
@@ -877,7 +877,7 @@ TEST(StoreSchema, AReadOnlyVersion1FileIsNotUpgraded) {
   EXPECT_EQ(read_bytes(path), bytes);
 }
 
-// --- issue 10, defect 6: the file is checked at open ------------------------------------------
+// --- the file is checked at open ------------------------------------------
 
 namespace {
 
@@ -1067,7 +1067,7 @@ TEST(StoreOpenCheck, RefusesAMissingTableOrColumn) {
             path + ": not an fjm-ailc database of schema version 3 (no table learning)");
 }
 
-// Nothing of an invalid iteration (a non-finite number, issue 10 defect 7) is committed.
+// Nothing of an invalid iteration (a non-finite number) is committed.
 TEST(StoreOpenCheck, RefusesToCommitAnInvalidIteration) {
   TempDir dir;
   fjm::LearningStore store(dir.file("m.db"));
@@ -1082,7 +1082,7 @@ TEST(StoreOpenCheck, RefusesToCommitAnInvalidIteration) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Schema version 3 (issue 9): the learned model state (controller.model_adaptation).
+// Schema version 3: the learned model state (controller.model_adaptation).
 
 namespace {
 

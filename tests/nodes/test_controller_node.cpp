@@ -11,9 +11,9 @@
 
 #include "fjm/nodes/controller_node.hpp"
 #include "fjm/nodes/testing.hpp"
-#include "fjm/plant.hpp"
-#include "fjm/protocol.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/protocol/protocol.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 #include "log_capture.hpp"
 
 namespace fjm::nodes {
@@ -225,7 +225,7 @@ TEST(ControllerNode, NoMemoryExitsWith4AfterTheTimeout) {
   EXPECT_TRUE(r.trial.sent_.empty());
 }
 
-// The first repeats come soon (issue 10: a restarted controller's first request is often
+// The first repeats come soon (a restarted controller's first request is often
 // answered to the dead controller's reader only; with a repeat every second, that second was in
 // every such recovery): after 250 ms, then 500 ms, then every second, always the same id.
 TEST(ControllerNode, RequestRepeatedSoonThenEverySecondWithTheSameIdUntilTheTimeout) {
@@ -387,7 +387,7 @@ TEST(ControllerNode, NonFiniteRestoreChunkExitsWith5) {
   EXPECT_EQ(r.node.exit_code(), kExitMemoryError);
 }
 
-// Issue 10, defect 1 through fjm/learning_restore: first_tick 2147483647 + count 1 overflowed
+// Through fjm/learning_restore: first_tick 2147483647 + count 1 overflowed
 // the assembler's range check and crashed the controller.
 TEST(ControllerNode, RestoreChunkAtIntMaxIsRejectedNotACrash) {
   Rig r;
@@ -415,7 +415,7 @@ TEST(ControllerNode, RestoreChunkAtIntMaxIsRejectedNotACrash) {
       << r.node.message();
 }
 
-// Issue 10, defect 2: a chunk whose count does not match its sequences, for another (future)
+// A chunk whose count does not match its sequences, for another (future)
 // iteration, is rejected and counted; the run goes on.
 TEST(ControllerNode, MalformedRestoreChunkOfAnotherIterationIsCountedNotFatal) {
   Rig r;
@@ -739,7 +739,7 @@ TEST(ControllerNode, M1AbortSendsAbortAndCommitsTheAbortedTrial) {
   EXPECT_EQ(r.node.restarts(), 0);
 }
 
-// --- issue 10, defect 9: a plant of another run id ----------------------------------------------
+// --- a plant of another run id ----------------------------------------------
 
 TEST(ControllerNode, PlantStatesOfAnotherRunAreNamedAtOnceOncePerRun) {
   LogCapture log;
@@ -812,7 +812,7 @@ TEST(ControllerNode, PlantTimeoutAfterProgressDoesNotSayNoPlantAnswers) {
   EXPECT_EQ(log.count("no plant state for 2000 ms at tick 1 of iteration 0"), 1) << log.text();
 }
 
-// --- issue 10, defect 10: implausible plant states ---------------------------------------------
+// --- implausible plant states ---------------------------------------------
 
 // The J of iteration 0 over a clean trial (the reference for the runs with a refused state).
 double clean_j() {
@@ -1036,7 +1036,7 @@ TEST(ControllerNode, MemoryGoneWaitsAndResendsWhenBack) {
   r.confirm();
 }
 
-// --- issue 10, defect 4: the trace is resent with the iteration ---------------------------------
+// --- the trace is resent with the iteration ---------------------------------
 
 void expect_same_trace(const std::vector<TrackingError>& a, const std::vector<TrackingError>& b) {
   ASSERT_EQ(a.size(), b.size());
@@ -1251,7 +1251,7 @@ TEST(ControllerNode, InterruptWhileWaitingExits130WithoutAbort) {
   EXPECT_TRUE(r.trial.sent_.empty());
 }
 
-// Issue 10, defect 7: learning gains of 1.7e308 (finite, valid for the loader; every plant state
+// Learning gains of 1.7e308 (finite, valid for the loader; every plant state
 // plausible) overflow the estimates at tick 2, the control is not finite. The trial ends there:
 // no such command to the plant, the plant is told to abort, nothing of the iteration goes to the
 // memory, and the run ends with kExitError and the one line (no restart: the same numbers would
@@ -1288,7 +1288,7 @@ TEST(ControllerNode, NonFiniteNumbersEndTheRunWithExit1AndCommitNothing) {
 
 }  // namespace
 
-// --- issue 9: the learned model state (controller.model_adaptation) ------------------------------
+// --- the learned model state (controller.model_adaptation) ------------------------------
 
 // The small scenario with a wrong nominal model (M 10% low) and a fast identifier (w = 2000 rad/s:
 // RLS from tick 25 on, inside the 50-tick trial).

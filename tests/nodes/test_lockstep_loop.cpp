@@ -15,11 +15,11 @@
 #include "fjm/nodes/controller_node.hpp"
 #include "fjm/nodes/plant_node.hpp"
 #include "fjm/nodes/testing.hpp"
-#include "fjm/protocol.hpp"
-#include "fjm/report.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/sensor.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/protocol/protocol.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/sensor.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace fjm::nodes {
 namespace {
@@ -244,7 +244,7 @@ TEST(LockstepLoop, ResumedRunEqualsTheSimulatorBitForBit) {
   EXPECT_EQ(lines, simulate(sc));
 }
 
-// --- plant.measurement (issue 9): the plant node measures, the controller steps on what it gets.
+// --- plant.measurement: the plant node measures, the controller steps on what it gets.
 
 Scenario short_m1_sensors(VelocitySource v) {
   Scenario sc = short_m1();

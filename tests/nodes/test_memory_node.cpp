@@ -26,12 +26,12 @@
 #include "temp_dir.hpp"
 
 #include "fjm.h"
-#include "fjm/learning_trajectory.hpp"
+#include "fjm/core/learning_trajectory.hpp"
 #include "fjm/nodes/memory_node.hpp"
 #include "fjm/nodes/testing.hpp"
-#include "fjm/protocol.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/store.hpp"
+#include "fjm/protocol/protocol.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/store/store.hpp"
 // The wiring's worker: header-only in common/app; test_nodes does not link fjm_app.
 #include "fjm/app/serial_worker.hpp"
 
@@ -511,7 +511,7 @@ TEST_F(MemoryNodeTest, ResendOfACommittedIterationIsConfirmedNeverRewritten) {
   EXPECT_EQ(node->totals().commits, 1);
 }
 
-// Issue 10, defect 2: one malformed chunk (or a non-finite summary) used to fail its iteration
+// One malformed chunk (or a non-finite summary) used to fail its iteration
 // (LearningCommitted ok = false, what was buffered dropped): a controller waiting for that
 // commit exits 5. Anyone on the domain can write one: it is rejected and counted, nothing else.
 TEST_F(MemoryNodeTest, MalformedChunkOrNonFiniteSummaryIsRejectedAndFailsNothing) {
@@ -564,7 +564,7 @@ TEST_F(MemoryNodeTest, MalformedChunkOfAFutureIterationAllocatesNothing) {
   EXPECT_TRUE(committed.sent_.empty());
 }
 
-// ---- bounded buffers (issue 10, defect 3) -----------------------------------------------------
+// ---- bounded buffers -----------------------------------------------------
 
 TEST_F(MemoryNodeTest, SamplesBeyondTheWindowAreRejectedNotBuffered) {
   ASSERT_EQ(resume("r", yaml, hash).status(), RESUME_NEW_RUN);
@@ -772,7 +772,7 @@ TEST_F(MemoryNodeTest, FinishCommitsWhatIsWaitingForItsTrace) {
   EXPECT_EQ(node->waiting(), 0u);
 }
 
-// Soak finding (issue 10): a memory restarted in the middle of a trial received only the trace
+// Found by the soak: a memory restarted in the middle of a trial received only the trace
 // written after it matched and committed the iteration with 266 of 501 trace rows. A trace
 // without its first rows is not committed (not even at finish); the controller's resend (trace
 // from tick 0 first, then the summary and chunks) is stored whole.
@@ -1014,7 +1014,7 @@ TEST_F(MemoryNodeTest, FailedPublishIsLoggedNotFatal) {
   EXPECT_TRUE(one_commit().ok());
 }
 
-// ---- issue 9: the learned model state (controller.model_adaptation) ------------------------------
+// --- the learned model state (controller.model_adaptation) ------------------------------
 
 TEST_F(MemoryNodeTest, ModelStateIsCommittedWithTheIterationAndRestoredOnResume) {
   ASSERT_EQ(resume("m", yaml, hash).status(), RESUME_NEW_RUN);

@@ -14,10 +14,10 @@
 #include "fjm/nodes/memory_node.hpp"
 #include "fjm/nodes/plant_node.hpp"
 #include "fjm/nodes/testing.hpp"
-#include "fjm/report.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
-#include "fjm/store.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
+#include "fjm/store/store.hpp"
 #include "temp_dir.hpp"
 
 namespace fjm::nodes {

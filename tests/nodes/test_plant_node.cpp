@@ -11,8 +11,8 @@
 
 #include "fjm/nodes/plant_node.hpp"
 #include "fjm/nodes/testing.hpp"
-#include "fjm/protocol.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/protocol/protocol.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 #include "log_capture.hpp"
 
 namespace fjm::nodes {
@@ -167,7 +167,7 @@ TEST(PlantNode, FiltersAndCountsEveryIgnoredSample) {
 
 using PlantLog = fjm::testing::LogCapture;
 
-// Issue 10, defect 9: a plant of another run id says at once which start it ignores.
+// A plant of another run id says at once which start it ignores.
 TEST(PlantNode, StartOfAnotherRunIsLoggedAtOnceOncePerRun) {
   PlantLog log;
   Rig r;
@@ -253,7 +253,7 @@ TEST(PlantNode, CommandTimeoutAbortsTheTrial) {
   EXPECT_NE(r.node.counters().find("1 trials aborted by timeout"), std::string::npos);
 }
 
-// Issue 10: a restarted controller's command of tick 0 can come by the reliable repair, later
+// A restarted controller's command of tick 0 can come by the reliable repair, later
 // than command_timeout (its writer not yet matched by this plant's reader): the plant waits for
 // it up to first_command_timeout (2 s) and the trial goes on; before, it aborted at 500 ms and
 // the controller waited its plant timeout (2 s) to start the iteration again.
@@ -289,7 +289,7 @@ TEST(PlantNode, ControllerLostAbortsAnActiveTrialOnly) {
   EXPECT_NE(r.node.counters().find("1 by lost liveliness"), std::string::npos);
 }
 
-// Issue 10: the dead controller's command writer loses liveliness about 1 s after a SIGKILL,
+// The dead controller's command writer loses liveliness about 1 s after a SIGKILL,
 // while the restarted controller's trial runs (or waits for its first command, not yet matched
 // by this plant's reader: no live writer seen). That trial heard from its controller within the
 // lease: it goes on (before, it was aborted, and the controller waited its plant timeout).

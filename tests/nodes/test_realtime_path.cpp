@@ -14,8 +14,8 @@
 #include "fjm/nodes/latency_histogram.hpp"
 #include "fjm/nodes/plant_node.hpp"
 #include "fjm/nodes/testing.hpp"
-#include "fjm/plant.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 // --- a counting allocator (the whole binary; counts only while g_counting on this thread) ------
 namespace {

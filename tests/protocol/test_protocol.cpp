@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "fjm/protocol.hpp"
+#include "fjm/protocol/protocol.hpp"
 
 namespace {
 
@@ -138,7 +138,7 @@ TEST(Protocol, SummaryRoundTripAndFiniteChecks) {
 
 }  // namespace
 
-// Issue 10, defect 1: first_tick 2147483647 + count 1 overflowed the range check and indexed
+// First_tick 2147483647 + count 1 overflowed the range check and indexed
 // far outside the buffers (SIGSEGV in fjm-memory and fjm-controller). Every field is checked,
 // overflow-safe, before any index or allocation.
 namespace malformed {

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "fjm/scenario.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/core/scenario.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -83,7 +83,7 @@ std::string edit(const std::string& yaml, const std::string& line, const std::st
     pos = end + 1;
   }
   if (found != 1)
-    throw std::logic_error("test helper edit(): line '" + line + "' found " +
+    throw std::logic_error("edit(): line '" + line + "' found " +
                            std::to_string(found) + " times");
   return out;
 }
@@ -107,7 +107,7 @@ std::string replace_terms(const std::string& yaml, const std::string& block) {
   const std::size_t from = yaml.find("  terms:");
   const std::size_t to = yaml.find("timing:");
   if (from == std::string::npos || to == std::string::npos || to < from)
-    throw std::logic_error("test helper replace_terms(): no terms block");
+    throw std::logic_error("replace_terms(): no terms block");
   return yaml.substr(0, from) + block + yaml.substr(to);
 }
 
@@ -827,7 +827,7 @@ std::vector<ErrorCase> error_cases() {
                "plant.initial_drift.std[1]", "must be >= 0 (got -0.1)"});
   c.push_back({"TermsEmpty", replace_terms(b, "  terms: []\n"), "reference.terms",
                "at least one term"});
-  // Issue 10, defect 8: what a run cannot hold is refused at load, with the memory it needs.
+  // What a run cannot hold is refused at load, with the memory it needs.
   c.push_back({"TicksBeyondMemory", edit(b, "  T: 6.0", "  T: 4e5"), "timing.T",
                "T / dt = 2e+09 ticks per iteration needs 384 GB of learning memory; the limit is "
                "1e+07 ticks (1.9 GB)"});
@@ -880,7 +880,7 @@ TEST(ScenarioErrors, ValidateTooManyTicks) {
   expect_validate_error(s, "timing.T", "1e+12 ticks per iteration needs 192 TB of learning memory");
 }
 
-// Issue 10, defect 8: the limit itself (kMaxTicksPerIteration ticks) is accepted, one more is not.
+// The limit itself (kMaxTicksPerIteration ticks) is accepted, one more is not.
 TEST(ScenarioErrors, ValidateTickLimitBoundary) {
   fjm::Scenario s = fjm::parse_scenario(kBaseM1);
   s.timing.dt = 1.0;

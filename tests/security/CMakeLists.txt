@@ -1,4 +1,4 @@
-# DDS-Security tests (issue 11): the start-up checks, a secured distributed run and resume, the
+# DDS-Security tests: the start-up checks, a secured distributed run and resume, the
 # attacks of the issue's probe refused, fjm-monitor (Cyclone) reading a secured run as a viewer.
 # fjm-probe is the attacker. Each test on its own fixed domain (fjm_test_domain).
 find_program(SQLITE3 sqlite3 REQUIRED)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The attacks of issue 11's probe, against a cell secured with DDS-Security (deploy/security).
+# The attacks of the attack probe, against a cell secured with DDS-Security (deploy/security).
 #  0. control: without security the probe's command injection reaches the plant (the JSON lines
 #     differ from fjm-sim) and its listener receives the plant's states: the probe works;
 #  1. a secured run (memory, plant, controller each with its own identity) while three probes

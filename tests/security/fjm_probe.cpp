@@ -1,5 +1,5 @@
 // fjm-probe: the attacker of the security tests (tests/security). A Fast DDS participant on the
-// domain that tries what the probe of issue 11 did to an unsecured cell, for --seconds:
+// domain that tries what an earlier probe did to an unsecured cell, for --seconds:
 //
 //   listen     readers on every fjm topic; counts what arrives
 //   inject     answers every PlantState with a ControlCommand u = 20 (and sends one blindly
@@ -41,7 +41,7 @@
 #include <thread>
 #include <vector>
 
-#include "fjm/security.hpp"
+#include "fjm/security/security.hpp"
 #include "fjm/transport/participant.hpp"
 #include "fjm/transport/qos.hpp"
 #include "fjm/transport/reader.hpp"

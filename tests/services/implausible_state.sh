@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 10, defect 10: plant states are not trusted as physical. A plant whose states are outside
+# Plant states are not trusted as physical. A plant whose states are outside
 # the controller's plausible envelope (here a plant scenario starting at q1 = 1000 rad, a broken
 # sensor as far as the controller can tell) never gets an iteration stored: the controller refuses
 # the state (logged once, counted), aborts the trial and starts the iteration again; a plant with

@@ -20,7 +20,7 @@ cmp "$T/sim.jsonl" "$T/ctl.jsonl" || fail "JSON lines differ from fjm-sim"
 [ "$(sql "$T/h.db" 'PRAGMA integrity_check')" = ok ] || fail "integrity_check at the end"
 its=$(sql "$T/h.db" "SELECT GROUP_CONCAT(iteration) FROM (SELECT iteration FROM iterations WHERE run_id = 'mem' ORDER BY iteration)")
 [ "$its" = "0,1,2" ] || fail "stored iterations: $its"
-# Issue 10, defect 4: every iteration has its whole trace (ticks 0, 10, ..., 5000), also the one
+# Every iteration has its whole trace (ticks 0, 10, ..., 5000), also the one
 # the controller sent again to the restarted memory.
 ! grep -q abort_tick "$T/sim.jsonl" || fail "the scenario aborts a trial: 501 trace rows expected of none"
 rows=$(sql "$T/h.db" "SELECT GROUP_CONCAT(n) FROM (SELECT iteration, COUNT(*) AS n FROM traces WHERE run_id = 'mem' GROUP BY iteration ORDER BY iteration)")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 10, defect 9: a plant started with another --run-id than its controller's. Each side says
+# A plant started with another --run-id than its controller's. Each side says
 # at once (within a few seconds, not at its final line) what it sees: the plant names the START
 # of the other run it ignores and its own run id; the controller says that no plant answers its
 # run id and, once a plant of another run publishes states, names that run id.

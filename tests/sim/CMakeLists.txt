@@ -6,7 +6,7 @@ set_tests_properties(history.sim_db PROPERTIES
   LABELS "history"
   TIMEOUT 300
   ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>;FJM_HISTORY=$<TARGET_FILE:fjm-history>")
-# Issue 10, defects 6-8: bad scenarios and damaged files refused with the table's exit codes.
+# Bad scenarios and damaged files refused with the table's exit codes.
 set(_bad_input_env "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>;FJM_HISTORY=$<TARGET_FILE:fjm-history>")
 if(FJM_BUILD_SERVICES)
   list(APPEND _bad_input_env "FJM_MEMORY=${CMAKE_BINARY_DIR}/services/memory/fjm-memory")
@@ -14,7 +14,7 @@ endif()
 add_test(NAME sim.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh)
 set_tests_properties(sim.bad_input PROPERTIES LABELS "history" TIMEOUT 300
                      ENVIRONMENT "${_bad_input_env}")
-# plant.measurement: fjm-sim --trace's x1_true column, the true-state figures (issue 9).
+# plant.measurement: fjm-sim --trace's x1_true column, the true-state figures.
 add_test(NAME sim.trace_sensors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/trace_sensors.sh)
 set_tests_properties(sim.trace_sensors PROPERTIES LABELS "history" TIMEOUT 120
                      ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")
@@ -27,7 +27,7 @@ endif()
 add_test(NAME sim.on_abort_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/on_abort_resume.sh)
 set_tests_properties(sim.on_abort_resume PROPERTIES LABELS "history" TIMEOUT 120
                      ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")
-# fjm/fastmath.hpp: results independent of glibc's CPU-selected libm variant (issue 12, part 5).
+# fjm/core/fastmath.hpp: results independent of glibc's CPU-selected libm variant.
 add_test(NAME sim.libm_variants COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/libm_variants.sh)
 set_tests_properties(sim.libm_variants PROPERTIES LABELS "history" TIMEOUT 300
                      ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 10, defects 6, 7, 8: bad input is refused with one line and the table's exit code, never
+# Bad input is refused with one line and the table's exit code, never
 # a crash, never a fake success (no DDS: fjm-memory fails before it joins a domain).
 #   - 7: a scenario whose numbers overflow (q1' = 1e308, q2 = 1e308, q1 = 2e9): fjm-sim exits 1
 #     with "iteration 0: non-finite numbers from tick 0 (...): the run is invalid", prints no

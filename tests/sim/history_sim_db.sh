@@ -123,7 +123,7 @@ cmp "$FIX/fixture.jsonl" "$T/v1.jsonl" || fail "v1: iterations --json != fixture
 [ "$(sha256sum "$V1" | cut -d' ' -f1)" = "$VSHA" ] || fail "fjm-history changed the version-1 file"
 [ "$(rsql "$V1" "SELECT value FROM meta WHERE key = 'schema_version'")" = 1 ] || fail "v1 is no longer v1"
 # fjm-sim --db upgrades it, then records the same scenario. The stored runs were computed with the
-# C library's exp, sin and tanh (code of 9b09b33); today's core has its own (fjm/fastmath.hpp), so
+# C library's exp, sin and tanh (code of 9b09b33); today's core has its own (fjm/core/fastmath.hpp), so
 # the numbers agree to 1.6e-15 relative, not in every bit: close_jsonl compares them (violated and
 # abort_tick exactly), and the bits are compared with a fresh version-3 file written by this code.
 close_jsonl() {  # close_jsonl A B: same lines, same keys, integers/booleans equal, reals within 1e-9

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The core's results do not depend on the host CPU (fjm/fastmath.hpp): glibc's libm picks FMA,
+# The core's results do not depend on the host CPU (fjm/core/fastmath.hpp): glibc's libm picks FMA,
 # AVX or SSE2 code for exp, sin, tanh by CPU at run time, and those variants round differently in
 # the last bits (the core's calls to libm did: 19 of 20 scenarios differed). fjm-sim runs the
 # scenarios below as the CPU selects and with glibc told to use its SSE2 code

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# plant.measurement in fjm-sim (issue 9, item 1): --trace adds a last column x1_true (x1 is the
+# plant.measurement in fjm-sim: --trace adds a last column x1_true (x1 is the
 # measured angle: a multiple of the resolution, within half a step of the true one); the table
 # and the JSON lines add the true-state figures; a scenario without the section keeps the trace
 # format of fjm-history export (no x1_true) and no J_true; --db records the measured trace.

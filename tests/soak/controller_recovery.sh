@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Recovery after a controller SIGKILL (issue 10), measured stage by stage.
+# Recovery after a controller SIGKILL, measured stage by stage.
 #
 # Recovery = from the SIGKILL of the controller (mid-trial) to the first command of the restarted
 # controller that the plant applies (its "first command applied" line). The redone trial is not in

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A flood of junk samples at every service during a run (tests/soak/fjm_flood.cpp: other run ids,
 # stale attempts, iterations out of range, non-finite numbers, the largest bounded learning
-# chunks): each service's RSS stays below 64 MB (issue 10), the junk is counted by the services'
+# chunks): each service's RSS stays below 64 MB, the junk is counted by the services'
 # filters, and the run's history still equals fjm-sim's. Prints the RSS of each service before
 # and after the flood (and its peak, VmHWM).
 #   env: FJM_FLOOD_COUNT (junk samples per service, default 20000), FJM_FLOOD (the fjm-flood binary)

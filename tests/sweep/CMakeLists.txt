@@ -1,4 +1,4 @@
-# fjm-sweep (issue 9, item 5): the library's unit tests and the program against fjm-sim. No DDS.
+# fjm-sweep: the library's unit tests and the program against fjm-sim. No DDS.
 add_executable(test_sweep test_sweep.cpp)
 target_link_libraries(test_sweep PRIVATE fjm_sweep fjm_scenario_io fjm_core GTest::gtest_main)
 target_compile_definitions(test_sweep PRIVATE FJM_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/deploy/scenarios")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# fjm-sweep against fjm-sim (issue 9, items 5 and 6). No DDS.
+# fjm-sweep against fjm-sim. No DDS.
 #   - a 3 x 3 grid (plant.M x controller.kc) gives, per case and iteration, exactly fjm-sim's
 #     numbers on that case's scenario, written independently of fjm-sweep (the base file with
 #     the two lines edited): J, violated, abort_tick, delta_T, |theta_T|, max |e1| after Ts,

@@ -8,10 +8,10 @@
 #include <sstream>
 #include <string>
 
-#include "fjm/report.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
-#include "fjm/sweep.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
+#include "fjm/sweep/sweep.hpp"
 
 namespace sw = fjm::sweep;
 

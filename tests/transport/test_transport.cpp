@@ -237,7 +237,7 @@ TYPED_TEST(TransportTest, LearningChunkSmallAndLarge) {
   }
   // The bound of the IDL (CHUNK_TICKS = 500): 500 ticks * 12 doubles = 48 kB, fragmented on the
   // wire; one tick more is refused by the writer (the type is bounded). Both with the model
-  // state at its bound (MODEL_DIM = 8 doubles, issue 9): without it a 501-tick chunk fits in the
+  // state at its bound (MODEL_DIM = 8 doubles): without it a 501-tick chunk fits in the
   // slack the model sequence adds to the type's maximal size.
   auto with_model = [](fjm::LearningChunk c) {
     c.model(std::vector<double>(std::size_t(fjm::MODEL_DIM), 0.25));

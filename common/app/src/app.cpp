@@ -1,4 +1,4 @@
-#include "fjm/app.hpp"
+#include "fjm/app/app.hpp"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <map>
 
-#include "fjm/exit_codes.hpp"
-#include "fjm/security.hpp"
+#include "fjm/cli/exit_codes.hpp"
+#include "fjm/security/security.hpp"
 
 namespace fjm::app {
 

@@ -1,10 +1,10 @@
-#include "fjm/backend.hpp"
+#include "fjm/app/backend.hpp"
 
 #include <fstream>
 #include <optional>
 #include <sstream>
 
-#include "fjm/exit_codes.hpp"
+#include "fjm/cli/exit_codes.hpp"
 #include "fjm/transport/participant.hpp"
 #include "fjm/transport/pubsub_of.hpp"
 #ifdef FJM_HAVE_CYCLONEDDS

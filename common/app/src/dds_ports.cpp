@@ -1,7 +1,7 @@
-#include "fjm/dds_ports.hpp"
+#include "fjm/app/dds_ports.hpp"
 
-#include "fjm/exit_codes.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/cli/exit_codes.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 namespace fjm::app {
 

@@ -1,4 +1,4 @@
-#include "fjm/cli.hpp"
+#include "fjm/cli/cli.hpp"
 
 #include <cstdio>
 #include <new>

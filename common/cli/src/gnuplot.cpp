@@ -1,4 +1,4 @@
-#include "fjm/gnuplot.hpp"
+#include "fjm/cli/gnuplot.hpp"
 
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "fjm/exit_codes.hpp"
+#include "fjm/cli/exit_codes.hpp"
 
 namespace fjm {
 

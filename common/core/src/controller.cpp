@@ -1,4 +1,4 @@
-#include "fjm/controller.hpp"
+#include "fjm/core/controller.hpp"
 
 #include <cmath>
 #include <limits>
@@ -111,7 +111,7 @@ TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
   const double d13 = x[0] - x[2];
   const double sin_x1 = sc.sin;
   double a = K_over_I_, b = MgL_over_I_;
-  if (ident_) {  // issue 9: the identified model (tick i's measurement included)
+  if (ident_) {  // the identified model (tick i's measurement included)
     ident_->observe(i, x[0], d13, sin_x1);
     a = ident_->a_used();
     b = ident_->b_used();
@@ -121,7 +121,7 @@ TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
   const std::array<double, 4> e{x[0] - r.y, x[1] - r.yd, z3 - r.ydd, z4 - r.yddd};
   if (i == 0) er_ = ErrorTrajectory(e, Ts_);
   if (i == reanchor_tick_ && (reanchor_threshold_ <= 0 || ident_->moved() >= reanchor_threshold_)) {
-    // issue 9: e_r restarts from e(t_r), reaching 0 at Ts again (if the estimates moved)
+    // E_r restarts from e(t_r), reaching 0 at Ts again (if the estimates moved)
     er_ = ErrorTrajectory(e, Ts_ - t);
     er_t0_ = t;
   }

@@ -1,8 +1,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "fjm/fastmath.hpp"
-#include "fjm/plant.hpp"
+#include "fjm/core/fastmath.hpp"
+#include "fjm/core/plant.hpp"
 
 namespace fjm {
 

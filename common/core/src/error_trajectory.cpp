@@ -1,4 +1,4 @@
-#include "fjm/error_trajectory.hpp"
+#include "fjm/core/error_trajectory.hpp"
 
 namespace fjm {
 

@@ -1,8 +1,8 @@
-#include "fjm/fuzzy.hpp"
+#include "fjm/core/fuzzy.hpp"
 
 #include <cmath>
 
-#include "fjm/fastmath.hpp"
+#include "fjm/core/fastmath.hpp"
 
 namespace fjm {
 

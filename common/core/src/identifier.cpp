@@ -1,8 +1,8 @@
-#include "fjm/identifier.hpp"
+#include "fjm/core/identifier.hpp"
 
 #include <cmath>
 
-#include "fjm/fastmath.hpp"
+#include "fjm/core/fastmath.hpp"
 
 namespace fjm {
 

@@ -1,8 +1,8 @@
 // The ControlLaw base, the law registry and make_law. The laws themselves: src/laws/<name>.cpp.
-#include "fjm/laws.hpp"
+#include "fjm/core/laws.hpp"
 
 #include <algorithm>
-#include "fjm/q_filter.hpp"
+#include "fjm/core/q_filter.hpp"
 #include <cstring>
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "fjm/learning_trajectory.hpp"
+#include "fjm/core/learning_trajectory.hpp"
 
 #include <cinttypes>
 #include <cstdio>

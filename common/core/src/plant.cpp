@@ -1,8 +1,8 @@
-#include "fjm/plant.hpp"
+#include "fjm/core/plant.hpp"
 
 #include <cmath>
 
-#include "fjm/fastmath.hpp"
+#include "fjm/core/fastmath.hpp"
 
 namespace fjm {
 

@@ -1,8 +1,8 @@
-#include "fjm/q_filter.hpp"
+#include "fjm/core/q_filter.hpp"
 
 #include <cmath>
 
-#include "fjm/fastmath.hpp"
+#include "fjm/core/fastmath.hpp"
 namespace fjm {
 
 void zero_phase_lowpass(const double* in, double* out, std::size_t count, int width, double dt,

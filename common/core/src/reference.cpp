@@ -1,8 +1,8 @@
-#include "fjm/reference.hpp"
+#include "fjm/core/reference.hpp"
 
 #include <cmath>
 
-#include "fjm/fastmath.hpp"
+#include "fjm/core/fastmath.hpp"
 namespace fjm {
 
 Reference::Reference(const ReferenceSpec& spec, int k) : offset_(spec.offset) {

@@ -1,4 +1,4 @@
-#include "fjm/report.hpp"
+#include "fjm/core/report.hpp"
 
 #include <charconv>
 #include <cmath>

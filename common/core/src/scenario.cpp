@@ -1,6 +1,6 @@
-// The scenario key declarations (fjm/scenario_keys.hpp), validate(), Timing::ticks() and
+// The scenario key declarations (fjm/core/scenario_keys.hpp), validate(), Timing::ticks() and
 // to_string(Method). Part of the pure core (fjm_core): standard library only, no I/O.
-#include "fjm/scenario.hpp"
+#include "fjm/core/scenario.hpp"
 
 #include <charconv>
 #include <climits>
@@ -10,8 +10,8 @@
 #include <ostream>
 #include <string>
 
-#include "fjm/laws.hpp"
-#include "fjm/scenario_keys.hpp"
+#include "fjm/core/laws.hpp"
+#include "fjm/core/scenario_keys.hpp"
 
 namespace fjm {
 
@@ -138,7 +138,7 @@ const std::vector<const char*>& measurement_velocity_choices() {
 }
 // --- end of measurement ----------------------------------------------------------------------
 
-// --- issue 9, model error: controller.model_adaptation ---
+// --- model adaptation: controller.model_adaptation ---
 const std::vector<Field<ModelAdaptation>>& model_adaptation_fields() {
   using A = ModelAdaptation;
   static const std::vector<Field<A>> f = {
@@ -166,7 +166,7 @@ void check_model_adaptation(const ModelAdaptation& a, const Timing& t) {
                         "filter_bandwidth * dt must be < 0.5 (got " + num(a.filter_bandwidth * t.dt) + ")");
 }
 }  // namespace
-// --- end issue 9, model error ---
+// --- end of model adaptation ---
 
 const std::vector<Field<ReferenceSpec>>& reference_fields() {
   static const std::vector<Field<ReferenceSpec>> f = {

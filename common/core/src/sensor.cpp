@@ -1,10 +1,10 @@
-// The sensor model of plant.measurement (see fjm/sensor.hpp). Pure core: standard library only.
-#include "fjm/sensor.hpp"
+// The sensor model of plant.measurement (see fjm/core/sensor.hpp). Pure core: standard library only.
+#include "fjm/core/sensor.hpp"
 
 #include <cmath>
 #include <cstdint>
 
-#include "fjm/fastmath.hpp"
+#include "fjm/core/fastmath.hpp"
 
 namespace fjm {
 

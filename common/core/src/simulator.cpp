@@ -1,4 +1,4 @@
-#include "fjm/simulator.hpp"
+#include "fjm/core/simulator.hpp"
 
 #include <cmath>
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Prints the table of fjm/fastmath.hpp: 2^(j/64) for j = 0..63 as a double pair (hi, lo),
+"""Prints the table of fjm/core/fastmath.hpp: 2^(j/64) for j = 0..63 as a double pair (hi, lo),
 hi the correctly rounded double and lo the correctly rounded rest, and the split of ln2/64.
 Python's decimal module (60 digits) is the reference; run it to check the header's numbers:
   python3 common/core/tools/gen_exp_table.py

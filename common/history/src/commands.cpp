@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "fjm/history.hpp"
-#include "fjm/report.hpp"
+#include "fjm/history/history.hpp"
+#include "fjm/core/report.hpp"
 
 namespace fjm::history {
 

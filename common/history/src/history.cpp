@@ -1,4 +1,4 @@
-#include "fjm/history.hpp"
+#include "fjm/history/history.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>

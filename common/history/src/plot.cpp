@@ -23,9 +23,9 @@
 #include <set>
 #include <sstream>
 
-#include "fjm/gnuplot.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/history.hpp"
+#include "fjm/cli/gnuplot.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/history/history.hpp"
 
 namespace fjm::history {
 

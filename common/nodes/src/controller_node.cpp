@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "fjm/plant.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 namespace fjm::nodes {
 
@@ -116,7 +116,7 @@ void ControllerNode::accept_reply(const ResumeReply& r, TimePoint now) {
 
 void ControllerNode::on_restore(const LearningChunk& c, TimePoint now) {
   if (!memory_filter_.same_run(proto::str(c.run_id()), cfg_.run_id)) return;
-  // Every field checked before the chunk is kept or indexed (issue 10: a malformed chunk crashed
+  // Every field checked before the chunk is kept or indexed (a malformed chunk crashed
   // the controller, or ended the run). Only a malformed chunk of the restore this controller
   // is waiting for fails the resume; any other one is rejected and counted.
   if (std::string why = proto::check_chunk(c, n_ + 1); !why.empty()) {

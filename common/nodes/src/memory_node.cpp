@@ -7,9 +7,9 @@
 #include <exception>
 #include <stdexcept>
 
-#include "fjm/learning_trajectory.hpp"
-#include "fjm/run_recorder.hpp"
-#include "fjm/scenario_io.hpp"
+#include "fjm/core/learning_trajectory.hpp"
+#include "fjm/store/run_recorder.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 namespace fjm::nodes {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "fjm/protocol.hpp"
+#include "fjm/protocol/protocol.hpp"
 
 namespace fjm::nodes {
 
@@ -180,7 +180,7 @@ void PlantNode::publish(double applied, TimePoint now) {
   s.tick(tick_);
   s.t(tick_ * dt_);
   const auto& x = plant_.state();  // the true state
-  // plant.measurement: the controller receives the measured state (fjm/sensor.hpp); the true one
+  // plant.measurement: the controller receives the measured state (fjm/core/sensor.hpp); the true one
   // goes only into x_true (simulation only: for the true-state figures).
   if (sensor_.active()) {
     const State y = sensor_.measure(k_, tick_, x);

@@ -1,4 +1,4 @@
-#include "fjm/protocol.hpp"
+#include "fjm/protocol/protocol.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -76,7 +76,7 @@ std::vector<LearningChunk> to_chunks(const std::string& run_id, const LearningTr
     c.total_ticks(total);
     c.theta().assign(lt.theta_at(first), lt.theta_at(first) + std::size_t(count) * kRules);
     c.delta().assign(lt.delta.begin() + first, lt.delta.begin() + first + count);
-    c.model(lt.model);  // issue 9: every chunk carries the iteration's model state
+    c.model(lt.model);  // every chunk carries the iteration's model state
     out.push_back(std::move(c));
   }
   return out;
@@ -122,7 +122,7 @@ ChunkAssembler::Added ChunkAssembler::add(const LearningChunk& c, std::string* w
   const std::size_t first = std::size_t(c.first_tick());
   const std::size_t count = std::size_t(c.count());
   if (have_[first]) return Added::Duplicate;
-  // Issue 9: every chunk of an iteration carries the same model state.
+  // Every chunk of an iteration carries the same model state.
   if (received_ == 0) {
     lt_.model = c.model();
   } else if (c.model() != lt_.model) {

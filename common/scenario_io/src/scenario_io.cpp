@@ -1,5 +1,5 @@
-// YAML scenario files <-> fjm::Scenario (see fjm/scenario_io.hpp for the schema).
-#include "fjm/scenario_io.hpp"
+// YAML scenario files <-> fjm::Scenario (see fjm/scenario_io/scenario_io.hpp for the schema).
+#include "fjm/scenario_io/scenario_io.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -18,8 +18,8 @@
 #include <variant>
 #include <vector>
 
-#include "fjm/laws.hpp"
-#include "fjm/scenario_keys.hpp"
+#include "fjm/core/laws.hpp"
+#include "fjm/core/scenario_keys.hpp"
 
 namespace fjm {
 namespace {
@@ -311,7 +311,7 @@ std::vector<std::string> every_controller_key() {
 ControllerParams parse_controller(const YAML::Node& node) {
   const std::vector<std::string> every = every_controller_key();
   std::vector<std::string> allowed = every;
-  allowed.push_back("model_adaptation");  // issue 9: optional block (any method)
+  allowed.push_back("model_adaptation");  // optional block (any method)
   const Map m(node, "controller", allowed);
   ControllerParams c;
   const YAML::Node method = m.required("method");
@@ -365,7 +365,7 @@ ControllerParams parse_controller(const YAML::Node& node) {
       }
     }
   }
-  // --- issue 9, model error: controller.model_adaptation (absent: the nominal model) ---
+  // --- model adaptation: controller.model_adaptation (absent: the nominal model) ---
   if (m.has("model_adaptation")) {
     const Map a(m.required("model_adaptation"), m.key("model_adaptation"),
                 keys_of({}, model_adaptation_fields()));
@@ -511,7 +511,7 @@ std::string dump_body(const Scenario& s) {
         break;
     }
   }
-  if (c.model_adaptation) {  // issue 9: omitted when absent (existing scenarios byte for byte)
+  if (c.model_adaptation) {  // omitted when absent (existing scenarios byte for byte)
     o << "  model_adaptation:\n";
     std::vector<Field<ModelAdaptation>> f;
     for (const Field<ModelAdaptation>& x : model_adaptation_fields())

@@ -1,4 +1,4 @@
-#include "fjm/security.hpp"
+#include "fjm/security/security.hpp"
 
 #include <openssl/bio.h>
 #include <openssl/err.h>
@@ -15,7 +15,7 @@
 #include <memory>
 #include <sstream>
 
-#include "fjm/exit_codes.hpp"
+#include "fjm/cli/exit_codes.hpp"
 
 namespace fs = std::filesystem;
 

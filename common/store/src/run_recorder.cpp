@@ -1,6 +1,6 @@
-#include "fjm/run_recorder.hpp"
+#include "fjm/store/run_recorder.hpp"
 
-#include "fjm/scenario_io.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
 
 namespace fjm {
 

@@ -1,4 +1,4 @@
-#include "fjm/store.hpp"
+#include "fjm/store/store.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -67,7 +67,7 @@ CREATE TABLE iterations(
   trace_rows INTEGER,                 -- v2: trace rows stored with the iteration (upgrade: counted)
   PRIMARY KEY(run_id, iteration)
 );
-CREATE TABLE model_state(             -- v3: learned state beyond theta/delta (issue 9)
+CREATE TABLE model_state(             -- v3: learned state beyond theta/delta
   run_id TEXT NOT NULL,
   iteration INTEGER NOT NULL,
   idx INTEGER NOT NULL,               -- 0..4
@@ -94,7 +94,7 @@ std::string learning_table_sql() {
 std::string traces_table_sql() {
   std::string sql =
       "CREATE TABLE traces(\n  run_id TEXT NOT NULL,\n  iteration INTEGER NOT NULL,\n"
-      "  -- the tracking fields (FJM_TRACKING_FIELDS, fjm/tracking_sample.hpp); NaN is stored as NULL\n";
+      "  -- the tracking fields (FJM_TRACKING_FIELDS, fjm/core/tracking_sample.hpp); NaN is stored as NULL\n";
   TrackingSample probe{};
   int j = 0;
   for_each_tracking_field(probe, [&](const char* name, const auto& v) {
@@ -290,7 +290,7 @@ UPDATE iterations SET trace_rows = (SELECT count(*) FROM traces tr
   WHERE tr.run_id = iterations.run_id AND tr.iteration = iterations.iteration);
 ALTER TABLE runs ADD COLUMN created_by TEXT;
 )sql"},
-    // Version 2 -> 3: the model_state table (issue 9: the model identifier's state carried
+    // Version 2 -> 3: the model_state table (the model identifier's state carried
     // across iterations; no rows for a run without controller.model_adaptation, so every
     // existing run reads as before).
     {2, R"sql(
@@ -741,7 +741,7 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
     for_each_tracking_field(r, [&](const char*, const auto& v) { bind_value(st, index++, v); });
     st.exec();
   }
-  // v3: the learned model state (issue 9), when the controller has one.
+  // v3: the learned model state, when the controller has one.
   if (!lt.model.empty()) {
     static const char* const names[] = {"a", "b", "P00", "P01", "P11"};
     SQLite::Statement sm(db, "INSERT INTO model_state(run_id, iteration, idx, name, value) "

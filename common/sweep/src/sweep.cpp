@@ -1,5 +1,5 @@
 // fjm-sweep's cases: scenario keys by path, --vary / --spread, the plans, the parallel runner.
-#include "fjm/sweep.hpp"
+#include "fjm/sweep/sweep.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -15,9 +15,9 @@
 #include <set>
 #include <thread>
 
-#include "fjm/report.hpp"
-#include "fjm/scenario_io.hpp"
-#include "fjm/simulator.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+#include "fjm/core/simulator.hpp"
 
 namespace fjm::sweep {
 

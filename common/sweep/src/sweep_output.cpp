@@ -10,10 +10,10 @@
 #include <set>
 #include <sstream>
 
-#include "fjm/exit_codes.hpp"
-#include "fjm/gnuplot.hpp"
-#include "fjm/report.hpp"
-#include "fjm/sweep.hpp"
+#include "fjm/cli/exit_codes.hpp"
+#include "fjm/cli/gnuplot.hpp"
+#include "fjm/core/report.hpp"
+#include "fjm/sweep/sweep.hpp"
 
 namespace fjm::sweep {
 

@@ -10,8 +10,8 @@
 #include <cstring>
 #include <limits>
 
-#include "fjm/fastmath.hpp"
-#include "fjm/laws.hpp"
+#include "fjm/core/fastmath.hpp"
+#include "fjm/core/laws.hpp"
 
 namespace fjm {
 namespace {

@@ -6,7 +6,7 @@
 // accepted and ignored.
 #include <cmath>
 
-#include "fjm/laws.hpp"
+#include "fjm/core/laws.hpp"
 
 namespace fjm {
 namespace {

@@ -55,13 +55,13 @@
 #include <vector>
 
 #include "fjm.h"
-#include "fjm/controller.hpp"
-#include "fjm/learning_trajectory.hpp"
-#include "fjm/exit_codes.hpp"
+#include "fjm/core/controller.hpp"
+#include "fjm/core/learning_trajectory.hpp"
+#include "fjm/cli/exit_codes.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
-#include "fjm/protocol.hpp"
-#include "fjm/scenario.hpp"
+#include "fjm/protocol/protocol.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm::nodes {
 

@@ -45,8 +45,8 @@
 #include "fjm.h"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
-#include "fjm/protocol.hpp"
-#include "fjm/store.hpp"
+#include "fjm/protocol/protocol.hpp"
+#include "fjm/store/store.hpp"
 
 namespace fjm::nodes {
 
@@ -60,7 +60,7 @@ class MemoryNode {
     // How long a reply (or its restore chunks) is held for a matched reader before it is sent
     // anyway (the requester's readers may be discovered a little after its request arrived).
     std::chrono::milliseconds match_wait{std::chrono::seconds(10)};
-    // Buffers of iterations that never complete (issue 10): see the header comment.
+    // Buffers of iterations that never complete: see the header comment.
     int window = 4;
     std::size_t max_pending = 16;
     std::chrono::milliseconds pending_expiry{std::chrono::seconds(120)};

@@ -6,7 +6,7 @@
 // publishes state(0); every ControlCommand of the current tick (same run, finite, the active
 // iteration and attempt, the expected tick) advances one RK4 tick and publishes state(i+1), up to
 // state(n) (with plant.measurement the published x is the sensor's measurement of the true state,
-// x_true the true state: fjm/sensor.hpp). ABORT / STOP end the trial. on_timer aborts the trial when no command came within
+// x_true the true state: fjm/core/sensor.hpp). ABORT / STOP end the trial. on_timer aborts the trial when no command came within
 // command_timeout after the last published state (first_command_timeout after state(0));
 // on_controller_lost (the controller's command
 // writer lost liveliness) aborts it too. The plant then waits for a new START.
@@ -29,9 +29,9 @@
 #include "fjm/nodes/latency_histogram.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
-#include "fjm/plant.hpp"
-#include "fjm/scenario.hpp"
-#include "fjm/sensor.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/core/scenario.hpp"
+#include "fjm/core/sensor.hpp"
 
 namespace fjm::nodes {
 

@@ -1,7 +1,7 @@
 // The port of a service node: how the service logic (PlantNode, ControllerNode, MemoryNode)
 // talks to the world. A node publishes through Outbox<T>, asks how many peers are matched on a
 // topic through Link, and is fed events (samples, timer ticks with the current time) by whoever
-// owns it: the DDS wiring of a service program (fjm/dds_ports.hpp in common/app) or a test double
+// owns it: the DDS wiring of a service program (fjm/app/dds_ports.hpp in common/app) or a test double
 // (fjm/nodes/testing.hpp), the way ros2_control's ControllerManager is driven by
 // ros2_control_node.cpp and Drake's systems by a simulator.
 //

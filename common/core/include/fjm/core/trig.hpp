@@ -2,7 +2,7 @@
 // cos x1); the in-process simulator shares the sine with the plant's first RK4 stage.
 #pragma once
 
-#include "fjm/fastmath.hpp"
+#include "fjm/core/fastmath.hpp"
 
 namespace fjm {
 

@@ -36,7 +36,7 @@ struct FlexibleJointParams {
   double MgL_over_I() const { return M * g * L / I; }
 };
 
-// --- Measurement (plant.measurement, optional; fjm/sensor.hpp) ---------------------------------
+// --- Measurement (plant.measurement, optional; fjm/core/sensor.hpp) ---------------------------------
 // What the controller receives instead of the true state: q1, q2 quantised to multiples of
 // angle_resolution (round to nearest, halfway values away from zero; 0: not quantised), the
 // velocities either as the plant's (Measured) or as backward differences of the quantised angles
@@ -92,7 +92,7 @@ inline constexpr double kLearningBytesPerTick = 2.0 * 12 * sizeof(double);
 
 // The control law of a scenario, by its registered name (controller.method: "M1"). A plain value
 // (the name is copied, at most 15 characters); which names exist is the law registry's business
-// (fjm/laws.hpp: registered_laws(), find_law()). M1, M2 and M3 name the built-in laws.
+// (fjm/core/laws.hpp: registered_laws(), find_law()). M1, M2 and M3 name the built-in laws.
 class Method {
  public:
   constexpr Method() : Method("M1") {}
@@ -129,9 +129,9 @@ enum class ViolationPolicy { Abort, Monitor };  // M1 default: abort; M2/M3: mon
 enum class LearningForm { Mixed, Direct };  // theta law: the paper's (mixed, default) or direct
 enum class OnAbort { Hold, LastCompleted };  // what the next iteration learns from after an abort
 
-// --- issue 9, model error: controller.model_adaptation (optional block; absent = the contract) ---
+// --- model adaptation: controller.model_adaptation (optional block; absent = the contract) ---
 // Online identification of the controller-side model coefficients a = K/I and b = MgL/I
-// (fjm/identifier.hpp: a state-variable filter on x1, x1 - x3 and sin x1, then recursive least
+// (fjm/core/identifier.hpp: a state-variable filter on x1, x1 - x3 and sin x1, then recursive least
 // squares), carried across iterations as learned state (LearningTrajectory::model), and used in
 // transform (10) instead of the nominal model's K/I, MgL/I; optionally e_r re-anchored once.
 struct ModelAdaptation {
@@ -144,7 +144,7 @@ struct ModelAdaptation {
   // max(|a(t_r) - a(0)| / a0, |b(t_r) - b(0)| / b0) > reanchor_threshold (0: always).
   double reanchor_threshold = 0.0;
 };
-// --- end issue 9, model error ---
+// --- end of model adaptation ---
 
 struct ControllerParams {
   Method method = Method::M1;
@@ -179,7 +179,7 @@ struct ControllerParams {
   // The values of the keys a law declares beyond the shared ones above (by key, e.g. "gamma");
   // read when the law is made, never per tick.
   std::map<std::string, double> law_values;
-  std::optional<ModelAdaptation> model_adaptation;  // issue 9: absent = the nominal model (contract)
+  std::optional<ModelAdaptation> model_adaptation;  // absent = the nominal model (contract)
 };
 
 struct Scenario {
@@ -207,7 +207,7 @@ class ScenarioError : public std::runtime_error {
 };
 
 // Checks the semantic rules (values, not the YAML shape) and throws ScenarioError on the first
-// violation. The rules are declared with the keys (fjm/scenario_keys.hpp, and each law's own keys
+// violation. The rules are declared with the keys (fjm/core/scenario_keys.hpp, and each law's own keys
 // in its file): non-finite numbers, dt <= 0, T/dt not whole, Ts outside (0, T), iterations < 1,
 // u_min >= u_max, kc <= 0 (or missing for a law that enforces the constraint, M1), an
 // unregistered method, zeta/alpha outside (0,1), eta/beta <= 0, c1 <= 0, lambda not Hurwitz,

@@ -1,5 +1,5 @@
 // Online identification of the controller-side model coefficients a = K/I and b = MgL/I
-// (issue 9, model error; scenario block controller.model_adaptation, fjm/scenario.hpp).
+// (model adaptation; scenario block controller.model_adaptation, fjm/core/scenario.hpp).
 //
 // The link equation (1)-(3), x1'' = -a (x1 - x3) - b sin x1, is linear in (a, b). Every signal
 // v in {x1, d = x1 - x3, sigma = sin x1} goes through the same discrete state-variable filter H,
@@ -33,7 +33,7 @@
 #include <cmath>
 #include <vector>
 
-#include "fjm/scenario.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm {
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "fjm/controller.hpp"
+#include "fjm/core/controller.hpp"
 
 namespace fjm {
 

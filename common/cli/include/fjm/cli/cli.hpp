@@ -6,7 +6,7 @@
 #include <functional>
 #include <string>
 
-#include "fjm/exit_codes.hpp"
+#include "fjm/cli/exit_codes.hpp"
 
 namespace fjm {
 

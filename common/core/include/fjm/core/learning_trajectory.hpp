@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "fjm/fuzzy.hpp"
+#include "fjm/core/fuzzy.hpp"
 
 namespace fjm {
 
@@ -18,8 +18,8 @@ struct LearningTrajectory {
   int n = 0;  // last tick index; n + 1 samples
   std::vector<double> theta;
   std::vector<double> delta;
-  // Issue 9: the model identifier's state at the end of the iteration (a, b, P00, P01, P11;
-  // fjm/identifier.hpp), carried to the next iteration; empty without controller.model_adaptation.
+  // The model identifier's state at the end of the iteration (a, b, P00, P01, P11;
+  // fjm/core/identifier.hpp), carried to the next iteration; empty without controller.model_adaptation.
   std::vector<double> model;
 
   void resize(int n_ticks) {
@@ -32,7 +32,7 @@ struct LearningTrajectory {
   double* theta_at(int i) { return theta.data() + std::size_t(i) * kRules; }
 };
 
-// controller.on_abort: last_completed with controller.model_adaptation (issue 9): after aborted
+// controller.on_abort: last_completed with controller.model_adaptation: after aborted
 // iteration `aborted`, `prev` (the last completed iteration's learning; has_prev false: none)
 // becomes what the next iteration learns from, and what is committed for the aborted one: the
 // last completed theta_hat, delta_hat (zeros if none) with the aborted trial's model state (its
@@ -42,8 +42,8 @@ void carry_model_after_abort(LearningTrajectory& prev, bool has_prev,
                              const LearningTrajectory& aborted);
 
 // FNV-1a 64 over the bytes of theta then delta, then model if it is not empty (IEEE doubles,
-// host order; without model_adaptation the checksum is the one of before issue 9): the controller and the
-// learning memory both compute it on what they hold, so a commit confirms every bit was stored.
+// host order): the controller and the learning memory both compute it on what they hold, so a
+// commit confirms every bit was stored.
 // The only checksum of the project (LearningCommitted.checksum, iterations.checksum).
 std::uint64_t checksum(const LearningTrajectory& lt);
 // 16 lowercase hex digits, as stored in the history database.

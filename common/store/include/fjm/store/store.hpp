@@ -38,15 +38,15 @@
 //   traces(run_id, iteration, tick INTEGER, t, y_d, x1, e1, e_r, eps1, s, lower, upper, u, u_sat,
 //        PRIMARY KEY(run_id, iteration, tick)) WITHOUT ROWID
 //        -- the (decimated) tracking error of the iteration, for plots; the columns after
-//        -- iteration are FJM_TRACKING_FIELDS (fjm/tracking_sample.hpp), in that order
+//        -- iteration are FJM_TRACKING_FIELDS (fjm/core/tracking_sample.hpp), in that order
 //
 //   model_state(run_id, iteration, idx INTEGER,   -- v3: learned state beyond theta and delta:
 //        name TEXT, value,                        -- the model identifier's a, b, P00, P01, P11
 //        PRIMARY KEY(run_id, iteration, idx))      -- (idx 0..4) at the end of the iteration,
-//        WITHOUT ROWID                             -- controller.model_adaptation only (issue 9);
+//        WITHOUT ROWID                             -- controller.model_adaptation only;
 //                                                  -- the checksum covers them (after delta)
 //
-// Version 2 (fjm-ailc up to the model_adaptation option, issue 9) is version 3 without the
+// Version 2 (fjm-ailc before the model_adaptation option) is version 3 without the
 // model_state table, with schema_version = '2'. Version 1 (fjm-ailc up to commit 9b09b33;
 // tests/fixtures/history_v1) is version 2 without runs.created_by and iterations.trace_rows,
 // with schema_version = '1'. The upgrade 2 -> 3 creates the empty model_state table (every
@@ -79,9 +79,9 @@
 #include <string>
 #include <vector>
 
-#include "fjm/controller.hpp"
-#include "fjm/learning_trajectory.hpp"
-#include "fjm/tracking_sample.hpp"
+#include "fjm/core/controller.hpp"
+#include "fjm/core/learning_trajectory.hpp"
+#include "fjm/core/tracking_sample.hpp"
 
 namespace fjm {
 

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "fjm/scenario.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm {
 

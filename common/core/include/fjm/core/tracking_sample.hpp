@@ -1,7 +1,7 @@
 // The tracking record: one tick of the tracking signals, declared ONCE. Everything that carries
 // it is derived from FJM_TRACKING_FIELDS: the struct below, the wire conversion (the IDL type
-// TrackingError has accessors of the same names, fjm/protocol.hpp), the history database's
-// traces columns, binds and reads (fjm/store.hpp), and the CSV of `fjm-sim --trace` and
+// TrackingError has accessors of the same names, fjm/protocol/protocol.hpp), the history database's
+// traces columns, binds and reads (fjm/store/store.hpp), and the CSV of `fjm-sim --trace` and
 // `fjm-history export --what trace` (tracking_csv_header / append_tracking_csv below), which
 // therefore agree column for column. Adding a field here (and to idl/fjm.idl) adds it everywhere;
 // the traces table of an existing database then needs a schema migration (store.cpp).

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "fjm/scenario.hpp"
-#include "fjm/simulator.hpp"
-#include "fjm/store.hpp"
+#include "fjm/core/scenario.hpp"
+#include "fjm/core/simulator.hpp"
+#include "fjm/store/store.hpp"
 
 namespace fjm {
 

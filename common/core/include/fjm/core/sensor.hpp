@@ -1,4 +1,4 @@
-// The sensor model of plant.measurement (fjm::Measurement, fjm/scenario.hpp): what the controller
+// The sensor model of plant.measurement (fjm::Measurement, fjm/core/scenario.hpp): what the controller
 // receives instead of the true state. It sits on the plant side (Simulator, PlantNode), so that
 // the controller only ever receives measured states; the plant integrates the true state.
 //
@@ -23,7 +23,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "fjm/scenario.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm {
 

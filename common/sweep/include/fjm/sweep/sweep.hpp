@@ -1,7 +1,7 @@
 // fjm-sweep's library: robustness and tuning studies over any numeric scenario key.
 //
-// - ScenarioTemplate: the base scenario as its canonical dump (fjm/scenario_io.hpp: every key
-//   explicit, written from the declarations of fjm/scenario_keys.hpp and the laws), so that any
+// - ScenarioTemplate: the base scenario as its canonical dump (fjm/scenario_io/scenario_io.hpp: every key
+//   explicit, written from the declarations of fjm/core/scenario_keys.hpp and the laws), so that any
 //   number of it can be named by its dotted path ("plant.M", "controller.lambda[1]",
 //   "reference.terms[0].amplitude", "plant.initial_state[0]") and set; each case is the dump
 //   with its values, parsed and validated again by parse_scenario. A key added to the scenario
@@ -23,8 +23,8 @@
 #include <utility>
 #include <vector>
 
-#include "fjm/controller.hpp"
-#include "fjm/scenario.hpp"
+#include "fjm/core/controller.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm::sweep {
 

@@ -1,7 +1,7 @@
 // The vendor-neutral DDS facade of the service programs: a Backend (one participant of Fast DDS
 // or Cyclone DDS, chosen by --dds / $FJM_DDS) and the node port over it: Outbox<T> (a writer),
 // Inbox<T> (a reader whose listener hands every sample to a callback, from the vendor's thread),
-// DeferredOutbox<T> (an outbox written outside the node's mutex, fjm/dds_ports.hpp: Deferred).
+// DeferredOutbox<T> (an outbox written outside the node's mutex, fjm/app/dds_ports.hpp: Deferred).
 // Both vendors apply the one QoS table (fjm/transport/qos_table.hpp) and report the same
 // neutral statuses; the samples are the C++ wire types (fjm::PlantState, ...) on both.
 // Instantiated for the nine types of idl/fjm.idl (backend.cpp).
@@ -15,8 +15,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include "fjm/app.hpp"
-#include "fjm/dds_ports.hpp"  // NodeDriver, Deferred, load_scenario
+#include "fjm/app/app.hpp"
+#include "fjm/app/dds_ports.hpp"  // NodeDriver, Deferred, load_scenario
 #include "fjm/nodes/port.hpp"
 #include "fjm/transport/qos_table.hpp"
 
@@ -34,7 +34,7 @@ struct InboxEvents {
   std::function<void(const LivelinessStatus&)> on_liveliness_changed;
 };
 
-// One participant of the vendor the common options chose (make_backend, fjm/app.hpp).
+// One participant of the vendor the common options chose (make_backend, fjm/app/app.hpp).
 class Backend {
  public:
   struct Impl;

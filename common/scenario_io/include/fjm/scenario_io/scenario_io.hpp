@@ -27,7 +27,7 @@
 //   timing:                           required
 //     T, dt, Ts: number; iterations: integer     all required
 //   controller:                       required; the keys come from the law registry
-//                                     (fjm/laws.hpp): method, the controller-level keys and the
+//                                     (fjm/core/laws.hpp): method, the controller-level keys and the
 //                                     keys the method's law declares (LawSpec::keys)
 //     method: M1 | M2 | M3 | ...      required: a registered law's name
 //     lambda: [3 numbers]             required for every method
@@ -36,7 +36,7 @@
 //     on_violation: abort | monitor   optional; enforcing law (M1) default abort; the others
 //                                     only 'monitor' (their default, ViolationPolicy::Monitor)
 //     fuzzy_width: number             optional, default 0.01
-//     the built-in laws' keys (fjm/scenario_keys.hpp, keys::):
+//     the built-in laws' keys (fjm/core/scenario_keys.hpp, keys::):
 //     c1, iota, zeta, eta: number     required by M1, M2 and M3
 //     alpha, beta: number             required by M1 and M2; an error for M3 ("not used by
 //                                     method M3": so is any key only other laws declare)
@@ -49,8 +49,8 @@
 //     theta_max, theta_leakage, theta_leakage_perp: number >= 0   optional, default 0 (M1, M2)
 //     learning_form: mixed | direct   optional, default mixed (M1, M2)
 //     q_filter_tau: number > 0        optional, default 0.01 (M1, M2; used by direct)
-//     model_adaptation:               optional block (issue 9; default: none = the nominal
-//                                     model, the contract); fjm/identifier.hpp
+//     model_adaptation:               optional block (default: none = the nominal
+//                                     model, the contract); fjm/core/identifier.hpp
 //       filter_bandwidth: number      optional, default 100 [rad/s]
 //       prior_std: number             optional, default 0.3 (relative)
 //       accel_noise: number           optional, default 0.05 [rad/s^2]
@@ -59,7 +59,7 @@
 //       reanchor_threshold: number    optional, default 0 (>= 0; > 0: re-anchor only if the
 //                                     estimates moved by more than this relative amount)
 //
-// Every key is declared once (fjm/scenario_keys.hpp for the sections, each law's file for its
+// Every key is declared once (fjm/core/scenario_keys.hpp for the sections, each law's file for its
 // keys); the parser, validate() and the canonical dump below all walk those declarations.
 // Numbers accept YAML's .nan / .inf / -.inf so that validate() reports them as non-finite.
 // Flow and block styles are both accepted.
@@ -68,7 +68,7 @@
 #include <cstdint>
 #include <string>
 
-#include "fjm/scenario.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm {
 

@@ -7,9 +7,9 @@
 #include <functional>
 #include <optional>
 
-#include "fjm/controller.hpp"
-#include "fjm/plant.hpp"
-#include "fjm/sensor.hpp"
+#include "fjm/core/controller.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/core/sensor.hpp"
 
 namespace fjm {
 

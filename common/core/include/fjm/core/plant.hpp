@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "fjm/fastmath.hpp"
-#include "fjm/scenario.hpp"
+#include "fjm/core/fastmath.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm {
 

@@ -1,5 +1,5 @@
 // fjm-history internals: opening the store read-only, looking up runs and iterations with the
-// tool's error messages and exit codes (fjm::ExitError with the one table, fjm/exit_codes.hpp),
+// tool's error messages and exit codes (fjm::ExitError with the one table, fjm/cli/exit_codes.hpp),
 // CSV export and the gnuplot figures.
 #pragma once
 
@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "fjm/exit_codes.hpp"
-#include "fjm/store.hpp"
+#include "fjm/cli/exit_codes.hpp"
+#include "fjm/store/store.hpp"
 
 namespace fjm::history {
 
@@ -28,7 +28,7 @@ std::vector<IterationRow> rows_of(LearningStore& st, const std::string& run_id);
 int resolve_iteration(const std::string& run_id, const std::vector<IterationRow>& rows,
                       const std::string& spec);
 
-// %.17g, "nan" for NaN (fjm/tracking_sample.hpp).
+// %.17g, "nan" for NaN (fjm/core/tracking_sample.hpp).
 using fjm::csv_double;
 // The trace CSV of iteration k: tracking_csv_header() (iteration,tick,t,...,u_sat, from
 // FJM_TRACKING_FIELDS), then one row per stored tick: the same format as fjm-sim --trace.

@@ -1,8 +1,8 @@
 // The DDS implementation of the node port (fjm/nodes/port.hpp): DdsOutbox (an Outbox over a Fast
 // DDS writer), Deferred (an outbox written outside the node's mutex: for bulk samples; the
-// vendor-neutral DeferredOutbox<T> of fjm/backend.hpp), DdsInbox (a Link over a Fast DDS reader whose listener hands every sample to a callback), and
+// vendor-neutral DeferredOutbox<T> of fjm/app/backend.hpp), DdsInbox (a Link over a Fast DDS reader whose listener hands every sample to a callback), and
 // NodeDriver, which serialises every call into a node under one mutex and runs its timer loop.
-// The service programs use them through fjm/backend.hpp (Outbox<T>, Inbox<T>, DeferredOutbox<T>
+// The service programs use them through fjm/app/backend.hpp (Outbox<T>, Inbox<T>, DeferredOutbox<T>
 // on Fast DDS or Cyclone DDS), plus flags.
 #pragma once
 
@@ -18,7 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include "fjm/nodes/port.hpp"
-#include "fjm/scenario.hpp"
+#include "fjm/core/scenario.hpp"
 #include "fjm/transport/qos.hpp"
 #include "fjm/transport/reader.hpp"
 #include "fjm/transport/writer.hpp"

@@ -7,7 +7,7 @@
 //   the optional drift block, model defaulting to the plant) stays in the parser and the dump.
 // - ControllerKey: one key of the controller section. The section is method + the
 //   controller-level keys (lambda, kc, on_violation, fuzzy_width) + the keys the scenario's law
-//   declares (fjm/laws.hpp: LawSpec::keys), written in `rank` order.
+//   declares (fjm/core/laws.hpp: LawSpec::keys), written in `rank` order.
 #pragma once
 
 #include <array>
@@ -16,7 +16,7 @@
 #include <variant>
 #include <vector>
 
-#include "fjm/scenario.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm {
 
@@ -76,7 +76,7 @@ inline constexpr const char* kMeasurementVelocityKey = "velocity";
 // VelocitySource's names in order (the first is the default).
 const std::vector<const char*>& measurement_velocity_choices();
 // --- end of measurement ------------------------------------------------------------------------
-// controller.model_adaptation block (issue 9, model error; fjm/identifier.hpp).
+// controller.model_adaptation block (model adaptation; fjm/core/identifier.hpp).
 const std::vector<Field<ModelAdaptation>>& model_adaptation_fields();
 // The block's first keys (filter_bandwidth .. reanchor_time) are always dumped; the later ones
 // only when they differ from their default, so that the canonical dump and the hash of a

@@ -9,15 +9,15 @@
 #include <string>
 #include <utility>
 
-#include "fjm/error_trajectory.hpp"
-#include "fjm/fuzzy.hpp"
-#include "fjm/identifier.hpp"
-#include "fjm/laws.hpp"
-#include "fjm/plant.hpp"
-#include "fjm/reference.hpp"
-#include "fjm/scenario.hpp"
-#include "fjm/tracking_sample.hpp"  // TrackingSample
-#include "fjm/trig.hpp"
+#include "fjm/core/error_trajectory.hpp"
+#include "fjm/core/fuzzy.hpp"
+#include "fjm/core/identifier.hpp"
+#include "fjm/core/laws.hpp"
+#include "fjm/core/plant.hpp"
+#include "fjm/core/reference.hpp"
+#include "fjm/core/scenario.hpp"
+#include "fjm/core/tracking_sample.hpp"  // TrackingSample
+#include "fjm/core/trig.hpp"
 
 namespace fjm {
 
@@ -103,7 +103,7 @@ class Controller {
   // other's storage, every sample of which it overwrites).
   void swap_learning(LearningTrajectory& other) { std::swap(learn_, other); }
   const ControlLaw& law() const { return *law_; }
-  // Issue 9: the model identifier (controller.model_adaptation), nullptr without it.
+  // The model identifier (controller.model_adaptation), nullptr without it.
   const ModelIdentifier* identifier() const { return ident_ ? &*ident_ : nullptr; }
 
  private:
@@ -123,8 +123,8 @@ class Controller {
   std::unique_ptr<ControlLaw> law_;
   ReferenceStepper ref_steps_;
   ErrorTrajectory er_;
-  std::optional<ModelIdentifier> ident_;  // issue 9: controller.model_adaptation
-  int reanchor_tick_ = -1;                // issue 9: e_r rebuilt at this tick (-1: never)
+  std::optional<ModelIdentifier> ident_;  // controller.model_adaptation
+  int reanchor_tick_ = -1;                // e_r rebuilt at this tick (-1: never)
   double reanchor_threshold_ = 0;         // ... if the estimates moved at least this much
   double er_t0_ = 0;                      // e_r's time origin (t_r after a re-anchoring)
   int k_ = -1;

@@ -22,11 +22,11 @@
 #include <string>
 #include <vector>
 
-#include "fjm/fastmath.hpp"
-#include "fjm/fuzzy.hpp"
-#include "fjm/learning_trajectory.hpp"
-#include "fjm/scenario.hpp"
-#include "fjm/scenario_keys.hpp"
+#include "fjm/core/fastmath.hpp"
+#include "fjm/core/fuzzy.hpp"
+#include "fjm/core/learning_trajectory.hpp"
+#include "fjm/core/scenario.hpp"
+#include "fjm/core/scenario_keys.hpp"
 
 namespace fjm {
 

@@ -8,7 +8,7 @@
 
 #include <array>
 
-#include "fjm/scenario.hpp"
+#include "fjm/core/scenario.hpp"
 
 namespace fjm {
 
