@@ -14,6 +14,8 @@ add_library(fjm_core STATIC
   src/drift.cpp
   src/sensor.cpp
   src/simulator.cpp
+  src/arm.cpp
+  src/arm_controller.cpp
   src/report.cpp
 )
 # One file per control law (src/laws/<name>.cpp, listed once in src/laws.cpp): no edit here.

@@ -1,0 +1,207 @@
+#include "fjm/core/arm.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace fjm {
+
+ArmDynamics::ArmDynamics(const ArmParams& p) : p_(p), n_(p.n()) {
+  if (n_ < 1 || n_ > kMaxJoints)
+    throw std::invalid_argument("ArmDynamics: 1 to " + std::to_string(kMaxJoints) +
+                                " links, got " + std::to_string(n_));
+  for (int i = 0; i < n_; ++i) {
+    const Link& L = p_.links[std::size_t(i)];
+    Ic_[std::size_t(i)] = L.I - L.m * L.lc * L.lc;
+  }
+}
+
+// Planar recursive Newton-Euler. Link i's direction u_i = (sin phi_i, -cos phi_i) with phi_i the
+// sum of the joint angles up to i (q = 0 hangs down); a point r along link i accelerates with
+// a_o + r (alpha_i n_i - w_i^2 u_i), n_i = (cos phi_i, sin phi_i). Gravity enters as an upward
+// acceleration g of the base. Backward: f_i = f_{i+1} + m_i a_ci (the force link i-1 exerts on
+// link i) and tau_i = tau_{i+1} + l_i u_i x f_{i+1} + Ic_i alpha_i + lc_i u_i x m_i a_ci.
+template <class T>
+JointVec<T> ArmDynamics::inverse_dynamics(const JointVec<T>& q, const JointVec<T>& qd,
+                                          const JointVec<T>& qdd, bool gravity) const {
+  std::array<T, kMaxJoints> s{}, c{}, acx{}, acy{}, al{};
+  T phi = T(0), w = T(0), alpha = T(0);
+  T aox = T(0), aoy = T(gravity ? p_.g : 0.0);
+  for (int i = 0; i < n_; ++i) {
+    const Link& L = p_.links[std::size_t(i)];
+    phi = phi + q[std::size_t(i)];
+    w = w + qd[std::size_t(i)];
+    alpha = alpha + qdd[std::size_t(i)];
+    const auto sc = ScalarSinCos::of(phi);
+    s[std::size_t(i)] = sc.s;
+    c[std::size_t(i)] = sc.c;
+    const T w2 = w * w;
+    const T tx = alpha * sc.c - w2 * sc.s;  // alpha n - w^2 u
+    const T ty = alpha * sc.s + w2 * sc.c;
+    acx[std::size_t(i)] = aox + T(L.lc) * tx;
+    acy[std::size_t(i)] = aoy + T(L.lc) * ty;
+    al[std::size_t(i)] = alpha;
+    aox = aox + T(L.l) * tx;
+    aoy = aoy + T(L.l) * ty;
+  }
+  JointVec<T> tau{};
+  T fx = T(0), fy = T(0), tn = T(0);
+  for (int i = n_ - 1; i >= 0; --i) {
+    const std::size_t k = std::size_t(i);
+    const Link& L = p_.links[k];
+    const T Fx = T(L.m) * acx[k], Fy = T(L.m) * acy[k];
+    // u x v = u_x v_y - u_y v_x = s v_y + c v_x for u = (s, -c).
+    const T t = tn + T(L.l) * (s[k] * fy + c[k] * fx) + T(Ic_[k]) * al[k] +
+                T(L.lc) * (s[k] * Fy + c[k] * Fx);
+    tau[k] = t;
+    fx = fx + Fx;
+    fy = fy + Fy;
+    tn = t;
+  }
+  return tau;
+}
+
+template <class T>
+JointMat<T> ArmDynamics::mass_matrix(const JointVec<T>& q) const {
+  JointMat<T> M{};
+  const JointVec<T> zero{};
+  for (int j = 0; j < n_; ++j) {
+    JointVec<T> e{};
+    e[std::size_t(j)] = T(1);
+    const JointVec<T> col = inverse_dynamics(q, zero, e, false);
+    for (int i = 0; i < n_; ++i) M[std::size_t(i)][std::size_t(j)] = col[std::size_t(i)];
+  }
+  // Exactly symmetric (the columns agree to rounding): the lower triangle is mirrored.
+  for (int i = 0; i < n_; ++i)
+    for (int j = i + 1; j < n_; ++j) M[std::size_t(i)][std::size_t(j)] = M[std::size_t(j)][std::size_t(i)];
+  return M;
+}
+
+template <class T>
+JointVec<T> ArmDynamics::solve_spd(JointMat<T> A, JointVec<T> b, int n) {
+  // A = L L^T in place (lower triangle), then forward and back substitution.
+  for (int j = 0; j < n; ++j) {
+    T d = A[std::size_t(j)][std::size_t(j)];
+    for (int k = 0; k < j; ++k) d = d - A[std::size_t(j)][std::size_t(k)] * A[std::size_t(j)][std::size_t(k)];
+    const T r = scalar_sqrt(d);
+    A[std::size_t(j)][std::size_t(j)] = r;
+    for (int i = j + 1; i < n; ++i) {
+      T v = A[std::size_t(i)][std::size_t(j)];
+      for (int k = 0; k < j; ++k) v = v - A[std::size_t(i)][std::size_t(k)] * A[std::size_t(j)][std::size_t(k)];
+      A[std::size_t(i)][std::size_t(j)] = v / r;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    T v = b[std::size_t(i)];
+    for (int k = 0; k < i; ++k) v = v - A[std::size_t(i)][std::size_t(k)] * b[std::size_t(k)];
+    b[std::size_t(i)] = v / A[std::size_t(i)][std::size_t(i)];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    T v = b[std::size_t(i)];
+    for (int k = i + 1; k < n; ++k) v = v - A[std::size_t(k)][std::size_t(i)] * b[std::size_t(k)];
+    b[std::size_t(i)] = v / A[std::size_t(i)][std::size_t(i)];
+  }
+  return b;
+}
+
+template <class T>
+JointVec<T> ArmDynamics::forward_dynamics(const JointVec<T>& q, const JointVec<T>& qd,
+                                          const JointVec<T>& tau) const {
+  const JointVec<T> h = inverse_dynamics(q, qd, JointVec<T>{}, true);
+  JointVec<T> rhs{};
+  for (int i = 0; i < n_; ++i) rhs[std::size_t(i)] = tau[std::size_t(i)] - h[std::size_t(i)];
+  return solve_spd(mass_matrix(q), rhs, n_);
+}
+
+double ArmDynamics::energy(const JointVec<double>& q, const JointVec<double>& qd) const {
+  const JointMat<double> M = mass_matrix(q);
+  double kin = 0;
+  for (int i = 0; i < n_; ++i)
+    for (int j = 0; j < n_; ++j) kin += 0.5 * qd[std::size_t(i)] * M[std::size_t(i)][std::size_t(j)] * qd[std::size_t(j)];
+  // Height of each centre of mass above its height at q = 0 (hanging down).
+  double pot = 0, phi = 0, base = 0, base0 = 0;
+  for (int i = 0; i < n_; ++i) {
+    const Link& L = p_.links[std::size_t(i)];
+    phi += q[std::size_t(i)];
+    const double y = base - L.lc * std::cos(phi), y0 = base0 - L.lc;
+    pot += L.m * p_.g * (y - y0);
+    base -= L.l * std::cos(phi);
+    base0 -= L.l;
+  }
+  return kin + pot;
+}
+
+template JointVec<double> ArmDynamics::inverse_dynamics(const JointVec<double>&, const JointVec<double>&,
+                                                        const JointVec<double>&, bool) const;
+template JointVec<Dual> ArmDynamics::inverse_dynamics(const JointVec<Dual>&, const JointVec<Dual>&,
+                                                      const JointVec<Dual>&, bool) const;
+template JointMat<double> ArmDynamics::mass_matrix(const JointVec<double>&) const;
+template JointMat<Dual> ArmDynamics::mass_matrix(const JointVec<Dual>&) const;
+template JointVec<double> ArmDynamics::forward_dynamics(const JointVec<double>&, const JointVec<double>&,
+                                                        const JointVec<double>&) const;
+template JointVec<Dual> ArmDynamics::forward_dynamics(const JointVec<Dual>&, const JointVec<Dual>&,
+                                                      const JointVec<Dual>&) const;
+template JointVec<double> ArmDynamics::solve_spd(JointMat<double>, JointVec<double>, int);
+template JointVec<Dual> ArmDynamics::solve_spd(JointMat<Dual>, JointVec<Dual>, int);
+
+ArmState ArmPlant::derivative(const ArmState& x, const JointVec<double>& u_sat) const {
+  const int n = dyn_.n();
+  const auto& links = dyn_.params().links;
+  JointVec<double> spring{};
+  for (int i = 0; i < n; ++i)
+    spring[std::size_t(i)] = links[std::size_t(i)].K * (x.th[std::size_t(i)] - x.q[std::size_t(i)]);
+  ArmState d;
+  d.q = x.qd;
+  d.qd = dyn_.forward_dynamics(x.q, x.qd, spring);
+  d.th = x.thd;
+  for (int i = 0; i < n; ++i)
+    d.thd[std::size_t(i)] = (u_sat[std::size_t(i)] - spring[std::size_t(i)]) / links[std::size_t(i)].J;
+  return d;
+}
+
+namespace {
+ArmState axpy(const ArmState& x, double h, const ArmState& k, int n) {
+  ArmState r;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t j = std::size_t(i);
+    r.q[j] = x.q[j] + h * k.q[j];
+    r.qd[j] = x.qd[j] + h * k.qd[j];
+    r.th[j] = x.th[j] + h * k.th[j];
+    r.thd[j] = x.thd[j] + h * k.thd[j];
+  }
+  return r;
+}
+double rk4_sum(double x, double h6, double a, double b, double c, double d) {
+  return x + h6 * (a + 2.0 * b + 2.0 * c + d);
+}
+}  // namespace
+
+ArmState ArmPlant::rk4_step(const ArmState& x, const JointVec<double>& u_sat, double dt) const {
+  const int n = dyn_.n();
+  const double h2 = 0.5 * dt, h6 = dt / 6.0;
+  const ArmState k1 = derivative(x, u_sat);
+  const ArmState k2 = derivative(axpy(x, h2, k1, n), u_sat);
+  const ArmState k3 = derivative(axpy(x, h2, k2, n), u_sat);
+  const ArmState k4 = derivative(axpy(x, dt, k3, n), u_sat);
+  ArmState r;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t j = std::size_t(i);
+    r.q[j] = rk4_sum(x.q[j], h6, k1.q[j], k2.q[j], k3.q[j], k4.q[j]);
+    r.qd[j] = rk4_sum(x.qd[j], h6, k1.qd[j], k2.qd[j], k3.qd[j], k4.qd[j]);
+    r.th[j] = rk4_sum(x.th[j], h6, k1.th[j], k2.th[j], k3.th[j], k4.th[j]);
+    r.thd[j] = rk4_sum(x.thd[j], h6, k1.thd[j], k2.thd[j], k3.thd[j], k4.thd[j]);
+  }
+  return r;
+}
+
+double ArmPlant::energy(const ArmState& x) const {
+  double e = dyn_.energy(x.q, x.qd);
+  const auto& links = dyn_.params().links;
+  for (int i = 0; i < dyn_.n(); ++i) {
+    const std::size_t j = std::size_t(i);
+    const double d = x.th[j] - x.q[j];
+    e += 0.5 * links[j].K * d * d + 0.5 * links[j].J * x.thd[j] * x.thd[j];
+  }
+  return e;
+}
+
+}  // namespace fjm

@@ -1,0 +1,86 @@
+// The arm controller (fjm/core/arm_controller.hpp): one link through the arm's code reproduces
+// the golden data of the paper's scenarios; the transform against finite differences of the
+// simulated plant; the scenario checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "arm_cases.hpp"
+#include "fjm/core/arm_controller.hpp"
+#include "fjm/scenario_io/scenario_io.hpp"
+
+namespace {
+
+class ArmGolden : public ::testing::TestWithParam<std::string> {};
+
+// Within the golden test's tolerance (1e-5 relative or 1e-8 absolute); abort ticks exactly.
+TEST_P(ArmGolden, OneLinkReproducesTheGoldenData) {
+  const std::string name = GetParam();
+  const fjm::Scenario sc = fjm::load_scenario_file(std::string(FJM_GOLDEN_DIR) + "/" + name + ".yaml");
+  std::ifstream in(std::string(FJM_GOLDEN_DIR) + "/" + name + ".jsonl");
+  ASSERT_TRUE(in);
+  const fjm::ArmScenario arm = fjm::to_arm(sc);
+  fjm::validate(arm);
+  fjm::ArmSimulator sim(arm);
+  int k = 0;
+  for (std::string line; std::getline(in, line); ++k) {
+    const auto want = nlohmann::json::parse(line);
+    const fjm::ArmFigures f = sim.run_iteration(k);
+    const auto close = [](double got, double w) {
+      return std::fabs(got - w) <= 1e-8 || std::fabs(got - w) <= 1e-5 * std::fabs(w);
+    };
+    EXPECT_EQ(f.abort_tick, want.value("abort_tick", -1)) << name << " k " << k;
+    EXPECT_EQ(f.violated, want["violated"].get<bool>()) << name << " k " << k;
+    EXPECT_TRUE(close(f.joints[0].J, want["J"].get<double>()))
+        << name << " k " << k << ": J " << f.joints[0].J << " want " << want["J"];
+    if (f.abort_tick < 0)  // the estimates of an aborted iteration agree to about 1e-5 only
+      EXPECT_TRUE(close(f.joints[0].delta_T, want["delta_T"].get<double>()))
+          << name << " k " << k << ": delta_T " << f.joints[0].delta_T << " want " << want["delta_T"];
+  }
+  EXPECT_EQ(k, sc.timing.iterations);
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, ArmGolden,
+                         ::testing::Values("paper_m1", "paper_m1_kc0.2", "paper_m2_eta10", "paper_m3"));
+
+class ArmTransform : public ::testing::TestWithParam<int> {};
+
+// With the exact model, z3 is the links' acceleration and z4 its time derivative: against the
+// plant's derivative and a central difference of z3 along the simulated (RK4) motion.
+TEST_P(ArmTransform, ZThreeAndFourAgainstTheSimulatedPlant) {
+  const int n = GetParam();
+  const fjm::ArmScenario s = fjm::testing::arm_scenario(n);
+  const fjm::ArmController ctrl(s);
+  const fjm::ArmPlant plant(s.plant);
+  fjm::JointVec<double> u{};
+  for (int j = 0; j < n; ++j) u[std::size_t(j)] = 0.5 * (j + 1);
+  const double h = 1e-5;  // central difference error ~ h^2 z3''' / 6
+  fjm::ArmState x = s.initial_state;
+  for (int step = 0; step < 20000; ++step) {
+    const fjm::ArmState xm = x;
+    const fjm::ArmState x0 = plant.rk4_step(xm, u, h);
+    const fjm::ArmState xp = plant.rk4_step(x0, u, h);
+    if (step % 2000 == 1000) {
+      fjm::JointVec<double> z3m{}, z4m{}, z3{}, z4{}, z3p{}, z4p{};
+      ctrl.transform(xm, z3m, z4m);
+      ctrl.transform(x0, z3, z4);
+      ctrl.transform(xp, z3p, z4p);
+      const fjm::ArmState d = plant.derivative(x0, u);
+      for (int j = 0; j < n; ++j) {
+        const std::size_t k = std::size_t(j);
+        EXPECT_NEAR(z3[k], d.qd[k], 1e-12 * (1 + std::fabs(d.qd[k]))) << "joint " << j;
+        const double fd = (z3p[k] - z3m[k]) / (2 * h);
+        EXPECT_NEAR(z4[k], fd, 1e-7 * (1 + std::fabs(fd))) << "joint " << j << " step " << step;
+      }
+    }
+    x = x0;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Links, ArmTransform, ::testing::Values(1, 2, 3));
+
+}  // namespace
