@@ -22,6 +22,10 @@ inline ArmParams arm_links(int n) {
                       rod(0.3, 0.3, 10, 0.3, -1, 1),     rod(0.3, 0.3, 10, 0.3, -1, 1),
                       rod(0.3, 0.3, 10, 0.3, -1, 1)};
   for (int i = 0; i < n; ++i) p.links.push_back(all[i]);
+  if (n >= 3) {  // about 1.5x what the 3-link arm needs along y_d + e_r
+    p.links[0].u_min = -26, p.links[0].u_max = 42;
+    p.links[1].u_min = -8, p.links[1].u_max = 12.5;
+  }
   return p;
 }
 
@@ -41,7 +45,8 @@ inline ArmState arm_initial_state(const ArmParams& p) {
 
 // The n-link scenario: joint 1 follows the paper's reference, joint j > 1
 // (0.4 - 0.1 j) sin t + 0.1 cos t, each growing like the paper's (a_k, w_k + 0.01 k / 7); the
-// paper's gains and kc on every joint; T = 6 s, dt = 0.2 ms, Ts = 0.9 s.
+// paper's gains and kc on every joint, delta_max 3, channel gain 30; T = 6 s, dt = 0.2 ms, Ts = 1.5 s (at the paper's 0.9 s
+// e_r's fourth derivative asks joint 1, which carries the rest of the arm, for 62 N m).
 inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
   ArmScenario s;
   s.name = "arm" + std::to_string(n);
@@ -57,7 +62,7 @@ inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
   }
   s.timing.T = 6;
   s.timing.dt = 2e-4;
-  s.timing.Ts = 0.9;
+  s.timing.Ts = 1.5;
   s.timing.iterations = iterations;
   ControllerParams& c = s.controller;
   c.method = Method::M1;
@@ -69,6 +74,8 @@ inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
   c.alpha = 0.9;
   c.beta = 2;
   s.kc.assign(std::size_t(n), kc);
+  c.delta_max = 3;        // delta_hat in [0, 3]: its growth would saturate the motors by k = 9
+  s.channel_gain = 30;    // the same loop gain on every joint (link 3's would be 480)
   s.initial_state = arm_initial_state(s.plant);
   return s;
 }

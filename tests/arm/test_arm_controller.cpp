@@ -47,6 +47,62 @@ TEST_P(ArmGolden, OneLinkReproducesTheGoldenData) {
 INSTANTIATE_TEST_SUITE_P(Paper, ArmGolden,
                          ::testing::Values("paper_m1", "paper_m1_kc0.2", "paper_m2_eta10", "paper_m3"));
 
+// The 2-link arm, nominal model, kc 0.07 per joint: 10 iterations inside the bands without
+// saturating, and each joint's J at least halved.
+TEST(ArmLearning, TwoLinksLearnInsideTheirBands) {
+  const fjm::ArmScenario s = fjm::testing::arm_scenario(2, 10);
+  fjm::validate(s);
+  fjm::ArmSimulator sim(s);
+  std::vector<fjm::ArmFigures> f;
+  for (int k = 0; k < 10; ++k) f.push_back(sim.run_iteration(k));
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(f[std::size_t(k)].abort_tick, -1) << "k " << k;
+    for (int j = 0; j < 2; ++j) EXPECT_EQ(f[std::size_t(k)].joints[std::size_t(j)].saturated_ticks, 0) << "k " << k;
+  }
+  for (int j = 0; j < 2; ++j) EXPECT_LE(f[9].joints[std::size_t(j)].J, f[0].joints[std::size_t(j)].J / 2) << "joint " << j;
+  EXPECT_LE(f[9].joints[0].J, 2.5e-3);
+  EXPECT_LE(f[9].joints[1].J, 1e-3);
+}
+
+// The 3-link arm: 10 iterations without an abort; J of every joint at least halved.
+TEST(ArmLearning, ThreeLinksLearnWithoutAnAbort) {
+  const fjm::ArmScenario s = fjm::testing::arm_scenario(3, 10);
+  fjm::ArmSimulator sim(s);
+  std::vector<fjm::ArmFigures> f;
+  for (int k = 0; k < 10; ++k) f.push_back(sim.run_iteration(k));
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(f[std::size_t(k)].abort_tick, -1) << "k " << k;
+  for (int j = 0; j < 3; ++j) EXPECT_LE(f[9].joints[std::size_t(j)].J, f[0].joints[std::size_t(j)].J / 2) << "joint " << j;
+}
+
+// The checks name the key: list lengths and non-physical links.
+TEST(ArmScenarioCheck, NamesTheKey) {
+  const auto message = [](fjm::ArmScenario s) {
+    try {
+      fjm::validate(s);
+    } catch (const fjm::ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  fjm::ArmScenario s = fjm::testing::arm_scenario(2);
+  EXPECT_EQ(message(s), "accepted");
+  fjm::ArmScenario a = s;
+  a.plant.links[1].m = -1;
+  EXPECT_EQ(message(a), "plant.links[1].m: must be > 0 (got -1)");
+  a = s;
+  a.kc.pop_back();
+  EXPECT_EQ(message(a), "controller.kc: 1 bands, the plant has 2 links");
+  a = s;
+  a.reference.pop_back();
+  EXPECT_EQ(message(a), "reference: 1 joint references, the plant has 2 links");
+  a = s;
+  a.plant.links[0].u_min = 40;
+  EXPECT_EQ(message(a), "plant.links[0].u_min: must be < u_max (got 40 and 30)");
+  a = s;
+  a.kc[1] = 0;
+  EXPECT_EQ(message(a).rfind("controller.kc[1]: ", 0), 0u) << message(a);
+}
+
 class ArmTransform : public ::testing::TestWithParam<int> {};
 
 // With the exact model, z3 is the links' acceleration and z4 its time derivative: against the

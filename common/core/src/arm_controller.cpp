@@ -94,6 +94,8 @@ void validate(const ArmScenario& s) {
       throw;
     }
   }
+  if (!(std::isfinite(s.channel_gain) && s.channel_gain >= 0))
+    throw ScenarioError("controller.channel_gain", "must be > 0 (got " + num(s.channel_gain) + ")");
   const ArmState& x = s.initial_state;
   for (int j = 0; j < n; ++j) {
     const double v[4] = {x.q[std::size_t(j)], x.qd[std::size_t(j)], x.th[std::size_t(j)], x.thd[std::size_t(j)]};
@@ -151,7 +153,7 @@ ArmController::ArmController(const ArmScenario& s)
     const std::size_t k = std::size_t(j);
     K_[k] = s.model.links[k].K;
     J_[k] = s.model.links[k].J;
-    D_[k] = K_[k] / (J_[k] * M0[k][k]);
+    D_[k] = s.channel_gain > 0 ? s.channel_gain : K_[k] / (J_[k] * M0[k][k]);
     ControllerParams p = s.controller;
     if (!s.kc.empty()) p.kc = s.kc[k];
     else p.kc.reset();
@@ -248,6 +250,7 @@ ArmTick ArmController::control(int i, const ArmState& x) {
     out.y_d[k] = r.y;
     out.e1[k] = e[0];
     out.eps1[k] = eps1;
+    out.s[k] = s;
     JointFigures& f = fig_.joints[k];
     const double a1 = std::fabs(eps1);
     if (a1 > f.J) f.J = a1;

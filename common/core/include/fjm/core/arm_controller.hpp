@@ -7,10 +7,13 @@
 //   z4 = dz3/dt along (q', z3, theta')    (exact: dual numbers through the same dynamics code)
 //   e_j = [q_j - y_dj, q_j' - y_dj', z3_j - y_dj'', z4_j - y_dj'''], e_r, eps, s per joint
 //   v_j = law_j(eps1_j, s_j, phi(q_j, q_j', theta_j, theta_j'))          (kc_j per joint)
-//   u   = J K^-1 Mh(q) D v,  D = diag(K_j / (J_j Mh_jj(0)))
+//   u   = J K^-1 Mh(q) D v,  D = diag(K_j / (J_j Mh_jj(0)))  (controller.channel_gain: D = c I)
 //
 // z4' = ... + Mh^-1 K J^-1 u, so joint j's channel sees D_j v_j: with one link D = K/(I J) and
-// u = v, the paper's law. M1 aborts the iteration when any joint leaves its band.
+// u = v, the paper's law. The default makes v a torque (u_j = v_j at q = 0 without coupling);
+// channel_gain gives every joint the same loop gain instead, as the paper's gains expect of a
+// channel (its link has K/(I J) = 10): a light distal link otherwise gets a loop gain of several
+// hundred. M1 aborts the iteration when any joint leaves its band.
 #pragma once
 
 #include <memory>
@@ -38,6 +41,8 @@ struct ArmScenario {
   ControllerParams controller;
   std::vector<double> kc;                // one per joint (required for M1)
   ArmState initial_state;
+  // > 0: every joint's channel gain D_j (controller.channel_gain); 0: torque units (default).
+  double channel_gain = 0;
   int n() const { return plant.n(); }
 };
 
@@ -75,7 +80,7 @@ struct ArmFigures {
 struct ArmTick {
   bool abort = false;
   JointVec<double> u{};     // the commanded torques (before saturation)
-  JointVec<double> y_d{}, e1{}, eps1{};
+  JointVec<double> y_d{}, e1{}, eps1{}, s{};
 };
 
 class ArmController {
