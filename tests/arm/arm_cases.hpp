@@ -17,7 +17,7 @@ inline Link rod(double m, double l, double K, double J, double u_min, double u_m
 inline ArmParams arm_links(int n) {
   ArmParams p;
   p.g = 9.8;
-  const Link all[] = {Link{2, 1, 1, 0.5, 10, 2, -20, 30}, rod(1, 0.8, 10, 1, -4, 5),
+  const Link all[] = {Link{2, 1, 1, 0.5, 10, 2, -20, 30}, Link{1, 0.8, 0.4, 0.21333333333333335, 10, 1, -4, 5},
                       rod(0.5, 0.5, 10, 0.5, -2, 4),     rod(0.3, 0.3, 10, 0.3, -1, 1),
                       rod(0.3, 0.3, 10, 0.3, -1, 1),     rod(0.3, 0.3, 10, 0.3, -1, 1),
                       rod(0.3, 0.3, 10, 0.3, -1, 1)};
@@ -43,8 +43,8 @@ inline ArmState arm_initial_state(const ArmParams& p) {
   return x;
 }
 
-// The n-link scenario: joint 1 follows the paper's reference, joint j > 1
-// (0.4 - 0.1 j) sin t + 0.1 cos t, each growing like the paper's (a_k, w_k + 0.01 k / 7); the
+// The n-link scenario: joint 1 follows the paper's reference, joint 2 0.3 sin t + 0.1 cos t,
+// joint 3 0.2 sin t + 0.1 cos t, further joints 0.1 sin t + 0.1 cos t, each growing like the paper's (a_k, w_k + 0.01 k / 7); the
 // paper's gains and kc on every joint, delta_max 3, channel gain 30; T = 6 s, dt = 0.2 ms, Ts = 1.5 s (at the paper's 0.9 s
 // e_r's fourth derivative asks joint 1, which carries the rest of the arm, for 62 N m).
 inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
@@ -55,7 +55,8 @@ inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
   const double grow = 0.01 / 7;
   for (int j = 0; j < n; ++j) {
     ReferenceSpec r;
-    const double a = j == 0 ? 0.5 : std::max(0.1, 0.4 - 0.1 * (j + 1) + 0.1);
+    const double amplitude[] = {0.5, 0.3, 0.2, 0.1, 0.1, 0.1, 0.1};
+    const double a = amplitude[j];
     r.terms.push_back(ReferenceTerm{a, grow, 1.0, grow, 0.0});
     r.terms.push_back(ReferenceTerm{j == 0 ? 0.2 : 0.1, 0, 1.0, 0, 1.5707963267948966});
     s.reference.push_back(r);

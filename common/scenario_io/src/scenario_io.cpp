@@ -18,6 +18,7 @@
 #include <variant>
 #include <vector>
 
+#include "fjm/core/arm_controller.hpp"
 #include "fjm/core/laws.hpp"
 #include "fjm/core/scenario_keys.hpp"
 
@@ -263,8 +264,8 @@ ModelParams parse_model(const YAML::Node* node, const PlantParams& p) {
   return md;
 }
 
-ReferenceSpec parse_reference(const YAML::Node& node) {
-  const Map m(node, "reference", keys_of({"terms"}, reference_fields()));
+ReferenceSpec parse_reference(const YAML::Node& node, const std::string& path = "reference") {
+  const Map m(node, path, keys_of({"terms"}, reference_fields()));
   ReferenceSpec r;
   read_fields(m, reference_fields(), r);
   const YAML::Node terms = m.required("terms");
@@ -623,6 +624,200 @@ Scenario load_scenario_file(const std::string& path) {
   buf << in.rdbuf();
   if (in.bad()) throw ScenarioError(path, "cannot read file");
   return parse_scenario(buf.str(), path);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Arm scenarios (plant.links)
+
+namespace {
+
+constexpr const char* kLinkKeys[] = {"m", "l", "lc", "I", "K", "J", "u_min", "u_max"};
+
+std::vector<double> to_list(const YAML::Node& n, const std::string& key, int count) {
+  if (!n.IsSequence() || int(n.size()) != count)
+    throw ScenarioError(key, "expected a sequence of " + std::to_string(count) +
+                                 " numbers (one per link), got " +
+                                 (n.IsSequence() ? "a sequence of " + std::to_string(n.size()) : describe(n)));
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(to_double(n[i], idx(key, i)));
+  return out;
+}
+
+// One link: every key required in the plant; in the model each defaults to the plant's.
+Link parse_link(const YAML::Node& node, const std::string& path, const Link* defaults) {
+  std::vector<std::string> allowed(std::begin(kLinkKeys), std::end(kLinkKeys) - (defaults ? 2 : 0));
+  const Map m(node, path, allowed);
+  Link L = defaults ? *defaults : Link{};
+  double* fields[] = {&L.m, &L.l, &L.lc, &L.I, &L.K, &L.J, &L.u_min, &L.u_max};
+  for (std::size_t i = 0; i < allowed.size(); ++i) {
+    const char* k = kLinkKeys[i];
+    if (defaults && !m.has(k)) continue;
+    *fields[i] = m.num(k);
+  }
+  return L;
+}
+
+ArmParams parse_links(const YAML::Node& node, const std::string& path, const ArmParams* plant) {
+  ArmParams a;
+  const Map m(node, path, plant ? std::vector<std::string>{"g", "links"}
+                                : std::vector<std::string>{"g", "links", "initial_state"});
+  a.g = plant ? m.num_or("g", plant->g) : m.num("g");
+  const YAML::Node links = plant && !m.has("links") ? YAML::Node() : m.required("links");
+  if (!links) return ArmParams{plant->links, a.g};
+  if (!links.IsSequence() || links.size() == 0) type_error(m.key("links"), "a sequence of links", links);
+  if (plant && links.size() != plant->links.size())
+    throw ScenarioError(m.key("links"), std::to_string(links.size()) + " links, the plant has " +
+                                            std::to_string(plant->links.size()));
+  for (std::size_t i = 0; i < links.size(); ++i)
+    a.links.push_back(parse_link(links[i], idx(m.key("links"), i), plant ? &plant->links[i] : nullptr));
+  return a;
+}
+
+// plant.initial_state: {q, q_dot, theta, theta_dot}, one number per joint each; theta may be
+// 'balance' (theta = q + K^-1 g(q): at rest against gravity).
+ArmState parse_arm_initial_state(const YAML::Node& node, const ArmParams& p) {
+  const Map m(node, "plant.initial_state", {"q", "q_dot", "theta", "theta_dot"});
+  const int n = p.n();
+  ArmState x;
+  const auto fill = [&](const char* k, JointVec<double>& out) {
+    const std::vector<double> v = to_list(m.required(k), m.key(k), n);
+    for (int j = 0; j < n; ++j) out[std::size_t(j)] = v[std::size_t(j)];
+  };
+  fill("q", x.q);
+  fill("q_dot", x.qd);
+  fill("theta_dot", x.thd);
+  const YAML::Node th = m.required("theta");
+  if (th.IsScalar() && th.Scalar() == "balance") {
+    if (n > kMaxJoints) return x;  // validate() names the count
+    x.th = gravity_balance(p, x.q);
+  } else {
+    fill("theta", x.th);
+  }
+  return x;
+}
+
+std::string fmt_list(const std::vector<double>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + fmt(v[i]);
+  return out + "]";
+}
+
+}  // namespace
+
+bool is_arm_scenario(const std::string& yaml_text) {
+  try {
+    const YAML::Node root = YAML::Load(yaml_text);
+    return root.IsMap() && root["plant"] && root["plant"].IsMap() && root["plant"]["links"];
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+ArmScenario parse_arm_scenario(const std::string& yaml_text, const std::string& source_name) {
+  const std::string& src = source_name.empty() ? std::string("<string>") : source_name;
+  YAML::Node root;
+  try {
+    if (count_documents(yaml_text) > 1) throw ScenarioError(src, "expected a single YAML document");
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(src, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  ArmScenario s;
+  try {
+    const Map top(root, "", {"name", "plant", "model", "reference", "timing", "controller"}, src);
+    s.name = top.has("name") ? to_string_value(top.required("name"), "name") : default_name(src);
+    const YAML::Node plant = top.required("plant");
+    s.plant = parse_links(plant, "plant", nullptr);
+    if (s.plant.n() > kMaxJoints)
+      throw ScenarioError("plant.links", "at most " + std::to_string(kMaxJoints) + " links (got " +
+                                             std::to_string(s.plant.n()) + ")");
+    const int n = s.plant.n();
+    s.initial_state = parse_arm_initial_state(Map(plant, "plant", {"g", "links", "initial_state"}).required("initial_state"), s.plant);
+    s.model = top.has("model") ? parse_links(top.required("model"), "model", &s.plant) : s.plant;
+    const Map ref(top.required("reference"), "reference", {"joints"});
+    const YAML::Node joints = ref.required("joints");
+    if (!joints.IsSequence()) type_error(ref.key("joints"), "a sequence of joint references", joints);
+    for (std::size_t j = 0; j < joints.size(); ++j)
+      s.reference.push_back(parse_reference(joints[j], idx(ref.key("joints"), j)));
+    s.timing = parse_timing(top.required("timing"));
+    // The controller section of one joint, but kc is a list and channel_gain is the arm's.
+    YAML::Node c = YAML::Clone(top.required("controller"));
+    if (!c.IsMap()) type_error("controller", "a mapping", c);
+    if (c["channel_gain"]) {
+      s.channel_gain = to_double(c["channel_gain"], "controller.channel_gain");
+      c.remove("channel_gain");
+    }
+    if (c["kc"]) {
+      const std::vector<double> kc = to_list(c["kc"], "controller.kc", n);
+      s.kc = kc;
+      c["kc"] = kc[0];
+    }
+    if (c["model_adaptation"])
+      throw ScenarioError("controller.model_adaptation", "not available for arms");
+    s.controller = parse_controller(c);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(src, std::string("YAML error: ") + e.msg);
+  }
+  validate(s);
+  return s;
+}
+
+ArmScenario load_arm_scenario_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path, "cannot open file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return parse_arm_scenario(buf.str(), path);
+}
+
+std::string arm_scenario_to_yaml(const ArmScenario& s) {
+  std::ostringstream o;
+  o << "name: " << quote(s.name) << "\n";
+  const auto links = [&](const ArmParams& a, bool bounds) {
+    o << "  g: " << fmt(a.g) << "\n  links:\n";
+    for (const Link& L : a.links) {
+      o << "    - {m: " << fmt(L.m) << ", l: " << fmt(L.l) << ", lc: " << fmt(L.lc) << ", I: " << fmt(L.I)
+        << ", K: " << fmt(L.K) << ", J: " << fmt(L.J);
+      if (bounds) o << ", u_min: " << fmt(L.u_min) << ", u_max: " << fmt(L.u_max);
+      o << "}\n";
+    }
+  };
+  const int n = s.n();
+  const auto col = [&](const JointVec<double>& v) {
+    return fmt_list(std::vector<double>(v.begin(), v.begin() + n));
+  };
+  o << "plant:\n";
+  links(s.plant, true);
+  o << "  initial_state:\n    q: " << col(s.initial_state.q) << "\n    q_dot: " << col(s.initial_state.qd)
+    << "\n    theta: " << col(s.initial_state.th) << "\n    theta_dot: " << col(s.initial_state.thd) << "\n";
+  o << "model:\n";
+  links(s.model, false);
+  o << "reference:\n  joints:\n";
+  for (const ReferenceSpec& r : s.reference) {
+    o << "    - offset: " << fmt(r.offset) << "\n      terms:\n";
+    for (const ReferenceTerm& t : r.terms)
+      o << "        - {amplitude: " << fmt(t.amplitude) << ", amplitude_per_iteration: "
+        << fmt(t.amplitude_per_iteration) << ", frequency: " << fmt(t.frequency)
+        << ", frequency_per_iteration: " << fmt(t.frequency_per_iteration) << ", phase: " << fmt(t.phase) << "}\n";
+  }
+  // The timing and controller sections as the single-joint dump writes them (kc: the list).
+  Scenario one;
+  one.timing = s.timing;
+  one.controller = s.controller;
+  one.controller.kc.reset();
+  one.plant.M = one.plant.L = one.plant.K = one.plant.I = one.plant.J = one.plant.g = 1;
+  one.model = one.plant;
+  const std::string body = dump_body(one);
+  const std::size_t t = body.find("timing:");
+  o << body.substr(t);
+  if (!s.kc.empty()) o << "  kc: " << fmt_list(s.kc) << "\n";
+  if (s.channel_gain > 0) o << "  channel_gain: " << fmt(s.channel_gain) << "\n";
+  return o.str();
+}
+
+std::uint64_t arm_scenario_hash(const ArmScenario& s) {
+  const std::string y = arm_scenario_to_yaml(s);
+  return fnv1a64(y.substr(y.find('\n') + 1));
 }
 
 std::string scenario_to_yaml(const Scenario& s) {

@@ -68,6 +68,7 @@
 #include <cstdint>
 #include <string>
 
+#include "fjm/core/arm_controller.hpp"
 #include "fjm/core/scenario.hpp"
 
 namespace fjm {
@@ -99,5 +100,33 @@ std::uint64_t scenario_hash(const Scenario& s);
 
 // scenario_hash(s) as 16 lowercase hex digits.
 std::string scenario_hash_hex(const Scenario& s);
+
+// --- Arm scenarios (an n-link arm, fjm/core/arm_controller.hpp) ----------------------------
+// A scenario whose plant has `links` is an arm:
+//
+//   plant:
+//     g: number                       required
+//     links:                          required, 1 to 7 mappings, joint 1 first:
+//       - {m, l, lc, I, K, J, u_min, u_max}   numbers, all required (I about the joint)
+//     initial_state:                  required, one number per joint in each list:
+//       q, q_dot, theta_dot: [n numbers]
+//       theta: [n numbers] | balance  (balance: theta = q + K^-1 g(q))
+//   model:                            optional: g and links (m, l, lc, I, K, J each optional,
+//                                     default the plant's; the same number of links)
+//   reference:
+//     joints: [n references]          each {offset, terms} as the single-joint reference
+//   timing:                           as for one joint
+//   controller:                       as for one joint, but kc: [n numbers] (one band per
+//                                     joint) and channel_gain: number > 0 (optional; default:
+//                                     torque units, fjm/core/arm_controller.hpp)
+//
+// True if the text's plant section has `links` (whatever else is wrong with it).
+bool is_arm_scenario(const std::string& yaml_text);
+// Parses and validates an arm scenario; ScenarioError (one line, naming the key) otherwise.
+ArmScenario parse_arm_scenario(const std::string& yaml_text, const std::string& source_name = "<string>");
+ArmScenario load_arm_scenario_file(const std::string& path);
+// Canonical dump (every key explicit, 17 significant digits) and its hash without the name line.
+std::string arm_scenario_to_yaml(const ArmScenario& s);
+std::uint64_t arm_scenario_hash(const ArmScenario& s);
 
 }  // namespace fjm
