@@ -1,5 +1,5 @@
 # Every library of fjm-ailc, one CMake target each, lowest layer first. Each links only what it
-# needs (see deploy/ARCHITECTURE.md for the layers):
+# needs (see deploy/docs/architecture.md for the layers):
 #
 #   fjm_cli          exit-code table, command-line parsing, top-level catch-all (CLI11).
 #   fjm_core         numerical core: plant, reference, error trajectory, fuzzy basis, laws,

@@ -20,7 +20,7 @@
 #
 # Validate without an engine: docker-compose -f deploy/compose.yaml config
 #
-# DDS-Security is on (deploy/DEPLOYMENT.md section 10): the one-shot service "pki" runs
+# DDS-Security is on (deploy/docs/security.md): the one-shot service "pki" runs
 # deploy/security/make-pki.sh into the volumes below when they hold no PKI yet (a later "up"
 # keeps the keys; rotate with: docker compose -f deploy/compose.yaml run --rm pki pki /pki --rotate).
 # Each service mounts only its own identity, read-only, at /security: fjm-id-plant,
@@ -131,7 +131,7 @@ services:
     profiles:
       - monitor
 
-  # Opt-in real-time pair (deploy/DEPLOYMENT.md section 12): fjm-plant --realtime at the
+  # Opt-in real-time pair (deploy/docs/realtime.md): fjm-plant --realtime at the
   # scenario's dt and its controller, SCHED_FIFO with locked memory, each on its own CPU. Needs
   # CAP_SYS_NICE (SCHED_FIFO), an rtprio limit >= the priority, CAP_IPC_LOCK or an unlimited
   # memlock limit (mlockall), and the CPUs in the cpuset. Without them the services warn and run

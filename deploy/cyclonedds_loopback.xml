@@ -6,7 +6,7 @@
   share/fjm-ailc/cyclonedds/cyclonedds_loopback.xml, or this file in a source tree), and the
   file to use for fjm-monitor on one host:
       CYCLONEDDS_URI=file:///path/to/deploy/cyclonedds_loopback.xml fjm-monitor ...
-  Other networks: cyclonedds_multicast.xml, cyclonedds_peers.xml (deploy/DEPLOYMENT.md).
+  Other networks: cyclonedds_multicast.xml, cyclonedds_peers.xml (deploy/docs/deployment.md).
   The Fast DDS participants must then announce a 127.0.0.1 locator: the builtin transports of
   deploy/qos/fjm_fastdds_profiles.xml (default profile) do on one host; its udp_only profile does
   not (Cyclone drops those participants: "no unicast address"); tests/monitor/fastdds_loopback.xml

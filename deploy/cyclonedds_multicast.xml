@@ -9,7 +9,7 @@
   other hosts when there are several, e.g. <NetworkInterface name="eth0"/>.
   Timing as the Fast DDS udp_only profile: announce every 2 s, a dead participant dropped after
   10 s (a network hiccup of a few seconds does not drop a live service).
-  The traffic leaves the host: turn DDS-Security on (deploy/DEPLOYMENT.md section 10; with
+  The traffic leaves the host: turn DDS-Security on (deploy/docs/security.md; with
   Fast DDS today) on any network that is not yours alone.
 -->
 <CycloneDDS xmlns="https://cdds.io/config">

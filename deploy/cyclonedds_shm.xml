@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   Cyclone DDS (0.10) configuration for ONE HOST with SHARED MEMORY (iceoryx) for the per-tick
-  pair: cyclonedds_loopback.xml plus <SharedMemory>. Opt-in and experimental (deploy/DEPLOYMENT.md
+  pair: cyclonedds_loopback.xml plus <SharedMemory>. Opt-in and experimental (deploy/docs/deployment.md
   section 11): every service of the cell must use it (--dds cyclonedds --profile this file, or
   CYCLONEDDS_URI=file://...), and iceoryx's daemon must run on the host BEFORE they start:
       apt-get install iceoryx        # iox-roudi (Debian's libddsc is built with iceoryx)

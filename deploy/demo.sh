@@ -5,7 +5,7 @@
 # prints the per-iteration table and leaves the SQLite history for inspection.
 #
 #   bash deploy/demo.sh [--secure] [SCENARIO.yaml] [extra fjm-controller flags]
-# --secure: DDS-Security (deploy/DEPLOYMENT.md section 10): makes the PKI once with
+# --secure: DDS-Security (deploy/docs/security.md): makes the PKI once with
 # deploy/security/make-pki.sh into $FJM_PKI (default ./fjm-pki; kept on later runs) and runs
 # each service with its own identity.
 # Environment: FJM_DB (default ./fjm-demo.db), FJM_DOMAIN (default 42), FJM_RUN_ID (default

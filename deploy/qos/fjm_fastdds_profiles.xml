@@ -23,7 +23,7 @@
   of a participant that has no shared-memory transport (this udp_only profile, or the flag udp-only).
 
   The code sets the semantics of each topic (reliability, history, durability, liveliness:
-  deploy/ARCHITECTURE.md); the default data_writer / data_reader profiles below carry the
+  deploy/docs/architecture.md); the default data_writer / data_reader profiles below carry the
   reliability timing: a lost sample of the lockstep is repaired within one heartbeat period
   (Fast DDS default: 3 s) instead of stalling the loop.
 -->
@@ -72,7 +72,7 @@
                  one's ports and is discovered within one announcement period (with 2 s: 1.5-1.9 s
                  of every restart), and a dead reader stays matched for at most 3 s (6 missed
                  announcements; a process stopped or starved longer is dropped and found again
-                 when it announces itself). Measured costs: deploy/ARCHITECTURE.md ("Faults"). The
+                 when it announces itself). Measured costs: deploy/docs/services.md ("Faults"). The
                  plant detects a dead controller sooner through writer liveliness (1 s) and its
                  command timeout. -->
             <leaseDuration>
@@ -96,7 +96,7 @@
         </userTransports>
         <builtin>
           <discovery_config>
-            <!-- several hosts: the longer lease rides out a network hiccup (deploy/DEPLOYMENT.md 7) -->
+            <!-- several hosts: the longer lease rides out a network hiccup (deploy/docs/deployment.md 7) -->
             <leaseDuration>
               <sec>10</sec>
             </leaseDuration>

@@ -13,7 +13,7 @@
 #   --viewer NAME  also an identity NAME with the viewer's permissions (read-only monitoring:
 #                  subscribe fjm/tracking_error and fjm/iteration_summary, nothing else); may be
 #                  repeated; a later run without it keeps that identity (the name gets a
-#                  suffix "-N" when needed for Cyclone DDS, see DEPLOYMENT.md section 10)
+#                  suffix "-N" when needed for Cyclone DDS, see deploy/docs/security.md)
 #   --rtps-protection KIND      NONE (default), SIGN or ENCRYPT: every RTPS message
 #   --metadata-protection KIND  NONE (default), SIGN or ENCRYPT: the submessages (DATA headers,
 #                  HEARTBEAT, ACKNACK, GAP) of the command, state, learning and resume topics
@@ -24,7 +24,7 @@
 #                  signs the monitoring payloads, at 1.2x the unsecured lockstep tick;
 #                  --rtps-protection SIGN --metadata-protection ENCRYPT adds integrity of the
 #                  RTPS messages and submessages against someone on the network (2-3x):
-#                  deploy/DEPLOYMENT.md section 10.5
+#                  deploy/docs/security.md section 5
 
 # OUTDIR afterwards (one directory per identity, mounted read-only into its service):
 #   ca/                          identity_ca.{cert,key}.pem, permissions_ca.{cert,key}.pem:
@@ -41,7 +41,7 @@
 # Idempotent: files that exist are kept (keys, certificates); the governance and permissions are
 # re-signed only when their XML changed or a certificate was renewed. Services take
 # --security OUTDIR (their own identity directory OUTDIR/ROLE is picked by the executable) or
-# --security OUTDIR/ROLE. deploy/DEPLOYMENT.md section 10 explains the choices.
+# --security OUTDIR/ROLE. deploy/docs/security.md explains the choices.
 set -euo pipefail
 umask 077
 
@@ -103,7 +103,7 @@ make_ca() {  # NAME CN
   chmod 0600 "$key"
   # A subject of its own (a random OU): peers announce their CA's subject before they
   # authenticate ("dds.ca.sn"), and fjm-controller waits only for peers of its own identity CA
-  # (--handshake-stall, deploy/DEPLOYMENT.md 10.8); a stranger with another PKI is then not one.
+  # (--handshake-stall, deploy/docs/security.md section 8); a stranger with another PKI is then not one.
   # FJM_PKI_CA_OU sets the OU (tests: two PKIs whose CAs have the same subject).
   openssl req -new -x509 -sha256 -key "$key" -out "$cert" -days "$ca_days" \
     -subj "/O=fjm-ailc/OU=${FJM_PKI_CA_OU:-$(openssl rand -hex 4)}/CN=$cn" \
@@ -151,13 +151,13 @@ smime_sign() {  # XML P7S
   chmod 0644 "$2"
 }
 
-# The governance: one document for the whole domain (deploy/DEPLOYMENT.md section 10).
+# The governance: one document for the whole domain (deploy/docs/security.md).
 #  - no unauthenticated participant; join access control on (a participant must hold valid
 #    permissions for the domain);
 #  - discovery and liveliness messages encrypted;
 #  - commands, plant state, learning and resume topics: payload encrypted (AES-GCM, which also
 #    authenticates it); their submessages and the RTPS messages unprotected by default
-#    (--metadata-protection, --rtps-protection: the cost of each is in DEPLOYMENT.md 10.5);
+#    (--metadata-protection, --rtps-protection: the cost of each is in deploy/docs/security.md section 5);
 #  - monitoring topics (tracking error, iteration summary): submessages and payload signed, not
 #    encrypted: a viewer needs no secret beyond its identity, and the figures are not secret
 #    (they are printed);
@@ -220,7 +220,7 @@ EOF
   } >"$f"
 }
 
-# Which role publishes and subscribes which topic (deploy/ARCHITECTURE.md section 3).
+# Which role publishes and subscribes which topic (deploy/docs/architecture.md section 3).
 role_topics() {  # ROLE -> "PUBLISH|SUBSCRIBE"
   case "$1" in
     plant) echo "fjm/plant_state|fjm/trial_command fjm/control_command" ;;
@@ -306,7 +306,7 @@ name_hash() {
 # fjm-monitor) starts the handshake with each service, proposing ECDH, which Fast DDS 2.9 accepts;
 # when Fast DDS 2.9 starts it, it proposes DH+MODP-2048-256 with a public key Cyclone 0.10 cannot
 # decode ("Failed to convert octet sequence to ASN1 integer") and the two never authenticate.
-# deploy/DEPLOYMENT.md section 10.
+# deploy/docs/security.md.
 viewer_name() {
   local base=$1 min h i=0 cand=$1 r
   min=ffffffffffff

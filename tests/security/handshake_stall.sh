@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# fjm-controller --handshake-stall (DEPLOYMENT.md 10.8): a peer of the controller's identity CA
+# fjm-controller --handshake-stall (deploy/docs/security.md section 8): a peer of the controller's identity CA
 # (by the CA subject it announces) whose handshake never completes, while the memory is not
 # found, makes the controller start again with a new DDS participant, each time waiting twice as
 # long; a peer of another CA does not. The stranger here is a plant of a second PKI whose CA has

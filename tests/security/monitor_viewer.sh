@@ -22,7 +22,7 @@ export FJM_SECURITY=$T/pki
 PIDS+=($!); PID_controller=$!
 # Once (on a machine loaded by parallel builds) the Cyclone viewer and the Fast DDS controller
 # never authenticated, with no message on either side; a second monitor then matched. Retry once
-# and say so (an open interop issue, deploy/DEPLOYMENT.md section 10.6).
+# and say so (an open interop issue, deploy/docs/security.md section 6).
 matched() { grep -q "fjm/tracking_error: 1 writer(s) matched" "$T/monitor.log" &&
             grep -q "fjm/iteration_summary: 1 writer(s) matched" "$T/monitor.log"; }
 for i in $(seq 300); do matched && break; sleep 0.1; done

@@ -110,7 +110,7 @@ fdds::DomainParticipantQos participant_qos(const ParticipantOptions& options) {
     set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
     // A secured participant keeps a silent peer for at least kSecuredLeaseSeconds. Fast DDS 2.9
     // never authenticates again a peer it dropped (lease expired) and rediscovers under the same
-    // GUID while the peer still holds their completed handshake (deploy/DEPLOYMENT.md 10.8):
+    // GUID while the peer still holds their completed handshake (deploy/docs/security.md section 8):
     // the two stay unmatched for good. On a loaded host a participant busy with handshakes went
     // more than 3 s (the default profile's lease) without processing its peer's messages
     // (security.attacks), so the short lease, harmless without security (rediscovery just

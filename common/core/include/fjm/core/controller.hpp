@@ -1,4 +1,4 @@
-// Controller side of one trial (iteration): the tick order of deploy/ALGORITHM.md, driven one measured
+// Controller side of one trial (iteration): the tick order of deploy/docs/algorithm.md, driven one measured
 // state at a time, so that it can run in-process (Simulator) or behind DDS (fjm-controller).
 // It sees only what it would receive over the wire: the tick index and the measured state x(t_i).
 #pragma once

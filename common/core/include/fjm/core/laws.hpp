@@ -8,7 +8,7 @@
 //
 // Each law holds its estimates (theta_hat, delta_hat) and the previous iteration's trajectories
 // theta_prev(t_i), delta_prev(t_i). The built-in laws, each formula in its file (and in
-// deploy/ALGORITHM.md): src/laws/m1.cpp (M1, the proposed AILC with the constraint),
+// deploy/docs/algorithm.md): src/laws/m1.cpp (M1, the proposed AILC with the constraint),
 // src/laws/m2.cpp (M2, fuzzy AILC without constraint), src/laws/m3.cpp (M3, robust AILC).
 //
 // Registering from outside the core: the registrar must be in an object the executable links

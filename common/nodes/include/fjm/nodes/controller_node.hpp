@@ -1,7 +1,7 @@
 // ControllerNode: the service logic of fjm-controller (the learning controller of the lockstep
 // protocol) as a plain class fed by events: no DDS, no thread, no sleeping, no waiting.
 //
-// Phases (deploy/ARCHITECTURE.md, the lockstep protocol):
+// Phases (deploy/docs/architecture.md, the lockstep protocol):
 //   start(now)      looks for the learning memory (every memory link matched), up to
 //                   memory_timeout (then exit 4)
 //   resume          ResumeRequest with a random nonzero request id, repeated with the same id

@@ -9,7 +9,7 @@
 // authenticated its other peers; suspected cause: the SecurityManager's shared temporary proxy
 // data, replaced by pools upstream in 2.9.2, eProsima/Fast-DDS e5fa64f). Only a new participant
 // (a new GUID, so fresh handshakes on both sides) clears it; fjm-controller does that when this
-// watch reports a peer pending for too long (deploy/DEPLOYMENT.md 10.8).
+// watch reports a peer pending for too long (deploy/docs/security.md section 8).
 #pragma once
 
 #include <chrono>

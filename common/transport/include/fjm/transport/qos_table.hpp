@@ -1,4 +1,4 @@
-// The QoS table of the fjm topics (deploy/ARCHITECTURE.md, topics table) as a vendor-neutral
+// The QoS table of the fjm topics (deploy/docs/architecture.md, topics table) as a vendor-neutral
 // value type, and the vendor-neutral statuses the readers and writers report. No DDS here:
 // fjm_transport (Fast DDS, qos.hpp: to_writer_qos / to_reader_qos) and fjm_transport_cyclone
 // (Cyclone DDS, fjm/cyclone/qos.hpp) map the same Qos onto their vendor's QoS, so both vendors
