@@ -1,6 +1,6 @@
 # Lasting learning on the exact model: the paper's task and plant (M1, kc = 0.07, the iteration-varying reference, 7 iterations of 6 s
 # at dt = 0.2 ms) with the controller's nominal model written explicitly and the recommended
-# options beyond the paper (README "Options beyond the paper"). Studies add a plant error, a
+# options beyond the paper (deploy/docs/learning.md). Studies add a plant error, a
 # measurement section, more iterations (a fixed reference: amplitude/frequency_per_iteration 0).
 #
 # Lasting learning (measured with fjm-sim on the exact plant, perfect sensors):
@@ -12,7 +12,7 @@
 #   - on_abort: last_completed: an aborted trial teaches nothing.
 # With a plant that differs from the model use robust_m1.yaml instead: with a model error this
 # file's direct form, fuzzy_width 0.3 and theta_leakage_perp keep the goal on fewer plants
-# (44 of 60 against 55 of 60, README "Model error").
+# (44 of 60 against 55 of 60, deploy/docs/benchmarks.md "Model error").
 name: lasting-m1
 plant:
   M: 2.0

@@ -1,7 +1,7 @@
 # The paper's task and plant (M1, kc = 0.07, the iteration-varying reference, 7 iterations of 6 s
 # at dt = 0.2 ms) with the controller's nominal model written explicitly (M 2.0, L 1.0, K 10,
 # I 0.5, J 2.0, g 9.8) and the options recommended for a plant that differs from that model
-# (README "Options beyond the paper"): controller.model_adaptation, delta_max 20 and
+# (deploy/docs/learning.md): controller.model_adaptation, delta_max 20 and
 # on_abort: last_completed, on the paper's mixed learning law. No measurement section: studies add
 # one, and a plant error (fjm-sweep robust_m1.yaml --vary plant.M=-10%:+10%:9).
 #

@@ -84,7 +84,7 @@ void BM_Sensor(benchmark::State& state) {
 }
 BENCHMARK(BM_Sensor);
 
-// M1 with the lasting-learning options (README "Options beyond the paper"): `bounds` (delta_max,
+// M1 with the lasting-learning options (deploy/docs/learning.md): `bounds` (delta_max,
 // theta_max, theta_leakage_perp on the paper's mixed law) and `robust` (the recommended settings
 // of deploy/scenarios/lasting_m1.yaml: direct form with its Q filter, fuzzy_width 0.3, the bounds,
 // on_abort last_completed). Same task as BM_Tick/M1: ns_per_tick compares directly.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The model-error study of README "Model error": SCENARIO (default
+# The model-error study of deploy/docs/benchmarks.md "Model error": SCENARIO (default
 # deploy/scenarios/robust_m1.yaml) against the paper's law run with the exact model, 10 iterations,
 # 20-bit angles and velocity noise 1e-4 rad/s, on each of M, K, I, L, J off by +-2.5, 5, 10, 20%
 # one at a time and 50 random plants within +-15% (seed 9). Prints the per-plant table (markdown)

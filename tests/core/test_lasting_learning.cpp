@@ -1,4 +1,4 @@
-// The options beyond the paper for lasting learning (README "Options beyond the paper"): each
+// The options beyond the paper for lasting learning (deploy/docs/learning.md): each
 // equation against a hand computation, the bounds under adversarial input, the zero-phase Q filter,
 // on_abort in the Simulator, and the defaults (the paper's law, the dump and hash of a scenario
 // that does not name the options).

@@ -236,7 +236,7 @@ TEST(NodeCell, RunStoppedAfterTwoIterationsResumesFromTheFileToTheSameHistory) {
   EXPECT_EQ(got.checksums, want.checksums);
 }
 
-// controller.on_abort: last_completed (README "Options beyond the paper"), with every
+// controller.on_abort: last_completed (deploy/docs/learning.md), with every
 // lasting-learning option on: the run is stopped after an aborted iteration and both nodes
 // restart; the memory hands back the last completed iteration's trajectory (or nothing, when
 // none completed), so the resumed history equals fjm::Simulator's, which never restarted.

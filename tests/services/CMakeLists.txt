@@ -27,7 +27,7 @@ foreach(t ${FJM_SERVICE_TESTS})
 endforeach()
 # The identity and resume tests again with plant.measurement on (20-bit angles, velocity noise:
 # the plant service measures, the controller steps on the measured state), and with every
-# lasting-learning option on (README "Options beyond the paper"; iteration 0 aborts, so
+# lasting-learning option on (deploy/docs/learning.md; iteration 0 aborts, so
 # on_abort: last_completed resumes from zero), and with a wrong nominal model and
 # controller.model_adaptation on (the identifier's state is stored and restored with the learning),
 # and with all of these at once (short_m1_T1_all.yaml).

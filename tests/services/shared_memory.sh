@@ -50,7 +50,7 @@ export FJM_TEST_KILL_DELAY=${FJM_TEST_KILL_DELAY:-0.02}
 udp_out() { awk '/^Udp:/ { n++; if (n == 2) print $5 }' /proc/net/snmp; }
 before=$(udp_out)
 # FJM_SHM_TEST: lockstep_identity (the default: distributed JSON == fjm-sim's, 3 iterations) or
-# resume_after_kill (a SIGKILL of the controller mid-iteration: it hangs now and then, see README).
+# resume_after_kill (a SIGKILL of the controller mid-iteration: it hangs now and then, see deploy/docs/limitations.md).
 test=${FJM_SHM_TEST:-lockstep_identity}
 bash "$(dirname "$0")/$test.sh"
 sent=$(( $(udp_out) - before ))

@@ -1,5 +1,5 @@
 # The short paper M1 scenario (T = 1 s, 3 iterations) with every lasting-learning option on
-# (README "Options beyond the paper") and a large seeded initial drift: iteration 0 aborts, so
+# (deploy/docs/learning.md) and a large seeded initial drift: iteration 0 aborts, so
 # that on_abort: last_completed matters (iteration 1 learns from zero, not from the aborted trial).
 # Used by the service tests lockstep_identity and resume_after_kill (FJM_TEST_SCENARIO) and the node
 # tests: distributed == fjm-sim bit for bit, and a resume after SIGKILL in iteration 1.

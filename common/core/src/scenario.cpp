@@ -283,7 +283,7 @@ const ControllerKey& delta_law() {
   return k;
 }
 
-// --- Options beyond the paper: lasting learning (README "Options beyond the paper"). Optional,
+// --- Options beyond the paper: lasting learning (deploy/docs/learning.md). Optional,
 // written by the dump only when not at their default (existing scenarios keep their hash).
 namespace {
 ControllerKey option_number(const char* key, int rank, double ControllerParams::*field, Check check,

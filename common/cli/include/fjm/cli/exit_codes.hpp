@@ -1,6 +1,6 @@
 // One table of exit codes for every fjm-ailc program (fjm-sim, fjm-plant, fjm-controller,
 // fjm-memory, fjm-history, fjm-monitor). A code means the same thing in every program; the
-// README lists the table. Programs throw fjm::ExitError(code, message) and fjm::guarded_main
+// deploy/docs/services.md lists the table. Programs throw fjm::ExitError(code, message) and fjm::guarded_main
 // turns it (and any other exception) into one line on stderr and the code.
 #pragma once
 

@@ -1,6 +1,6 @@
 // The zero-phase low-pass Q filter of the direct learning form (controller.learning_form: direct):
 // a first-order low-pass run forward, then backward, over a stored trajectory (an option beyond
-// the paper; README "Options beyond the paper").
+// the paper; deploy/docs/learning.md).
 //
 //   a = 1 - exp(-dt / tau)
 //   forward:   y_0 = x_0,  y_i = y_{i-1} + a (x_i - y_{i-1}),   i = 1..n

@@ -125,7 +125,7 @@ std::ostream& operator<<(std::ostream& os, const Method& m);
 enum class Switching { Tanh, Sign };      // sw(v) = tanh(v/iota) (default) or sign(v)
 enum class DeltaLaw { Abs, Smooth };      // M1's (37): beta|s rho| (default) or beta s rho tanh(s rho/iota)
 enum class ViolationPolicy { Abort, Monitor };  // M1 default: abort; M2/M3: monitor only
-// Options beyond the paper (lasting learning; README "Options beyond the paper"):
+// Options beyond the paper (lasting learning; deploy/docs/learning.md):
 enum class LearningForm { Mixed, Direct };  // theta law: the paper's (mixed, default) or direct
 enum class OnAbort { Hold, LastCompleted };  // what the next iteration learns from after an abort
 

@@ -42,7 +42,7 @@
 //                                     method M3": so is any key only other laws declare)
 //     switching: tanh | sign          optional, default tanh (accepted for M2, which ignores it)
 //     delta_law: abs | smooth         optional, default abs (only M1 uses it)
-//     options beyond the paper (README "Options beyond the paper"; written by the dump only when
+//     options beyond the paper (deploy/docs/learning.md; written by the dump only when
 //     not at their default, so that scenarios without them keep their dump and hash):
 //     on_abort: hold | last_completed optional, default hold (every method)
 //     delta_max: number >= 0          optional, default 0 = no bound (M1, M2, M3)
