@@ -89,7 +89,37 @@ void reserve_learning_heap(const fjm::Scenario& sc) {
 #endif
 }
 
+// An arm scenario (plant.links): the in-process arm, its table or JSON lines.
+int run_arm(const Options& o, const fjm::ArmScenario& sc) {
+  if (!o.db.empty() || !o.trace_path.empty())
+    throw fjm::ExitError(fjm::kExitUsage, std::string(o.db.empty() ? "--trace" : "--db") +
+                                              ": not available for arm scenarios yet");
+  const int last = o.iterations > 0 ? o.iterations : sc.timing.iterations;
+  fjm::ArmSimulator sim(sc);
+  if (!o.json) std::cout << fjm::arm_table_header(sc.n()) << "\n";
+  for (int k = 0; k < last; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const fjm::ArmFigures f = sim.run_iteration(k);
+    if (f.nonfinite_tick >= 0)
+      throw fjm::ExitError(fjm::kExitError, "iteration " + std::to_string(k) +
+                                                ": non-finite numbers from tick " +
+                                                std::to_string(f.nonfinite_tick) + ": the run is invalid");
+    std::cout << (o.json ? fjm::arm_figures_to_json(f) : fjm::arm_table_row(f)) << "\n" << std::flush;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!o.quiet)
+      std::fprintf(stderr, "fjm-sim: iteration %d/%d done in %.2f s (%d ticks, %d joints)\n", k + 1,
+                   last, wall, sc.timing.ticks() + 1, sc.n());
+  }
+  return fjm::kExitOk;
+}
+
 int run(const Options& o) {
+  try {
+    if (std::optional<fjm::ArmScenario> arm = fjm::load_if_arm_scenario_file(o.scenario_path))
+      return run_arm(o, *arm);
+  } catch (const fjm::ScenarioError& e) {
+    throw fjm::ExitError(fjm::kExitUsage, e.what());
+  }
   fjm::Scenario sc;
   try {
     sc = fjm::load_scenario_file(o.scenario_path);

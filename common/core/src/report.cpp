@@ -95,4 +95,49 @@ std::string table_row(const IterationFigures& f) {
   return row;
 }
 
+std::string arm_figures_to_json(const ArmFigures& f) {
+  std::string o = "{\"iteration\": " + std::to_string(f.iteration) +
+                  ", \"violated\": " + (f.violated ? "true" : "false");
+  if (f.abort_tick >= 0)
+    o += ", \"abort_tick\": " + std::to_string(f.abort_tick) + ", \"abort_joint\": " + std::to_string(f.abort_joint);
+  o += ", \"joints\": [";
+  for (std::size_t j = 0; j < f.joints.size(); ++j) {
+    const JointFigures& g = f.joints[j];
+    o += (j ? ", " : "") + std::string("{\"J\": ") + format_double(g.J) +
+         ", \"max_abs_e1_after_Ts\": " + format_double(g.max_abs_e1_after_Ts) +
+         ", \"delta_T\": " + format_double(g.delta_T) +
+         ", \"saturated_ticks\": " + std::to_string(g.saturated_ticks) + ", \"theta_T\": [";
+    for (int l = 0; l < kRules; ++l) o += (l ? ", " : "") + format_double(g.theta_T[std::size_t(l)]);
+    o += "]}";
+  }
+  return o + "]}";
+}
+
+std::string arm_table_header(int joints) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%4s  %-14s", "k", "violated");
+  std::string h = buf;
+  for (int j = 1; j <= joints; ++j) {
+    std::snprintf(buf, sizeof buf, "  %12s%d  %9s%d  %5s%d", "J_", j, "delta_T_", j, "sat_", j);
+    h += buf;
+  }
+  return h;
+}
+
+std::string arm_table_row(const ArmFigures& f) {
+  char viol[48];
+  if (f.abort_tick >= 0)
+    std::snprintf(viol, sizeof viol, "abort@%d j%d", f.abort_tick, f.abort_joint + 1);
+  else
+    std::snprintf(viol, sizeof viol, "%s", f.violated ? "yes" : "no");
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%4d  %-14s", f.iteration, viol);
+  std::string row = buf;
+  for (const JointFigures& g : f.joints) {
+    std::snprintf(buf, sizeof buf, "  %13.6e  %10.6f  %6d", g.J, g.delta_T, g.saturated_ticks);
+    row += buf;
+  }
+  return row;
+}
+
 }  // namespace fjm

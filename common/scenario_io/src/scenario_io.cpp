@@ -763,10 +763,19 @@ ArmScenario parse_arm_scenario(const std::string& yaml_text, const std::string& 
 }
 
 ArmScenario load_arm_scenario_file(const std::string& path) {
+  std::optional<ArmScenario> s = load_if_arm_scenario_file(path);
+  if (!s) throw ScenarioError(path, "not an arm scenario (no plant.links), or cannot open file");
+  return *s;
+}
+
+std::optional<ArmScenario> load_if_arm_scenario_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path, "cannot open file");
+  if (!in) return std::nullopt;
   std::ostringstream buf;
   buf << in.rdbuf();
+  if (!is_arm_scenario(buf.str())) return std::nullopt;
   return parse_arm_scenario(buf.str(), path);
 }
 

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "fjm/core/arm_controller.hpp"
 #include "fjm/core/controller.hpp"
 
 namespace fjm {
@@ -22,5 +23,12 @@ std::string figures_to_json(const IterationFigures& f);
 // appends for an iteration with f.truth (scenarios with plant.measurement).
 std::string table_header(bool truth = false);
 std::string table_row(const IterationFigures& f);
+
+// An arm's iteration: {"iteration": k, "violated": ..., ["abort_tick": i, "abort_joint": j,]
+// "joints": [{"J", "max_abs_e1_after_Ts", "delta_T", "saturated_ticks", "theta_T"}, ...]}.
+std::string arm_figures_to_json(const ArmFigures& f);
+// One row per iteration: k, violated, then J_j and delta_hat_j(T) of every joint.
+std::string arm_table_header(int joints);
+std::string arm_table_row(const ArmFigures& f);
 
 }  // namespace fjm

@@ -66,6 +66,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "fjm/core/arm_controller.hpp"
@@ -125,6 +126,9 @@ bool is_arm_scenario(const std::string& yaml_text);
 // Parses and validates an arm scenario; ScenarioError (one line, naming the key) otherwise.
 ArmScenario parse_arm_scenario(const std::string& yaml_text, const std::string& source_name = "<string>");
 ArmScenario load_arm_scenario_file(const std::string& path);
+// The file's arm scenario, or nullopt for a single-joint file (not parsed further here). An
+// unreadable file is nullopt too: the single-joint loader reports it.
+std::optional<ArmScenario> load_if_arm_scenario_file(const std::string& path);
 // Canonical dump (every key explicit, 17 significant digits) and its hash without the name line.
 std::string arm_scenario_to_yaml(const ArmScenario& s);
 std::uint64_t arm_scenario_hash(const ArmScenario& s);
