@@ -141,6 +141,34 @@ TEST_P(ArmByLinks, EnergyIsConservedWithoutTorque) {
   EXPECT_GT(e0, 0.01);
 }
 
+// The dynamics are linear in the inertial parameters: Y(q, qd, qdd) pi is the Newton-Euler torque.
+TEST_P(ArmByLinks, RegressorTimesParametersIsTheTorque) {
+  const int n = GetParam();
+  const ArmDynamics dyn(fjm::testing::arm_links(n));
+  const std::vector<double> pi = dyn.inertial();
+  ASSERT_EQ(int(pi.size()), 3 * n);
+  std::mt19937_64 rng(31 + n);
+  for (int trial = 0; trial < 50; ++trial) {
+    const JointVec<double> q = random_vec(rng, n, 3.0), qd = random_vec(rng, n, 2.0),
+                           qdd = random_vec(rng, n, 5.0);
+    const JointVec<double> tau = dyn.inverse_dynamics(q, qd, qdd, true);
+    const ArmDynamics::Regressor Y = dyn.regressor(q, qd, qdd);
+    for (int j = 0; j < n; ++j) {
+      double t = 0;
+      for (int c = 0; c < 3 * n; ++c) t += Y[std::size_t(j)][std::size_t(c)] * pi[std::size_t(c)];
+      EXPECT_NEAR(t, tau[std::size_t(j)], 1e-11 * (1 + std::fabs(tau[std::size_t(j)])));
+    }
+  }
+  // set_inertial moves the dynamics with the parameters.
+  ArmDynamics other = dyn;
+  std::vector<double> twice = pi;
+  for (double& v : twice) v *= 2;
+  other.set_inertial(twice);
+  const JointVec<double> q = random_vec(rng, n, 1.0);
+  const JointVec<double> a = dyn.inverse_dynamics(q, q, q, true), b = other.inverse_dynamics(q, q, q, true);
+  for (int j = 0; j < n; ++j) EXPECT_NEAR(b[std::size_t(j)], 2 * a[std::size_t(j)], 1e-12);
+}
+
 INSTANTIATE_TEST_SUITE_P(Links, ArmByLinks, ::testing::Values(1, 2, 3, 6, 7));
 
 // One link: the arm's derivative is the paper's plant (1)-(3) with m = M, lc = L, I_1 = I.

@@ -7,3 +7,8 @@ add_executable(fjm-stall-probe stall_probe.cpp)
 target_link_libraries(fjm-stall-probe PRIVATE fjm_app)
 add_test(NAME bench.stall_probe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stall_probe_test.sh
   $<TARGET_FILE:fjm-stall-probe>)
+
+# fjm-arm-study: the arm's model-error and endurance studies (deploy/docs/arm.md).
+find_package(CLI11 REQUIRED)
+add_executable(fjm-arm-study arm_study.cpp)
+target_link_libraries(fjm-arm-study PRIVATE fjm_scenario_io CLI11::CLI11)

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "../arm/arm_cases.hpp"
+#include "fjm/core/arm_controller.hpp"
 #include "fjm/core/fuzzy.hpp"
 #include "fjm/core/sensor.hpp"
 #include "fjm/core/simulator.hpp"
@@ -118,5 +120,24 @@ BENCHMARK_CAPTURE(BM_Basis, fast, true);
 BENCHMARK_CAPTURE(BM_Basis, formulas, false);
 
 }  // namespace
+
+// The arm (fjm/core/arm_controller.hpp) with n links on the test arms' scenario: controller tick
+// and plant RK4 step. BM_ArmTick/1 is the paper's link through the arm's code (compare BM_Tick/M1
+// for what the single-joint path's specialisation gains).
+void BM_ArmTick(benchmark::State& state) {
+  const int n = int(state.range(0));
+  fjm::ArmScenario s = fjm::testing::arm_scenario(n, 7);
+  if (n == 1) s = fjm::to_arm(paper(fjm::Method::M1));
+  fjm::ArmSimulator sim(s);
+  int k = 0;
+  const int ticks = s.timing.ticks() + 1;
+  for (auto _ : state) {
+    auto f = sim.run_iteration(k++ % 7);
+    benchmark::DoNotOptimize(f);
+  }
+  state.counters["ns_per_tick"] = benchmark::Counter(
+      ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ArmTick)->Arg(1)->Arg(2)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 BENCHMARK_MAIN();

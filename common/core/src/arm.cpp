@@ -11,53 +11,112 @@ ArmDynamics::ArmDynamics(const ArmParams& p) : p_(p), n_(p.n()) {
                                 " links, got " + std::to_string(n_));
   for (int i = 0; i < n_; ++i) {
     const Link& L = p_.links[std::size_t(i)];
-    Ic_[std::size_t(i)] = L.I - L.m * L.lc * L.lc;
+    m_[std::size_t(i)] = L.m;
+    h_[std::size_t(i)] = L.m * L.lc;
+    I_[std::size_t(i)] = L.I;
+  }
+}
+
+std::vector<double> ArmDynamics::inertial() const {
+  std::vector<double> pi;
+  for (int i = 0; i < n_; ++i) {
+    pi.push_back(m_[std::size_t(i)]);
+    pi.push_back(h_[std::size_t(i)]);
+    pi.push_back(I_[std::size_t(i)]);
+  }
+  return pi;
+}
+
+void ArmDynamics::set_inertial(const std::vector<double>& pi) {
+  for (int i = 0; i < n_; ++i) {
+    m_[std::size_t(i)] = pi[std::size_t(3 * i)];
+    h_[std::size_t(i)] = pi[std::size_t(3 * i + 1)];
+    I_[std::size_t(i)] = pi[std::size_t(3 * i + 2)];
   }
 }
 
 // Planar recursive Newton-Euler. Link i's direction u_i = (sin phi_i, -cos phi_i) with phi_i the
 // sum of the joint angles up to i (q = 0 hangs down); a point r along link i accelerates with
-// a_o + r (alpha_i n_i - w_i^2 u_i), n_i = (cos phi_i, sin phi_i). Gravity enters as an upward
-// acceleration g of the base. Backward: f_i = f_{i+1} + m_i a_ci (the force link i-1 exerts on
-// link i) and tau_i = tau_{i+1} + l_i u_i x f_{i+1} + Ic_i alpha_i + lc_i u_i x m_i a_ci.
+// a_o + r t_i, t_i = alpha_i n_i - w_i^2 u_i, n_i = (cos phi_i, sin phi_i). Gravity enters as an
+// upward acceleration g of the base. Link i's inertial force is F_i = m_i a_o + h_i t_i and its
+// moment about its joint I_i alpha_i + h_i u_i x a_o (h = m lc; I about the joint); backward,
+// f_i = f_{i+1} + F_i and tau_i = tau_{i+1} + l_i u_i x f_{i+1} + that moment.
 template <class T>
 JointVec<T> ArmDynamics::inverse_dynamics(const JointVec<T>& q, const JointVec<T>& qd,
                                           const JointVec<T>& qdd, bool gravity) const {
-  std::array<T, kMaxJoints> s{}, c{}, acx{}, acy{}, al{};
+  std::array<T, kMaxJoints> s{}, c{}, Fx{}, Fy{}, mo{};
   T phi = T(0), w = T(0), alpha = T(0);
   T aox = T(0), aoy = T(gravity ? p_.g : 0.0);
   for (int i = 0; i < n_; ++i) {
-    const Link& L = p_.links[std::size_t(i)];
-    phi = phi + q[std::size_t(i)];
-    w = w + qd[std::size_t(i)];
-    alpha = alpha + qdd[std::size_t(i)];
+    const std::size_t k = std::size_t(i);
+    phi = phi + q[k];
+    w = w + qd[k];
+    alpha = alpha + qdd[k];
     const auto sc = ScalarSinCos::of(phi);
-    s[std::size_t(i)] = sc.s;
-    c[std::size_t(i)] = sc.c;
+    s[k] = sc.s;
+    c[k] = sc.c;
     const T w2 = w * w;
     const T tx = alpha * sc.c - w2 * sc.s;  // alpha n - w^2 u
     const T ty = alpha * sc.s + w2 * sc.c;
-    acx[std::size_t(i)] = aox + T(L.lc) * tx;
-    acy[std::size_t(i)] = aoy + T(L.lc) * ty;
-    al[std::size_t(i)] = alpha;
-    aox = aox + T(L.l) * tx;
-    aoy = aoy + T(L.l) * ty;
+    // u x v = u_x v_y - u_y v_x = s v_y + c v_x for u = (s, -c).
+    Fx[k] = T(m_[k]) * aox + T(h_[k]) * tx;
+    Fy[k] = T(m_[k]) * aoy + T(h_[k]) * ty;
+    mo[k] = T(I_[k]) * alpha + T(h_[k]) * (sc.s * aoy + sc.c * aox);
+    const double l = p_.links[k].l;
+    aox = aox + T(l) * tx;
+    aoy = aoy + T(l) * ty;
   }
   JointVec<T> tau{};
   T fx = T(0), fy = T(0), tn = T(0);
   for (int i = n_ - 1; i >= 0; --i) {
     const std::size_t k = std::size_t(i);
-    const Link& L = p_.links[k];
-    const T Fx = T(L.m) * acx[k], Fy = T(L.m) * acy[k];
-    // u x v = u_x v_y - u_y v_x = s v_y + c v_x for u = (s, -c).
-    const T t = tn + T(L.l) * (s[k] * fy + c[k] * fx) + T(Ic_[k]) * al[k] +
-                T(L.lc) * (s[k] * Fy + c[k] * Fx);
+    const T t = tn + T(p_.links[k].l) * (s[k] * fy + c[k] * fx) + mo[k];
     tau[k] = t;
-    fx = fx + Fx;
-    fy = fy + Fy;
+    fx = fx + Fx[k];
+    fy = fy + Fy[k];
     tn = t;
   }
   return tau;
+}
+
+ArmDynamics::Regressor ArmDynamics::regressor(const JointVec<double>& q, const JointVec<double>& qd,
+                                              const JointVec<double>& qdd) const {
+  std::array<double, kMaxJoints> s{}, c{}, ax{}, ay{}, tx{}, ty{}, al{};
+  double phi = 0, w = 0, alpha = 0, aox = 0, aoy = p_.g;
+  for (int i = 0; i < n_; ++i) {
+    const std::size_t k = std::size_t(i);
+    phi += q[k];
+    w += qd[k];
+    alpha += qdd[k];
+    const auto sc = fm::sincos(phi);
+    s[k] = sc.sin;
+    c[k] = sc.cos;
+    ax[k] = aox;
+    ay[k] = aoy;
+    tx[k] = alpha * sc.cos - w * w * sc.sin;
+    ty[k] = alpha * sc.sin + w * w * sc.cos;
+    al[k] = alpha;
+    aox += p_.links[k].l * tx[k];
+    aoy += p_.links[k].l * ty[k];
+  }
+  Regressor Y{};
+  for (int i = 0; i < n_; ++i) {
+    const std::size_t k = std::size_t(i);
+    // Link i's force and moment per unit of m, h, I.
+    const double F[3][2] = {{ax[k], ay[k]}, {tx[k], ty[k]}, {0, 0}};
+    const double M[3] = {0, s[k] * ay[k] + c[k] * ax[k], al[k]};
+    for (int p = 0; p < kParamsPerLink; ++p) {
+      const std::size_t col = std::size_t(kParamsPerLink * i + p);
+      double t = M[p];
+      Y[k][col] = t;
+      for (int j = i - 1; j >= 0; --j) {
+        const std::size_t b = std::size_t(j);
+        t += p_.links[b].l * (s[b] * F[p][1] + c[b] * F[p][0]);
+        Y[b][col] = t;
+      }
+    }
+  }
+  return Y;
 }
 
 template <class T>

@@ -100,10 +100,23 @@ class ArmDynamics {
   template <class T>
   static JointVec<T> solve_spd(JointMat<T> A, JointVec<T> b, int n);
 
+  // The dynamics are linear in the inertial parameters pi = (m_i, m_i lc_i, I_i) of every link
+  // (3 n values, link 1 first): tau = Y(q, qd, qdd) pi, gravity included.
+  static constexpr int kParamsPerLink = 3;
+  std::vector<double> inertial() const;
+  // @pre pi.size() == 3 n(); lengths, joints and gravity stay.
+  void set_inertial(const std::vector<double>& pi);
+  // Y, n rows of 3 n columns: row j, column 3 i + c is joint j's torque per unit of link i's
+  // parameter c (m, m lc, I).
+  using Regressor = std::array<std::array<double, kParamsPerLink * kMaxJoints>, kMaxJoints>;
+  Regressor regressor(const JointVec<double>& q, const JointVec<double>& qd,
+                      const JointVec<double>& qdd) const;
+
  private:
   ArmParams p_;
   int n_;
-  std::array<double, kMaxJoints> Ic_{};  // inertia about the centre of mass, I - m lc^2
+  // Per link: mass, first moment m lc, inertia about the joint.
+  std::array<double, kMaxJoints> m_{}, h_{}, I_{};
 };
 
 // The arm's state: q, q', theta, theta' of every joint.
