@@ -16,6 +16,7 @@ add_library(fjm_core STATIC
   src/simulator.cpp
   src/arm.cpp
   src/arm_controller.cpp
+  src/arm_identifier.cpp
   src/report.cpp
 )
 # One file per control law (src/laws/<name>.cpp, listed once in src/laws.cpp): no edit here.

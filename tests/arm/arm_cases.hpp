@@ -78,6 +78,7 @@ inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
   c.delta_max = 3;        // delta_hat in [0, 3]: its growth would saturate the motors by k = 9
   s.channel_gain = 30;    // the same loop gain on every joint (link 3's would be 480)
   s.initial_state = arm_initial_state(s.plant);
+  s.theta_balance = true;
   return s;
 }
 

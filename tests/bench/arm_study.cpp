@@ -78,11 +78,23 @@ int main(int argc, char** argv) {
   me->add_option("--random", random, "Random plants (every mass uniform in +-10%)");
   me->add_option("--seed", seed, "Seed of the random plants");
   me->add_option("--iterations", iterations, "Iterations per plant");
+  bool adapt = false, last_completed = false;
+  double bounds_scale = 1;
+  me->add_option("--bounds-scale", bounds_scale, "Scale every joint's torque bounds (default 1)");
+  me->add_flag("--last-completed", last_completed, "controller.on_abort: last_completed");
+  me->add_flag("--model-adaptation", adapt,
+               "Add controller.model_adaptation with its defaults when the scenario has none");
   auto* lg = app.add_subcommand("long", "a fixed reference (no growth per iteration) for many iterations");
   lg->add_option("scenario", path, "Arm scenario file")->required();
   lg->add_option("--iterations", long_iterations, "Iterations (default 1000)");
   CLI11_PARSE(app, argc, argv);
-  const fjm::ArmScenario base = fjm::load_arm_scenario_file(path);
+  fjm::ArmScenario base = fjm::load_arm_scenario_file(path);
+  if (adapt && !base.controller.model_adaptation) base.controller.model_adaptation = fjm::ModelAdaptation{};
+  if (last_completed) base.controller.on_abort = fjm::OnAbort::LastCompleted;
+  for (fjm::Link& L : base.plant.links) {
+    L.u_min *= bounds_scale;
+    L.u_max *= bounds_scale;
+  }
   const int n = base.n();
   if (me->parsed()) {
     const Outcome nominal = run(base, iterations);

@@ -94,6 +94,8 @@ void validate(const ArmScenario& s) {
       throw;
     }
   }
+  if (s.controller.model_adaptation && s.controller.model_adaptation->reanchor_time > 0)
+    throw ScenarioError("controller.model_adaptation.reanchor_time", "not available for arms");
   if (!(std::isfinite(s.channel_gain) && s.channel_gain >= 0))
     throw ScenarioError("controller.channel_gain", "must be > 0 (got " + num(s.channel_gain) + ")");
   const ArmState& x = s.initial_state;
@@ -108,8 +110,6 @@ void validate(const ArmScenario& s) {
 ArmScenario to_arm(const Scenario& s) {
   if (s.plant.initial_drift) throw std::invalid_argument("plant.initial_drift: not available for arms");
   if (s.plant.measurement) throw std::invalid_argument("plant.measurement: not available for arms");
-  if (s.controller.model_adaptation)
-    throw std::invalid_argument("controller.model_adaptation: not available for arms");
   const auto link = [](const FlexibleJointParams& f, double u_min, double u_max) {
     return Link{f.M, f.L, f.L, f.I, f.K, f.J, u_min, u_max};
   };
@@ -159,6 +159,7 @@ ArmController::ArmController(const ArmScenario& s)
     else p.kc.reset();
     laws_.push_back(make_law(p));
   }
+  if (const auto& ma = s.controller.model_adaptation) ident_.emplace(*ma, s.model, dt_);
   ref_.resize(std::size_t(nj_));
   er_.resize(std::size_t(nj_));
   learn_.resize(std::size_t(nj_));
@@ -189,6 +190,11 @@ void ArmController::begin_iteration(int k, const std::vector<LearningTrajectory>
     throw std::invalid_argument("ArmController: " + std::to_string(prev->size()) +
                                 " learned trajectories for " + std::to_string(nj_) + " joints");
   if (int(learn_.size()) != nj_) learn_.resize(std::size_t(nj_));
+  if (ident_) {
+    ident_->begin_iteration(prev ? &(*prev)[0].model : nullptr);
+    model_.set_inertial(ident_->used());
+  }
+  for (LearningTrajectory& lt : learn_) lt.model.clear();
   fig_ = ArmFigures{};
   fig_.iteration = k;
   fig_.joints.assign(std::size_t(nj_), JointFigures{});
@@ -224,6 +230,7 @@ void ArmController::end(int i) {
     fig_.joints[std::size_t(j)].delta_T = laws_[std::size_t(j)]->delta();
     fig_.joints[std::size_t(j)].theta_T = laws_[std::size_t(j)]->theta();
   }
+  if (ident_) ident_->state_into(learn_[0].model);
   done_ = true;
 }
 
@@ -233,6 +240,10 @@ ArmTick ArmController::control(int i, const ArmState& x) {
     throw std::logic_error("ArmController::control: tick " + std::to_string(i) + ", expected " +
                            std::to_string(next_tick_));
   const double t = i * dt_;
+  if (ident_) {  // the identified chain (tick i's measurement included)
+    ident_->observe(i, x);
+    model_.set_inertial(ident_->used());
+  }
   JointVec<double> z3{}, z4{};
   transform(x, z3, z4);
   const auto& lam = sc_.controller.lambda;

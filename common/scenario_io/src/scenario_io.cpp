@@ -675,7 +675,7 @@ ArmParams parse_links(const YAML::Node& node, const std::string& path, const Arm
 
 // plant.initial_state: {q, q_dot, theta, theta_dot}, one number per joint each; theta may be
 // 'balance' (theta = q + K^-1 g(q): at rest against gravity).
-ArmState parse_arm_initial_state(const YAML::Node& node, const ArmParams& p) {
+ArmState parse_arm_initial_state(const YAML::Node& node, const ArmParams& p, bool& balance) {
   const Map m(node, "plant.initial_state", {"q", "q_dot", "theta", "theta_dot"});
   const int n = p.n();
   ArmState x;
@@ -687,8 +687,8 @@ ArmState parse_arm_initial_state(const YAML::Node& node, const ArmParams& p) {
   fill("q_dot", x.qd);
   fill("theta_dot", x.thd);
   const YAML::Node th = m.required("theta");
-  if (th.IsScalar() && th.Scalar() == "balance") {
-    if (n > kMaxJoints) return x;  // validate() names the count
+  balance = th.IsScalar() && th.Scalar() == "balance";
+  if (balance) {
     x.th = gravity_balance(p, x.q);
   } else {
     fill("theta", x.th);
@@ -732,7 +732,9 @@ ArmScenario parse_arm_scenario(const std::string& yaml_text, const std::string& 
       throw ScenarioError("plant.links", "at most " + std::to_string(kMaxJoints) + " links (got " +
                                              std::to_string(s.plant.n()) + ")");
     const int n = s.plant.n();
-    s.initial_state = parse_arm_initial_state(Map(plant, "plant", {"g", "links", "initial_state"}).required("initial_state"), s.plant);
+    s.initial_state = parse_arm_initial_state(
+        Map(plant, "plant", {"g", "links", "initial_state"}).required("initial_state"), s.plant,
+        s.theta_balance);
     s.model = top.has("model") ? parse_links(top.required("model"), "model", &s.plant) : s.plant;
     const Map ref(top.required("reference"), "reference", {"joints"});
     const YAML::Node joints = ref.required("joints");
@@ -752,8 +754,6 @@ ArmScenario parse_arm_scenario(const std::string& yaml_text, const std::string& 
       s.kc = kc;
       c["kc"] = kc[0];
     }
-    if (c["model_adaptation"])
-      throw ScenarioError("controller.model_adaptation", "not available for arms");
     s.controller = parse_controller(c);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(src, std::string("YAML error: ") + e.msg);
@@ -798,7 +798,8 @@ std::string arm_scenario_to_yaml(const ArmScenario& s) {
   o << "plant:\n";
   links(s.plant, true);
   o << "  initial_state:\n    q: " << col(s.initial_state.q) << "\n    q_dot: " << col(s.initial_state.qd)
-    << "\n    theta: " << col(s.initial_state.th) << "\n    theta_dot: " << col(s.initial_state.thd) << "\n";
+    << "\n    theta: " << (s.theta_balance ? std::string("balance") : col(s.initial_state.th))
+    << "\n    theta_dot: " << col(s.initial_state.thd) << "\n";
   o << "model:\n";
   links(s.model, false);
   o << "reference:\n  joints:\n";

@@ -17,10 +17,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fjm/core/arm.hpp"
+#include "fjm/core/arm_identifier.hpp"
 #include "fjm/core/error_trajectory.hpp"
 #include "fjm/core/fuzzy.hpp"
 #include "fjm/core/laws.hpp"
@@ -41,14 +43,17 @@ struct ArmScenario {
   ControllerParams controller;
   std::vector<double> kc;                // one per joint (required for M1)
   ArmState initial_state;
+  // plant.initial_state.theta: balance: the motors hold the arm at rest against the plant's
+  // gravity, theta = q + K^-1 g(q) of the true links (initial_state.th is ignored then).
+  bool theta_balance = false;
   // > 0: every joint's channel gain D_j (controller.channel_gain); 0: torque units (default).
   double channel_gain = 0;
   int n() const { return plant.n(); }
 };
 
 // A single-joint scenario as a one-link arm (m = M, l = lc = L, I_1 = I; kc, bounds, initial
-// state as given). plant.initial_drift, plant.measurement and controller.model_adaptation have no
-// arm counterpart yet: std::invalid_argument names the first one present.
+// state as given). plant.initial_drift and plant.measurement have no arm counterpart yet:
+// std::invalid_argument names the first one present.
 ArmScenario to_arm(const Scenario& s);
 
 // Throws ScenarioError naming the key for an inconsistent arm scenario: list lengths that differ
@@ -101,6 +106,9 @@ class ArmController {
   const ArmFigures& figures() const { return fig_; }
   const std::vector<LearningTrajectory>& learning() const { return learn_; }
   void swap_learning(std::vector<LearningTrajectory>& other) { std::swap(learn_, other); }
+  // The identifier (controller.model_adaptation), nullptr without it. Its state is carried in
+  // learning()[0].model.
+  const ArmIdentifier* identifier() const { return ident_ ? &*ident_ : nullptr; }
 
   // The transform (z3, z4 per joint) on the nominal model, for tests.
   void transform(const ArmState& x, JointVec<double>& z3, JointVec<double>& z4) const;
@@ -114,6 +122,7 @@ class ArmController {
   double dt_, Ts_;
   ArmDynamics model_;
   ArmPlant sat_;  // for the bounds only
+  std::optional<ArmIdentifier> ident_;  // controller.model_adaptation
   JointVec<double> K_{}, J_{}, D_{};
   FuzzyBasis basis_;
   std::vector<std::unique_ptr<ControlLaw>> laws_;
@@ -129,8 +138,12 @@ class ArmController {
 // In-process runs of an arm scenario: the controller on the true state, the plant by RK4.
 class ArmSimulator {
  public:
-  explicit ArmSimulator(const ArmScenario& s) : sc_(s), ctrl_(s), plant_(s.plant) {}
-  // Runs iteration k from the previous iteration's learning (zero for the first).
+  explicit ArmSimulator(const ArmScenario& s) : sc_(s), ctrl_(s), plant_(s.plant) {
+    if (sc_.theta_balance) sc_.initial_state.th = gravity_balance(sc_.plant, sc_.initial_state.q);
+  }
+  // Runs iteration k from the previous iteration's learning (zero for the first);
+  // controller.on_abort: last_completed: from the last completed iteration's, with the model
+  // state (model adaptation) of the iteration run last.
   // on_tick(tick, x, out) is called for every evaluated tick.
   template <class F>
   ArmFigures run_iteration(int k, F&& on_tick);
@@ -164,10 +177,20 @@ ArmFigures ArmSimulator::run_iteration(int k, F&& on_tick) {
     }
     ctrl_.advance();
   }
-  ctrl_.swap_learning(prev_);
-  if (!has_prev_) {  // the swapped-in storage was empty: the controller sizes it again
-    has_prev_ = true;
+  const ArmFigures& f = ctrl_.figures();
+  if (sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0) {
+    // An aborted trial teaches the learning laws nothing: the next iteration learns from the last
+    // completed one (zero if none), with this iteration's identified model.
+    if (!has_prev_) {
+      prev_.assign(std::size_t(nj), LearningTrajectory{});
+      for (LearningTrajectory& lt : prev_) lt.resize(n);
+      has_prev_ = true;
+    }
+    prev_[0].model = ctrl_.learning()[0].model;
+    return f;
   }
+  ctrl_.swap_learning(prev_);  // the old storage becomes the next iteration's buffer
+  has_prev_ = true;
   return ctrl_.figures();
 }
 
