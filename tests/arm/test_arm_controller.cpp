@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -101,6 +102,68 @@ TEST(ArmScenarioCheck, NamesTheKey) {
   a = s;
   a.kc[1] = 0;
   EXPECT_EQ(message(a).rfind("controller.kc[1]: ", 0), 0u) << message(a);
+}
+
+// Model adaptation: with link 2 10% heavier than the controller's model, the identified chain
+// predicts the true plant's torques after one (aborted) trial to 2 %, with a third of the nominal
+// model's error at most; the carried state restores it
+// bit for bit, and with on_abort: last_completed no iteration after the first aborts.
+TEST(ArmModelAdaptation, IdentifiesTheTruePlantsTorques) {
+  fjm::ArmScenario s = fjm::testing::arm_scenario(2, 4);
+  s.plant.links[1].m *= 1.1;
+  s.plant.links[1].I *= 1.1;
+  s.controller.model_adaptation = fjm::ModelAdaptation{};
+  s.controller.on_abort = fjm::OnAbort::LastCompleted;
+  fjm::ArmController ctrl(s);
+  const fjm::ArmPlant plant(s.plant);
+  fjm::ArmState x = s.initial_state;
+  x.th = fjm::gravity_balance(s.plant, x.q);
+  ctrl.begin_iteration(0, nullptr);
+  for (int i = 0; i <= ctrl.n(); ++i) {
+    const fjm::ArmTick out = ctrl.control(i, x);
+    if (out.abort || ctrl.done()) break;
+    fjm::JointVec<double> us{};
+    for (int j = 0; j < 2; ++j) us[std::size_t(j)] = plant.sat(j, out.u[std::size_t(j)]);
+    x = plant.rk4_step(x, us, s.timing.dt);
+    ctrl.advance();
+  }
+  ASSERT_NE(ctrl.identifier(), nullptr);
+  fjm::ArmDynamics identified(s.model);
+  identified.set_inertial(ctrl.identifier()->estimate());
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const fjm::ArmDynamics nominal(s.model);
+  double err_identified = 0, err_nominal = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    fjm::JointVec<double> q{}, qd{}, qdd{};
+    for (int j = 0; j < 2; ++j) {
+      q[std::size_t(j)] = u(rng);
+      qd[std::size_t(j)] = u(rng);
+      qdd[std::size_t(j)] = 3 * u(rng);
+    }
+    const auto want = plant.dynamics().inverse_dynamics(q, qd, qdd, true);
+    const auto got = identified.inverse_dynamics(q, qd, qdd, true);
+    const auto nom = nominal.inverse_dynamics(q, qd, qdd, true);
+    for (int j = 0; j < 2; ++j) {
+      const std::size_t k = std::size_t(j);
+      EXPECT_NEAR(got[k], want[k], 2e-2 * (1 + std::fabs(want[k])));
+      err_identified += std::fabs(got[k] - want[k]);
+      err_nominal += std::fabs(nom[k] - want[k]);
+    }
+  }
+  EXPECT_LT(err_identified, err_nominal / 3);
+  // The carried state restores the estimate exactly.
+  const std::vector<double>& carried = ctrl.learning()[0].model;
+  ASSERT_EQ(int(carried.size()), ctrl.identifier()->state_dim());
+  fjm::ArmIdentifier again(*s.controller.model_adaptation, s.model, s.timing.dt);
+  again.begin_iteration(&carried);
+  EXPECT_EQ(again.estimate(), ctrl.identifier()->estimate());
+
+  fjm::ArmSimulator sim(s);
+  for (int k = 0; k < 4; ++k) {
+    const fjm::ArmFigures f = sim.run_iteration(k);
+    if (k > 0) EXPECT_EQ(f.abort_tick, -1) << "k " << k;
+  }
 }
 
 class ArmTransform : public ::testing::TestWithParam<int> {};
