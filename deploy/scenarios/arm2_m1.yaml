@@ -45,3 +45,5 @@ controller:
   kc: [0.07, 0.07]
   delta_max: 3.0            # delta_hat in [0, 3]: its growth saturates the motors by k = 9
   channel_gain: 30.0        # the same loop gain on both joints
+  on_abort: last_completed  # an aborted trial teaches the laws nothing (its model state is kept)
+  model_adaptation: {}      # identify the links' inertial parameters (deploy/docs/arm.md)

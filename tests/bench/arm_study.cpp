@@ -118,19 +118,27 @@ int main(int argc, char** argv) {
       }
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0.9, 1.1);
-    int clean = 0, held = 0;
+    int clean = 0, held = 0, within2 = 0;
     double worst = 0;
+    std::vector<double> ratios;
     for (int r = 0; r < random; ++r) {
       fjm::ArmScenario s = base;
       for (int i = 0; i < n; ++i) s = with_mass(s, i, u(rng));
       const Outcome o = run(s, iterations);
       if (o.first_abort < 0) ++clean;
       if (o.aborts_after_0 == 0) ++held;
-      for (std::size_t j = 0; j < o.J9.size(); ++j) worst = std::max(worst, o.J9[j] / nominal.J9[j]);
+      double r9 = 0;
+      for (std::size_t j = 0; j < o.J9.size(); ++j) r9 = std::max(r9, o.J9[j] / nominal.J9[j]);
+      worst = std::max(worst, r9);
+      ratios.push_back(r9);
+      if (r9 <= 2) ++within2;
     }
+    std::sort(ratios.begin(), ratios.end());
+    const double median = ratios.empty() ? 0 : ratios[ratios.size() / 2];
     std::printf("\n%d random plants (seed %u, every link mass uniform in +-10%%): %d without an abort, "
-                "%d without an abort from k = 1 on; worst J_i(%d) / nominal %.2f\n",
-                random, seed, clean, held, iterations - 1, worst);
+                "%d without an abort from k = 1 on; max_i J_i(%d) / nominal: median %.2f, worst %.2f, "
+                "<= 2 on %d\n",
+                random, seed, clean, held, iterations - 1, median, worst, within2);
     return 0;
   }
   iterations = long_iterations;
