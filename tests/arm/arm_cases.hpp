@@ -18,14 +18,16 @@ inline ArmParams arm_links(int n) {
   ArmParams p;
   p.g = 9.8;
   const Link all[] = {Link{2, 1, 1, 0.5, 10, 2, -20, 30}, Link{1, 0.8, 0.4, 0.21333333333333335, 10, 1, -4, 5},
-                      rod(0.5, 0.5, 10, 0.5, -2, 4),     rod(0.3, 0.3, 10, 0.3, -1, 1),
-                      rod(0.3, 0.3, 10, 0.3, -1, 1),     rod(0.3, 0.3, 10, 0.3, -1, 1),
-                      rod(0.3, 0.3, 10, 0.3, -1, 1)};
+                      rod(0.5, 0.5, 10, 0.5, -2, 4),     rod(0.3, 0.3, 10, 0.3, -3, 3),
+                      rod(0.3, 0.3, 10, 0.3, -3, 3),     rod(0.3, 0.3, 10, 0.3, -3, 3),
+                      rod(0.3, 0.3, 10, 0.3, -3, 3)};
   for (int i = 0; i < n; ++i) p.links.push_back(all[i]);
   if (n >= 3) {  // about 1.5x what the 3-link arm needs along y_d + e_r
     p.links[0].u_min = -26, p.links[0].u_max = 42;
     p.links[1].u_min = -8, p.links[1].u_max = 12.5;
   }
+  if (n >= 4)  // a speed case: joints 1-3 carry more than the 3-link arm's links
+    for (Link& L : p.links) L.u_min *= 3, L.u_max *= 3;
   return p;
 }
 

@@ -169,6 +169,24 @@ TEST_P(ArmByLinks, RegressorTimesParametersIsTheTorque) {
   for (int j = 0; j < n; ++j) EXPECT_NEAR(b[std::size_t(j)], 2 * a[std::size_t(j)], 1e-12);
 }
 
+// The articulated-body forward dynamics solve M(q) q'' = tau - C q' - g (Cholesky of M).
+TEST_P(ArmByLinks, ForwardDynamicsSolvesTheMassMatrix) {
+  const int n = GetParam();
+  const ArmDynamics dyn(fjm::testing::arm_links(n));
+  std::mt19937_64 rng(41 + n);
+  for (int trial = 0; trial < 50; ++trial) {
+    const JointVec<double> q = random_vec(rng, n, 3.0), qd = random_vec(rng, n, 2.0),
+                           tau = random_vec(rng, n, 10.0);
+    const JointVec<double> h = dyn.inverse_dynamics(q, qd, JointVec<double>{}, true);
+    JointVec<double> rhs{};
+    for (int i = 0; i < n; ++i) rhs[std::size_t(i)] = tau[std::size_t(i)] - h[std::size_t(i)];
+    const JointVec<double> want = ArmDynamics::solve_spd(dyn.mass_matrix(q), rhs, n);
+    const JointVec<double> got = dyn.forward_dynamics(q, qd, tau);
+    for (int i = 0; i < n; ++i)
+      EXPECT_NEAR(got[std::size_t(i)], want[std::size_t(i)], 1e-10 * (1 + std::fabs(want[std::size_t(i)])));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Links, ArmByLinks, ::testing::Values(1, 2, 3, 6, 7));
 
 // One link: the arm's derivative is the paper's plant (1)-(3) with m = M, lc = L, I_1 = I.

@@ -130,13 +130,13 @@ void BM_ArmTick(benchmark::State& state) {
   if (n == 1) s = fjm::to_arm(paper(fjm::Method::M1));
   fjm::ArmSimulator sim(s);
   int k = 0;
-  const int ticks = s.timing.ticks() + 1;
+  double ticks = 0;  // ticks evaluated (the 6-link case aborts early in every iteration)
   for (auto _ : state) {
-    auto f = sim.run_iteration(k++ % 7);
+    auto f = sim.run_iteration(k++ % 7, [&](int, const fjm::ArmState&, const fjm::ArmTick&) { ticks += 1; });
     benchmark::DoNotOptimize(f);
   }
-  state.counters["ns_per_tick"] = benchmark::Counter(
-      ticks * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_tick"] =
+      benchmark::Counter(ticks * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ArmTick)->Arg(1)->Arg(2)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 

@@ -162,13 +162,76 @@ JointVec<T> ArmDynamics::solve_spd(JointMat<T> A, JointVec<T> b, int n) {
   return b;
 }
 
+// The articulated-body algorithm of a planar chain in ground coordinates: every motion vector
+// (w, v_O) and force vector (n_O, f) is taken about the world origin O. Joint i at p_i has the
+// motion subspace S_i = (1, p_y, -p_x); link i's spatial inertia about O, with h = m lc and I
+// about its joint, is [[I + m |p|^2 + 2 h p.u, -(m p_y + h u_y), m p_x + h u_x], [., m, 0],
+// [., 0, m]] (linear in m, h, I). Gravity is an upward acceleration g of the base. O(n).
 template <class T>
 JointVec<T> ArmDynamics::forward_dynamics(const JointVec<T>& q, const JointVec<T>& qd,
                                           const JointVec<T>& tau) const {
-  const JointVec<T> h = inverse_dynamics(q, qd, JointVec<T>{}, true);
-  JointVec<T> rhs{};
-  for (int i = 0; i < n_; ++i) rhs[std::size_t(i)] = tau[std::size_t(i)] - h[std::size_t(i)];
-  return solve_spd(mass_matrix(q), rhs, n_);
+  using V3 = std::array<T, 3>;
+  using M3 = std::array<V3, 3>;
+  std::array<V3, kMaxJoints> S{}, c{}, pA{}, U{};
+  std::array<M3, kMaxJoints> IA{};
+  std::array<T, kMaxJoints> D{}, u{};
+  // Motion x motion and motion x* force, planar (w along z; linear parts in the plane).
+  const auto crm = [](const V3& v, const V3& m) {
+    return V3{T(0), v[2] * m[0] - v[0] * m[2], v[0] * m[1] - v[1] * m[0]};
+  };
+  const auto crf = [](const V3& v, const V3& f) {
+    return V3{v[1] * f[2] - v[2] * f[1], -(v[0] * f[2]), v[0] * f[1]};
+  };
+  const auto mul = [](const M3& A, const V3& x) {
+    V3 r{};
+    for (int a = 0; a < 3; ++a) r[a] = A[a][0] * x[0] + A[a][1] * x[1] + A[a][2] * x[2];
+    return r;
+  };
+  T phi = T(0), px = T(0), py = T(0);
+  V3 v{T(0), T(0), T(0)};
+  for (int i = 0; i < n_; ++i) {
+    const std::size_t k = std::size_t(i);
+    phi = phi + q[k];
+    const auto sc = ScalarSinCos::of(phi);
+    const T ux = sc.s, uy = T(0) - sc.c;
+    S[k] = V3{T(1), py, T(0) - px};
+    const V3 vj{S[k][0] * qd[k], S[k][1] * qd[k], S[k][2] * qd[k]};
+    v = V3{v[0] + vj[0], v[1] + vj[1], v[2] + vj[2]};
+    c[k] = crm(v, vj);
+    const T m = T(m_[k]), h = T(h_[k]);
+    const T mcx = m * px + h * ux, mcy = m * py + h * uy;
+    const T Io = T(I_[k]) + m * (px * px + py * py) + T(2) * h * (px * ux + py * uy);
+    IA[k] = M3{V3{Io, T(0) - mcy, mcx}, V3{T(0) - mcy, m, T(0)}, V3{mcx, T(0), m}};
+    pA[k] = crf(v, mul(IA[k], v));
+    const double l = p_.links[k].l;
+    px = px + T(l) * ux;
+    py = py + T(l) * uy;
+  }
+  for (int i = n_ - 1; i >= 0; --i) {
+    const std::size_t k = std::size_t(i);
+    U[k] = mul(IA[k], S[k]);
+    D[k] = S[k][0] * U[k][0] + S[k][1] * U[k][1] + S[k][2] * U[k][2];
+    u[k] = tau[k] - (S[k][0] * pA[k][0] + S[k][1] * pA[k][1] + S[k][2] * pA[k][2]);
+    if (i == 0) break;
+    M3 Ia = IA[k];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) Ia[a][b] = Ia[a][b] - U[k][a] * U[k][b] / D[k];
+    const V3 Iac = mul(Ia, c[k]);
+    const T ud = u[k] / D[k];
+    for (int a = 0; a < 3; ++a) {
+      pA[k - 1][a] = pA[k - 1][a] + pA[k][a] + Iac[a] + U[k][a] * ud;
+      for (int b = 0; b < 3; ++b) IA[k - 1][a][b] = IA[k - 1][a][b] + Ia[a][b];
+    }
+  }
+  JointVec<T> qdd{};
+  V3 a{T(0), T(0), T(p_.g)};
+  for (int i = 0; i < n_; ++i) {
+    const std::size_t k = std::size_t(i);
+    const V3 ap{a[0] + c[k][0], a[1] + c[k][1], a[2] + c[k][2]};
+    qdd[k] = (u[k] - (U[k][0] * ap[0] + U[k][1] * ap[1] + U[k][2] * ap[2])) / D[k];
+    a = V3{ap[0] + S[k][0] * qdd[k], ap[1] + S[k][1] * qdd[k], ap[2] + S[k][2] * qdd[k]};
+  }
+  return qdd;
 }
 
 double ArmDynamics::energy(const JointVec<double>& q, const JointVec<double>& qd) const {

@@ -289,11 +289,10 @@ ArmTick ArmController::control(int i, const ArmState& x) {
   }
   JointVec<double> v{};
   for (int j = 0; j < nj_; ++j) v[std::size_t(j)] = D_[std::size_t(j)] * laws_[std::size_t(j)]->control(sig_[std::size_t(j)]);
-  const JointMat<double> M = model_.mass_matrix(x.q);
+  // M(q) D v is the chain's torque for the accelerations D v at rest (one Newton-Euler pass).
+  const JointVec<double> Mv = model_.inverse_dynamics(x.q, JointVec<double>{}, v, false);
   for (int a = 0; a < nj_; ++a) {
-    double acc = 0;
-    for (int b = 0; b < nj_; ++b) acc += M[std::size_t(a)][std::size_t(b)] * v[std::size_t(b)];
-    const double u = J_[std::size_t(a)] / K_[std::size_t(a)] * acc;
+    const double u = J_[std::size_t(a)] / K_[std::size_t(a)] * Mv[std::size_t(a)];
     out.u[std::size_t(a)] = u;
     if (!std::isfinite(u)) finite = false;
     if (sat_.sat(a, u) != u) ++fig_.joints[std::size_t(a)].saturated_ticks;

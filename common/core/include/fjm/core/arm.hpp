@@ -89,7 +89,7 @@ class ArmDynamics {
   // M(q), symmetric positive definite (columns from inverse_dynamics with unit accelerations).
   template <class T>
   JointMat<T> mass_matrix(const JointVec<T>& q) const;
-  // q'' = M(q)^-1 (tau - C(q, qd) qd - g(q)).
+  // q'' = M(q)^-1 (tau - C(q, qd) qd - g(q)) by the articulated-body algorithm (O(n), no M).
   template <class T>
   JointVec<T> forward_dynamics(const JointVec<T>& q, const JointVec<T>& qd,
                                const JointVec<T>& tau) const;
