@@ -40,6 +40,19 @@ TEST(ArmScenarioFile, SingleJointFilesAreNotArms) {
   EXPECT_TRUE(fjm::is_arm_scenario("plant: {links: []}\n"));
 }
 
+// The direct learning form on the 2-link arm: J_i(5) <= 1e-5 on the growing reference.
+TEST(ArmScenarioFile, DirectFormReachesTenMicroradians) {
+  const fjm::ArmScenario s = fjm::load_arm_scenario_file(scenario("arm2_m1_direct.yaml"));
+  EXPECT_EQ(s.controller.learning_form, fjm::LearningForm::Direct);
+  fjm::ArmSimulator sim(s);
+  fjm::ArmFigures f;
+  for (int k = 0; k <= 5; ++k) {
+    f = sim.run_iteration(k);
+    EXPECT_EQ(f.abort_tick, -1) << "k " << k;
+  }
+  for (int j = 0; j < 2; ++j) EXPECT_LE(f.joints[std::size_t(j)].J, 1e-5) << "joint " << j;
+}
+
 std::string refused(const std::string& from, const std::string& to) {
   std::string y = fjm::arm_scenario_to_yaml(fjm::load_arm_scenario_file(scenario("arm2_m1.yaml")));
   const std::size_t at = y.find(from);
