@@ -82,6 +82,9 @@ int main(int argc, char** argv) {
   double bounds_scale = 1;
   me->add_option("--bounds-scale", bounds_scale, "Scale every joint's torque bounds (default 1)");
   me->add_flag("--last-completed", last_completed, "controller.on_abort: last_completed");
+  bool no_adapt = false;
+  me->add_flag("--no-model-adaptation", no_adapt,
+               "Remove controller.model_adaptation and set on_abort: hold (the nominal model)");
   me->add_flag("--model-adaptation", adapt,
                "Add controller.model_adaptation with its defaults when the scenario has none");
   auto* lg = app.add_subcommand("long", "a fixed reference (no growth per iteration) for many iterations");
@@ -91,6 +94,10 @@ int main(int argc, char** argv) {
   fjm::ArmScenario base = fjm::load_arm_scenario_file(path);
   if (adapt && !base.controller.model_adaptation) base.controller.model_adaptation = fjm::ModelAdaptation{};
   if (last_completed) base.controller.on_abort = fjm::OnAbort::LastCompleted;
+  if (no_adapt) {
+    base.controller.model_adaptation.reset();
+    base.controller.on_abort = fjm::OnAbort::Hold;
+  }
   for (fjm::Link& L : base.plant.links) {
     L.u_min *= bounds_scale;
     L.u_max *= bounds_scale;
