@@ -47,7 +47,7 @@ inline ArmState arm_initial_state(const ArmParams& p) {
 
 // The n-link scenario: joint 1 follows the paper's reference, joint 2 0.3 sin t + 0.1 cos t,
 // joint 3 0.2 sin t + 0.1 cos t, further joints 0.1 sin t + 0.1 cos t, each growing like the paper's (a_k, w_k + 0.01 k / 7); the
-// paper's gains and kc on every joint, delta_max 3, channel gain 30, on_abort last_completed,
+// paper's gains and kc on every joint, delta_max 3, theta_leakage_perp 1, channel gain 30, on_abort last_completed,
 // model adaptation with its defaults; T = 6 s, dt = 0.2 ms, Ts = 1.5 s (at the paper's 0.9 s
 // e_r's fourth derivative asks joint 1, which carries the rest of the arm, for 62 N m).
 inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
@@ -79,6 +79,7 @@ inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
   c.beta = 2;
   s.kc.assign(std::size_t(n), kc);
   c.delta_max = 3;        // delta_hat in [0, 3]: its growth would saturate the motors by k = 9
+  c.theta_leakage_perp = 1;  // theta_hat bounded over 1000 iterations
   s.channel_gain = 30;    // the same loop gain on every joint (link 3's would be 480)
   c.on_abort = OnAbort::LastCompleted;
   c.model_adaptation = ModelAdaptation{};
