@@ -705,6 +705,8 @@ std::string fmt_list(const std::vector<double>& v) {
 }  // namespace
 
 bool is_arm_scenario(const std::string& yaml_text) {
+  // Most files are single-joint ones: no YAML parse for a text without the key.
+  if (yaml_text.find("links") == std::string::npos) return false;
   try {
     const YAML::Node root = YAML::Load(yaml_text);
     return root.IsMap() && root["plant"] && root["plant"].IsMap() && root["plant"]["links"];
