@@ -4,7 +4,7 @@
 # The bounds are about 1.5x the torque the arm needs along y_d + e_r. Beyond the paper
 # (deploy/docs/arm.md): the centralised transform on the nominal chain, Ts = 1.5 s (at 0.9 s
 # e_r asks joint 1 for 62 N m), delta_max 3 and one channel gain of 30 on both joints.
-# Measured with fjm-sim: 10 iterations, no abort, no saturation; J_1 5.3e-4 -> 5.3e-5,
+# Measured with fjm-sim: 10 iterations, no abort, no saturation; J_1 5.3e-4 -> 5.4e-5,
 # J_2 8.3e-3 -> 9.3e-4.
 
 name: arm2-m1
