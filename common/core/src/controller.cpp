@@ -96,17 +96,10 @@ void Controller::record(int i) {
   learn_.delta[std::size_t(i)] = law_->delta();
 }
 
-TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
-  if (done_) throw std::logic_error("Controller::step: iteration is over");
-  if (pending_ >= 0)
-    throw std::logic_error("Controller::control: tick " + std::to_string(pending_) +
-                           " was not advanced");
-  if (i != next_tick_)
-    throw std::logic_error("Controller::step: tick " + std::to_string(i) + ", expected " +
-                           std::to_string(next_tick_));
-  const double t = i * dt_;
-
-  // 1. measure, transform (10), errors (12), desired error trajectory, eps (24), s (25), phi.
+// Step 1 of the tick: transform (10) on the (identified) model, errors (12), the desired error
+// trajectory, eps (24), s (25) and phi into sig_; the sample's tracking fields into ts. Returns
+// |eps1| (non-finite when the state or the tracking error is).
+double Controller::track(int i, double t, const State& x, const SinCos& sc, TrackingSample& ts) {
   const ReferenceSample r = ref_steps_.at_tick(i);
   const double d13 = x[0] - x[2];
   const double sin_x1 = sc.sin;
@@ -121,7 +114,7 @@ TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
   const std::array<double, 4> e{x[0] - r.y, x[1] - r.yd, z3 - r.ydd, z4 - r.yddd};
   if (i == 0) er_ = ErrorTrajectory(e, Ts_);
   if (i == reanchor_tick_ && (reanchor_threshold_ <= 0 || ident_->moved() >= reanchor_threshold_)) {
-    // E_r restarts from e(t_r), reaching 0 at Ts again (if the estimates moved)
+    // e_r restarts from e(t_r), reaching 0 at Ts again (if the estimates moved)
     er_ = ErrorTrajectory(e, Ts_ - t);
     er_t0_ = t;
   }
@@ -131,7 +124,6 @@ TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
   const auto& lam = sc_.controller.lambda;
   // phi is built in place (no copy of the basis per tick), kept for advance().
   sig_ = TickSignals{eps1, lam[0] * eps1 + lam[1] * eps2 + lam[2] * eps3 + eps4, basis_(x)};
-  const TickSignals& sig = sig_;
 
   const double a1 = std::fabs(eps1);
   if (a1 > fig_.J) fig_.J = a1;
@@ -139,9 +131,6 @@ TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
   if (t >= Ts_ - 1e-12 && std::fabs(e[0]) > fig_.max_abs_e1_after_Ts)
     fig_.max_abs_e1_after_Ts = std::fabs(e[0]);
 
-  TickOutput out;
-  out.abort = false;
-  TrackingSample& ts = out.sample;
   ts.tick = i;
   ts.t = t;
   ts.y_d = r.y;
@@ -149,7 +138,7 @@ TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
   ts.e1 = e[0];
   ts.e_r = er[0];
   ts.eps1 = eps1;
-  ts.s = sig.s;
+  ts.s = sig_.s;
   const auto& kc = sc_.controller.kc;
   if (kc) {
     ts.lower = r.y + er[0] - *kc;
@@ -157,48 +146,65 @@ TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
   } else {
     ts.lower = ts.upper = std::numeric_limits<double>::quiet_NaN();
   }
+  return a1;
+}
 
+// Step 2, an enforcing law at |eps1| >= kc: the iteration ends at tick i with the estimates
+// held for ticks i..n; no control (out.abort).
+void Controller::abort_at(int i, TickOutput& out) {
+  for (int j = i; j <= n_; ++j) record(j);
+  fig_.abort_tick = i;
+  fig_.delta_T = law_->delta();
+  fig_.theta_T = law_->theta();
+  done_ = true;
+  finish();
+  // The held estimates were advanced from tick i - 1 and not used by a control yet.
+  if (!std::isfinite(fig_.delta_T) || nonfinite_kind(fig_.theta_T.data(), kRules)) [[unlikely]] {
+    fig_.nonfinite_tick = i;
+    fig_.nonfinite_what = std::isfinite(fig_.delta_T)
+                              ? (nonfinite_kind(fig_.theta_T.data(), kRules)[0] == 'N'
+                                     ? "theta_hat NaN" : "theta_hat inf")
+                              : (std::isnan(fig_.delta_T) ? "delta_hat NaN" : "delta_hat inf");
+  }
+  out.abort = true;
+  out.u = out.sample.u = out.sample.u_sat = std::numeric_limits<double>::quiet_NaN();
+}
+
+TickOutput Controller::control(int i, const State& x, const SinCos& sc) {
+  if (done_) throw std::logic_error("Controller::step: iteration is over");
+  if (pending_ >= 0)
+    throw std::logic_error("Controller::control: tick " + std::to_string(pending_) +
+                           " was not advanced");
+  if (i != next_tick_)
+    throw std::logic_error("Controller::step: tick " + std::to_string(i) + ", expected " +
+                           std::to_string(next_tick_));
+  TickOutput out;
+  out.abort = false;
+  // 1. measure, transform, errors, eps, s, phi; the figures.
+  const double a1 = track(i, i * dt_, x, sc, out.sample);
   if (!std::isfinite(a1)) [[unlikely]] {
     nonfinite(i, x, std::numeric_limits<double>::quiet_NaN(), out);
     return out;
   }
-
-  // 2. constraint: a law that enforces it (M1) aborts at tick i (unless on_violation: monitor),
-  // the estimates are held for ticks i..n.
+  // 2. constraint: a law that enforces it (M1) aborts at tick i (unless on_violation: monitor).
+  const auto& kc = sc_.controller.kc;
   if (kc && a1 >= *kc) {
     fig_.violated = true;
     if (law_->aborts_on_violation()) {
-      for (int j = i; j <= n_; ++j) record(j);
-      fig_.abort_tick = i;
-      fig_.delta_T = law_->delta();
-      fig_.theta_T = law_->theta();
-      done_ = true;
-      finish();
-      // The held estimates were advanced from tick i - 1 and not used by a control yet.
-      if (!std::isfinite(fig_.delta_T) ||
-          nonfinite_kind(fig_.theta_T.data(), kRules)) [[unlikely]] {
-        fig_.nonfinite_tick = i;
-        fig_.nonfinite_what = std::isfinite(fig_.delta_T)
-                                  ? (nonfinite_kind(fig_.theta_T.data(), kRules)[0] == 'N'
-                                         ? "theta_hat NaN" : "theta_hat inf")
-                                  : (std::isnan(fig_.delta_T) ? "delta_hat NaN" : "delta_hat inf");
-      }
-      out.abort = true;
-      out.u = ts.u = ts.u_sat = std::numeric_limits<double>::quiet_NaN();
+      abort_at(i, out);
       return out;
     }
   }
-
   // 3. control from the estimates at t_i; record learning sample i.
-  const double u = law_->control(sig);
+  const double u = law_->control(sig_);
   // The estimates at t_i (theta_hat, delta_hat) all reach u: a non-finite one makes u non-finite.
   if (!std::isfinite(u)) [[unlikely]] {
     nonfinite(i, x, u, out);
     return out;
   }
   record(i);
-  out.u = ts.u = u;
-  ts.u_sat = sat_model_.sat(u);
+  out.u = out.sample.u = u;
+  out.sample.u_sat = sat_model_.sat(u);
   pending_ = i;
   return out;
 }

@@ -108,6 +108,10 @@ class Controller {
 
  private:
   void record(int i);
+  // The steps of control(): tracking (transform, errors, s, phi, figures, the sample) and the
+  // constraint's abort.
+  double track(int i, double t, const State& x, const SinCos& sc, TrackingSample& ts);
+  void abort_at(int i, TickOutput& out);
   // The iteration ends (tick n, abort or non-finite): the identifier's state into learn_.model.
   void finish();
   // The cold path of step(): tick i had a non-finite number; ends the iteration (estimates held).
