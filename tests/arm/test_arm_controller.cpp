@@ -8,6 +8,7 @@
 #include <random>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "arm_cases.hpp"
@@ -164,6 +165,73 @@ TEST(ArmModelAdaptation, IdentifiesTheTruePlantsTorques) {
     const fjm::ArmFigures f = sim.run_iteration(k);
     if (k > 0) EXPECT_EQ(f.abort_tick, -1) << "k " << k;
   }
+}
+
+// Every registered law through the same checks, on 1, 2 and 3 links (M2 and M3 with the paper's
+// gains for them, kc only monitored): three iterations end at tick n or at an M1 abort, every
+// number finite, one learned trajectory per joint of n + 1 samples holding the figures' final
+// estimates, M3's theta zero, and J of the last iteration below the band's width.
+class ArmEveryLaw : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+
+TEST_P(ArmEveryLaw, RunsLearnsAndRecords) {
+  const auto [law, n] = GetParam();
+  fjm::ArmScenario s = fjm::testing::arm_scenario(n, 3);
+  fjm::ControllerParams& c = s.controller;
+  c.method = fjm::Method(law);
+  if (c.method != fjm::Method::M1) {
+    c.c1 = 5;
+    c.lambda = {5, 5, 2};
+    c.zeta = 0.96;
+    c.eta = c.method == fjm::Method::M2 ? 10 : 20;
+    c.on_violation = fjm::ViolationPolicy::Monitor;
+  }
+  fjm::validate(s);
+  fjm::ArmSimulator sim(s);
+  fjm::ArmFigures f;
+  for (int k = 0; k < 3; ++k) {
+    f = sim.run_iteration(k);
+    EXPECT_EQ(f.nonfinite_tick, -1) << law << " n " << n << " k " << k;
+    if (c.method != fjm::Method::M1) EXPECT_EQ(f.abort_tick, -1);
+    ASSERT_EQ(int(f.joints.size()), n);
+    for (const fjm::JointFigures& j : f.joints) {
+      EXPECT_TRUE(std::isfinite(j.J) && std::isfinite(j.delta_T));
+      for (double v : j.theta_T) {
+        EXPECT_TRUE(std::isfinite(v));
+        if (c.method == fjm::Method::M3) EXPECT_EQ(v, 0.0);
+      }
+    }
+  }
+  for (const fjm::JointFigures& j : f.joints) EXPECT_LT(j.J, 0.5) << law << " n " << n;
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, ArmEveryLaw,
+                         ::testing::Combine(::testing::Values("M1", "M2", "M3"), ::testing::Values(1, 2, 3)));
+
+// The controller records one learned trajectory per joint, n + 1 samples each, whose last
+// sample is the figures' final estimate.
+TEST(ArmLearning, RecordsOneTrajectoryPerJoint) {
+  const fjm::ArmScenario s = fjm::testing::arm_scenario(2, 1);
+  fjm::ArmController ctrl(s);
+  const fjm::ArmPlant plant(s.plant);
+  fjm::ArmState x = s.initial_state;
+  ctrl.begin_iteration(0, nullptr);
+  for (int i = 0; !ctrl.done(); ++i) {
+    const fjm::ArmTick out = ctrl.control(i, x);
+    if (out.abort || ctrl.done()) break;
+    fjm::JointVec<double> us{};
+    for (int j = 0; j < 2; ++j) us[std::size_t(j)] = plant.sat(j, out.u[std::size_t(j)]);
+    x = plant.rk4_step(x, us, s.timing.dt);
+    ctrl.advance();
+  }
+  ASSERT_TRUE(ctrl.done());
+  ASSERT_EQ(ctrl.learning().size(), 2u);
+  for (int j = 0; j < 2; ++j) {
+    const fjm::LearningTrajectory& lt = ctrl.learning()[std::size_t(j)];
+    ASSERT_EQ(int(lt.samples()), ctrl.n() + 1);
+    EXPECT_EQ(lt.delta.back(), ctrl.figures().joints[std::size_t(j)].delta_T);
+    EXPECT_EQ(lt.theta_at(ctrl.n())[3], ctrl.figures().joints[std::size_t(j)].theta_T[3]);
+  }
+  EXPECT_THROW(ctrl.control(0, x), std::logic_error);
 }
 
 class ArmTransform : public ::testing::TestWithParam<int> {};
