@@ -2,7 +2,12 @@
 // canonical dump reads back to itself, and bad files are refused with one line naming the key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "arm_cases.hpp"
 #include "fjm/scenario_io/scenario_io.hpp"
@@ -19,6 +24,28 @@ TEST(ArmScenarioFile, ShippedFilesAreTheTestArms) {
     const fjm::ArmScenario got = fjm::load_arm_scenario_file(file);
     EXPECT_EQ(fjm::arm_scenario_to_yaml(got), fjm::arm_scenario_to_yaml(want)) << file;
     EXPECT_EQ(fjm::arm_scenario_hash(got), fjm::arm_scenario_hash(want));
+  }
+}
+
+// The arm files' hashes (arm_scenario_hash) are pinned: a change of a shipped arm is deliberate.
+TEST(ArmScenarioFile, PinnedHashesOfEveryShippedArm) {
+  const std::vector<std::pair<std::string, std::string>> pinned = {
+      {"arm2_m1.yaml", "9b212592f02ee4b1"},
+      {"arm2_m1_direct.yaml", "15669e3b6397a944"},
+      {"arm3_m1.yaml", "97e361a587b46128"}};
+  std::vector<std::string> arms;
+  for (const auto& e : std::filesystem::directory_iterator(FJM_SCENARIO_DIR))
+    if (e.path().extension() == ".yaml" && fjm::load_if_arm_scenario_file(e.path().string()))
+      arms.push_back(e.path().filename().string());
+  std::sort(arms.begin(), arms.end());
+  std::vector<std::string> want;
+  for (const auto& p : pinned) want.push_back(p.first);
+  EXPECT_EQ(arms, want) << "an arm scenario was added or removed: pin its hash here";
+  for (const auto& [file, hash] : pinned) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx",
+                  static_cast<unsigned long long>(fjm::arm_scenario_hash(fjm::load_arm_scenario_file(scenario(file.c_str())))));
+    EXPECT_EQ(buf, hash) << file;
   }
 }
 

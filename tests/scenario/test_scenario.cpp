@@ -148,10 +148,12 @@ void expect_validate_error(const fjm::Scenario& s, const std::string& key,
   }
 }
 
+// The single-joint scenario files of dir (arm scenarios, plant.links, are tests/arm's).
 std::vector<std::string> yaml_files(const std::string& dir) {
   std::vector<std::string> out;
   for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && entry.path().extension() == ".yaml")
+    if (entry.is_regular_file() && entry.path().extension() == ".yaml" &&
+        !fjm::load_if_arm_scenario_file(entry.path().string()))
       out.push_back(entry.path().string());
   std::sort(out.begin(), out.end());
   return out;
