@@ -2,14 +2,18 @@
 # make-pki.sh: the DDS-Security files of fjm-ailc (OMG DDS-Security 1.1: PKI-DH authentication,
 # Access-Permissions, AES-GCM-GMAC), made with openssl.
 #
-#   make-pki.sh OUTDIR [--days N] [--rotate] [--viewer NAME]... [--rtps-protection KIND]
-#               [--metadata-protection KIND] [--payload-protection KIND]
+#   make-pki.sh OUTDIR [--days N] [--rotate] [--revoke NAME]... [--viewer NAME]...
+#               [--rtps-protection KIND] [--metadata-protection KIND] [--payload-protection KIND]
 #
 #   --days N       validity of the role certificates and permissions (default 365); the two CAs
 #                  are valid for max(N, 3650) days
-#   --rotate       new keys and certificates for every role (the CAs are kept, so peers that
-#                  still hold the old certificates keep authenticating until restarted);
-#                  without it a second run keeps every existing key and certificate
+#   --rotate       new keys and certificates for every identity (the CAs are kept); the old
+#                  certificates are revoked: listed in the CRL identity_crl.pem, which every
+#                  service loads at start (restart the cell to apply it); without it a second
+#                  run keeps every existing key and certificate
+#   --revoke NAME  revoke the certificate of identity NAME (plant, controller, memory, viewer
+#                  or a --viewer NAME) in the CRL; a role gets a new key and certificate, a
+#                  --viewer NAME identity is removed (its files deleted); may be repeated
 #   --viewer NAME  also an identity NAME with the viewer's permissions (read-only monitoring:
 #                  subscribe fjm/tracking_error and fjm/iteration_summary, nothing else); may be
 #                  repeated; a later run without it keeps that identity (the name gets a
@@ -37,6 +41,9 @@
 #       governance.p7s           governance.xml signed (S/MIME) by the permissions CA
 #       permissions.p7s          this identity's permissions.xml, signed the same way
 #       governance.xml permissions.xml   the unsigned sources (for reading)
+#       identity_crl.pem         the identity CA's certificate revocation list (the same in
+#                                every identity: the certificates revoked by --revoke/--rotate)
+#   ca/index.txt                 the identity CA's database (issued and revoked certificates)
 #
 # Idempotent: files that exist are kept (keys, certificates); the governance and permissions are
 # re-signed only when their XML changed or a certificate was renewed. Services take
@@ -45,13 +52,14 @@
 set -euo pipefail
 umask 077
 
-usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,31p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "make-pki.sh: $*" >&2; exit 1; }
 
 out=""
 days=365
 rotate=0
 viewers=()
+revoke=()
 rtps_protection=NONE
 payload_protection=ENCRYPT
 metadata_protection=NONE
@@ -60,6 +68,7 @@ while [ $# -gt 0 ]; do
     --days) [ $# -ge 2 ] || usage; days=$2; shift 2 ;;
     --rotate) rotate=1; shift ;;
     --viewer) [ $# -ge 2 ] || usage; viewers+=("$2"); shift 2 ;;
+    --revoke) [ $# -ge 2 ] || usage; revoke+=("$2"); shift 2 ;;
     --rtps-protection) [ $# -ge 2 ] || usage; rtps_protection=$2; shift 2 ;;
     --payload-protection) [ $# -ge 2 ] || usage; payload_protection=$2; shift 2 ;;
     --metadata-protection) [ $# -ge 2 ] || usage; metadata_protection=$2; shift 2 ;;
@@ -76,6 +85,11 @@ done
 for v in "${viewers[@]}"; do
   [[ "$v" =~ ^[A-Za-z0-9][A-Za-z0-9_.-]*$ ]] || die "--viewer NAME: letters, digits, '_', '.', '-' only, not '$v'"
   case "$v" in ca|plant|controller|memory) die "--viewer $v: that name is taken" ;; esac
+done
+for v in "${revoke[@]}"; do
+  [[ "$v" =~ ^[A-Za-z0-9][A-Za-z0-9_.-]*$ ]] && [ "$v" != ca ] || die "--revoke NAME: an identity's name, not '$v'"
+  [ -s "$out/$v/cert.pem" ] || die "--revoke $v: there is no identity '$v' in $out"
+  printf '%s\n' "${viewers[@]}" | grep -qx -- "$v" && die "--revoke $v and --viewer $v: choose one"
 done
 command -v openssl >/dev/null || die "openssl not found (Debian: apt-get install openssl)"
 
@@ -113,14 +127,19 @@ make_ca() {  # NAME CN
   echo "made $cert"
 }
 
-# openssl ca configuration (a throw-away database: serial numbers are random)
+# openssl ca configuration: the identity CA's database ca/index.txt (issued and revoked
+# certificates; certificates made before it existed are added when revoked); serial numbers are
+# random. The CRL is valid as long as the CA (a CRL past its next update makes peers refuse every
+# certificate).
 cat >"$work/ca.cnf" <<EOF
 [ ca ]
 default_ca = fjm
 [ fjm ]
-database = $work/index.txt
+database = $out/ca/index.txt
 new_certs_dir = $work
 serial = $work/serial
+crlnumber = $out/ca/crlnumber
+default_crl_days = $ca_days
 default_md = sha256
 policy = any
 unique_subject = no
@@ -133,7 +152,9 @@ organizationName = optional
 basicConstraints = critical,CA:FALSE
 keyUsage = critical,digitalSignature,keyAgreement
 EOF
-: >"$work/index.txt"
+[ -f "$out/ca/index.txt" ] || : >"$out/ca/index.txt"
+echo "unique_subject = no" >"$out/ca/index.txt.attr"
+[ -s "$out/ca/crlnumber" ] || echo 01 >"$out/ca/crlnumber"
 
 sign_leaf() {  # CSR CERT
   openssl rand -hex 16 >"$work/serial"
@@ -142,6 +163,32 @@ sign_leaf() {  # CSR CERT
     -cert "$out/ca/identity_ca.cert.pem" -keyfile "$out/ca/identity_ca.key.pem" \
     -startdate "$start" -enddate "$end" >/dev/null 2>"$work/ca.err" ||
     { cat "$work/ca.err" >&2; die "openssl ca failed for $2"; }
+}
+
+# revoke_cert CERT REASON: lists CERT in the identity CA's database as revoked (once)
+revoke_cert() {
+  local serial
+  serial=$(openssl x509 -in "$1" -noout -serial | cut -d= -f2)
+  if awk -F'\t' -v s="$serial" '$1 == "R" && toupper($4) == toupper(s) { f = 1 } END { exit !f }' \
+       "$out/ca/index.txt"; then
+    return
+  fi
+  openssl ca -config "$work/ca.cnf" -revoke "$1" -crl_reason "$2" \
+    -cert "$out/ca/identity_ca.cert.pem" -keyfile "$out/ca/identity_ca.key.pem" \
+    >/dev/null 2>"$work/ca.err" || { cat "$work/ca.err" >&2; die "revoking $1 failed"; }
+  echo "revoked $1 (serial $serial, $(openssl x509 -in "$1" -noout -subject -nameopt RFC2253 | sed 's/^subject=//'))"
+  revoked_any=1
+}
+
+# The CRL of the identity CA (ca/identity_crl.pem), made again when something was revoked or it
+# is missing; make_identity copies it into every identity.
+make_crl() {
+  if [ "$revoked_any" = 0 ] && [ -s "$out/ca/identity_crl.pem" ]; then return; fi
+  openssl ca -config "$work/ca.cnf" -gencrl -out "$work/crl.pem" \
+    -cert "$out/ca/identity_ca.cert.pem" -keyfile "$out/ca/identity_ca.key.pem" \
+    >/dev/null 2>"$work/ca.err" || { cat "$work/ca.err" >&2; die "making the CRL failed"; }
+  install -m 0644 "$work/crl.pem" "$out/ca/identity_crl.pem"
+  echo "made $out/ca/identity_crl.pem ($(grep -c '^R' "$out/ca/index.txt" || true) revoked)"
 }
 
 smime_sign() {  # XML P7S
@@ -336,8 +383,9 @@ make_identity() {  # DIR CN ROLE
   local key="$dir/key.pem" cert="$dir/cert.pem" renewed=0
   cp "$out/ca/identity_ca.cert.pem" "$dir/identity_ca.cert.pem"
   cp "$out/ca/permissions_ca.cert.pem" "$dir/permissions_ca.cert.pem"
+  install -m 0644 "$out/ca/identity_crl.pem" "$dir/identity_crl.pem"
   chmod 0644 "$dir/identity_ca.cert.pem" "$dir/permissions_ca.cert.pem"
-  if [ "$rotate" = 1 ] || [ ! -s "$key" ] || [ ! -s "$cert" ]; then
+  if [ "$rotate" = 1 ] || [ ! -s "$key" ] || [ ! -s "$cert" ] || revoked_now "$1"; then
     openssl ecparam -name prime256v1 -genkey -noout -out "$work/key.pem" 2>/dev/null
     openssl req -new -sha256 -key "$work/key.pem" -subj "/CN=$cn" -out "$work/req.csr" 2>/dev/null
     sign_leaf "$work/req.csr" "$work/cert.pem"
@@ -362,6 +410,27 @@ make_identity() {  # DIR CN ROLE
 make_ca identity_ca "fjm-ailc identity CA"
 make_ca permissions_ca "fjm-ailc permissions CA"
 write_governance "$work/governance.xml"
+
+# Revocations first (the CRL then goes into every identity): --revoke NAME, and with --rotate
+# every certificate about to be replaced.
+revoked_any=0
+revoked_now() { printf '%s\n' "${revoke[@]}" | grep -qx -- "$1"; }
+for v in "${revoke[@]}"; do
+  revoke_cert "$out/$v/cert.pem" cessationOfOperation
+  case "$v" in
+    plant|controller|memory|viewer) ;;  # a new certificate below
+    *) rm -f "$out/$v"/*.pem "$out/$v"/*.p7s "$out/$v"/*.xml
+       rmdir "$out/$v" 2>/dev/null || true
+       echo "removed the identity $v" ;;
+  esac
+done
+if [ "$rotate" = 1 ]; then
+  for d in "$out"/*/; do
+    d=${d%/}
+    [ "$(basename "$d")" = ca ] || [ ! -s "$d/cert.pem" ] || revoke_cert "$d/cert.pem" superseded
+  done
+fi
+make_crl
 
 for role in plant controller memory viewer; do
   make_identity "$role" "fjm-$role" "$role"

@@ -130,6 +130,7 @@ int main(int argc, char** argv) {
         cfg.handshake_stall = std::min(2 * cfg.handshake_stall, milliseconds(60000));
         continue;
       }
+      if (fjm::app::security_expired()) return fjm::kExitSecurity;  // its identity expired (logged)
       if (node.exit_code() != fjm::kExitOk) throw fjm::ExitError(node.exit_code(), node.message());
       // Give reliable writers a moment to deliver the stop and the last summary.
       std::this_thread::sleep_for(milliseconds(100));

@@ -101,7 +101,7 @@ int run(const std::string& db_path, int trace_grace_ms, const fjm::app::CommonOp
   if (const auto dropped = worker.dropped())
     spdlog::warn("totals: {} samples dropped because the worker's queue was full", dropped);
   spdlog::info("closed {}", store.path());
-  return fjm::kExitOk;
+  return fjm::app::exit_code(fjm::kExitOk);  // 12 when its identity expired while running
 }
 
 }  // namespace

@@ -84,6 +84,9 @@ void add_security(dds_qos_t* qos, const fjm::security::Files& f) {
       {"dds.sec.crypto.library.finalize", "finalize_crypto"},
   };
   for (const auto& [name, value] : props) dds_qset_prop(qos, name, value.c_str());
+  // Cyclone DDS 0.10's authentication plugin takes the identity CA's CRL under its own name
+  // (dds_security_api_defs.h: ORG_ECLIPSE_CYCLONEDDS_SEC_AUTH_CRL)
+  if (!f.crl.empty()) dds_qset_prop(qos, "org.eclipse.cyclonedds.sec.auth.crl", uri(f.crl).c_str());
 }
 
 // A double as text: %.17g round-trips exactly; every non-finite value prints as "nan".
@@ -223,7 +226,7 @@ int main(int argc, char** argv) {
   if (!o.security.empty()) {
     try {
       const fjm::security::Files f = fjm::security::locate(o.security, "viewer");
-      const fjm::security::Identity id = fjm::security::check(f);
+      const fjm::security::Identity id = fjm::security::check(f, o.domain);
       pqos = dds_create_qos();
       add_security(pqos, f);
       std::fprintf(stderr, "fjm-monitor: DDS-Security on: identity %s (%s, valid until %s)\n",

@@ -105,6 +105,6 @@ int main(int argc, char** argv) {
       n.stop();
       if (!latency_out.empty()) fjm::app::rt::write_histogram(latency_out, n.latency_total());
     });
-    return fjm::kExitOk;
+    return fjm::app::exit_code(fjm::kExitOk);  // 12 when its identity expired while running
   }, [](const std::string& m) { spdlog::error("{}", m); });
 }

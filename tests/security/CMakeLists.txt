@@ -1,5 +1,6 @@
 # DDS-Security tests: the start-up checks, a secured distributed run and resume, the
-# attacks of the issue's probe refused, fjm-monitor (Cyclone) reading a secured run as a viewer.
+# attacks of the probe refused, revoked and rotated-out identities refused by a live cell, a
+# service stopping when its identity expires, fjm-monitor (Cyclone) reading a secured run as a viewer.
 # fjm-probe is the attacker. Each test on its own fixed domain (fjm_test_domain).
 find_program(SQLITE3 sqlite3 REQUIRED)
 find_program(OPENSSL openssl REQUIRED)
@@ -7,7 +8,7 @@ find_package(CLI11 REQUIRED)
 add_executable(fjm-probe fjm_probe.cpp)
 target_link_libraries(fjm-probe PRIVATE fjm_transport fjm_security fjm_idl_fastdds CLI11::CLI11)
 
-set(FJM_SECURITY_TESTS startup_errors attacks secured_runs handshake_stall)
+set(FJM_SECURITY_TESTS startup_errors attacks secured_runs handshake_stall revocation expiry)
 if(TARGET fjm-monitor)
   list(APPEND FJM_SECURITY_TESTS monitor_viewer)
 endif()

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <ctime>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -17,6 +18,12 @@ namespace fjm::app {
 namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
+
+// The end of validity of this process's DDS-Security files (0: unsecured), what it is, and
+// whether it has passed (then the service stops: security_expired()).
+std::atomic<std::time_t> g_expires_at{0};
+std::string g_expires_what;  // written once, before g_expires_at
+std::atomic<bool> g_expired{false};
 
 std::string exe_dir() {
   std::error_code ec;
@@ -118,7 +125,7 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
   po.name = name;
   if (!o.security.empty() && o.security != "none") {
     const security::Files f = security::locate(o.security, security::role_of(name));
-    const security::Identity id = security::check(f);
+    const security::Identity id = security::check(f, po.domain_id);
     po.security.enabled = true;
     po.security.identity_ca = f.identity_ca;
     po.security.identity_ca_subject = id.ca_subject;
@@ -127,8 +134,12 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
     po.security.permissions_ca = f.permissions_ca;
     po.security.governance = f.governance;
     po.security.permissions = f.permissions;
+    po.security.identity_crl = f.crl;
     spdlog::info("DDS-Security on: identity {} ({}, valid until {})", id.subject, f.dir,
                  id.not_after);
+    if (!f.crl.empty())
+      spdlog::info("DDS-Security: {} revoked certificate(s) in {}", id.revoked, f.crl);
+    watch_expiry(id);
   }
   spdlog::info("domain {}, QoS profile {}{}", po.domain_id,
                po.profile_file.empty() ? "(Fast DDS defaults)" : po.profile_file,
@@ -151,7 +162,36 @@ void install_signal_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }
-bool stop_requested() { return g_stop.load(); }
+void watch_expiry(const security::Identity& id) {
+  if (id.expires_at == 0 || g_expires_at.load() != 0) return;
+  g_expires_what = id.expires_what;
+  g_expires_at.store(id.expires_at);
+}
+
+bool stop_requested() {
+  const std::time_t at = g_expires_at.load(std::memory_order_relaxed);
+  if (at != 0 && !g_expired.load(std::memory_order_relaxed) && std::time(nullptr) >= at) {
+    g_expired.store(true);
+    g_stop.store(true);
+    spdlog::error("{}", security_expired_message());
+  }
+  return g_stop.load();
+}
+
+bool security_expired() { return g_expired.load(); }
+
+std::string security_expired_message() {
+  char when[32] = "";
+  const std::time_t at = g_expires_at.load();
+  std::tm tm{};
+  gmtime_r(&at, &tm);
+  std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return "security: " + g_expires_what + " expired at " + when +
+         " while running: stopping (peers would refuse it at their next handshake; renew it: "
+         "deploy/security/make-pki.sh DIR --rotate)";
+}
+
+int exit_code(int code) { return security_expired() ? kExitSecurity : code; }
 void request_stop() { g_stop.store(true); }
 
 }  // namespace fjm::app

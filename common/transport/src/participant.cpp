@@ -103,6 +103,8 @@ fdds::DomainParticipantQos participant_qos(const ParticipantOptions& options) {
     set("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(sec.identity_ca));
     set("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(sec.certificate));
     set("dds.sec.auth.builtin.PKI-DH.private_key", uri(sec.private_key));
+    if (!sec.identity_crl.empty())
+      set("dds.sec.auth.builtin.PKI-DH.identity_crl", uri(sec.identity_crl));
     set("dds.sec.access.plugin", "builtin.Access-Permissions");
     set("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(sec.permissions_ca));
     set("dds.sec.access.builtin.Access-Permissions.governance", uri(sec.governance));

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <string>
 
+#include "fjm/security/security.hpp"
 #include "fjm/transport/participant.hpp"
 
 namespace fjm::app {
@@ -54,8 +55,19 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
 
 // SIGINT / SIGTERM set the stop flag (installed once).
 void install_signal_handlers();
+// The stop flag; it is also set (once, with one error line) when a secured service's own
+// DDS-Security files expire while it runs: DDS-Security checks validity only at a handshake, so
+// an expired identity would otherwise stay connected (deploy/docs/security_identities.md).
 bool stop_requested();
 void request_stop();
+// Secured: from now on stop_requested() watches the earliest end of validity of the identity's
+// files (make_participant calls it).
+void watch_expiry(const security::Identity& id);
+// Whether the stop came from that expiry, its sentence, and the exit code of a service that
+// stopped: kExitSecurity after the expiry, else `code`.
+bool security_expired();
+std::string security_expired_message();
+int exit_code(int code);
 
 // Monotonic seconds, for logs and timing.
 inline double now_s() {

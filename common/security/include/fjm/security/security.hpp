@@ -7,9 +7,15 @@
 // would fix them, and throws fjm::ExitError(kExitSecurity, one sentence) at the first problem.
 #pragma once
 
+#include <ctime>
 #include <string>
 
 namespace fjm::security {
+
+// The highest DDS domain id of a secured participant. make-pki.sh's governance and permissions
+// cover domains 0..230; Cyclone DDS 0.10 (fjm-monitor) refuses a governance naming 231 or 232,
+// the two last ids Fast DDS's port mapping allows (the command line accepts 0..232 unsecured).
+constexpr int kMaxSecuredDomain = 230;
 
 // The files of one identity. Paths are absolute (DDS implementations take file: URIs).
 struct Files {
@@ -21,6 +27,9 @@ struct Files {
   std::string permissions_ca;  // permissions_ca.cert.pem
   std::string governance;      // governance.p7s
   std::string permissions;     // permissions.p7s
+  // identity_crl.pem (the identity CA's certificate revocation list, make-pki.sh --revoke /
+  // --rotate) when the directory holds one, else empty: then nothing is revoked.
+  std::string crl;
 };
 
 // The identity of `role` under `dir`: dir/role when dir/role is a directory (the whole PKI that
@@ -35,13 +44,29 @@ struct Identity {
   // The identity CA's subject as X509_NAME_oneline prints it ("/O=fjm-ailc/OU=.../CN=..."): what
   // Fast DDS 2.9 announces of a participant's CA before the handshake ("dds.ca.sn").
   std::string ca_subject;
+  // The first end of validity of the files (identity certificate, the two CA certificates, the
+  // permissions): after it peers refuse new handshakes, and a running service stops itself
+  // (fjm::app: exit 12). `expires_what` names the file ("the identity certificate '...'").
+  std::time_t expires_at = 0;
+  std::string expires_what;
+  int revoked = 0;  // serial numbers the CRL revokes (0 without one)
 };
 
 // Every file readable; each certificate parses and is valid now (not expired, not before its
-// start); the key matches cert.pem; cert.pem is signed by the identity CA; governance.p7s and
-// permissions.p7s verify against the permissions CA; the permissions are for cert.pem's subject
-// and valid now. ExitError(kExitSecurity, "security: ...") at the first failure.
-Identity check(const Files& f);
+// start); the private key is readable by its owner only (as ssh requires: mode 0600 or 0400,
+// else the chmod to run); the key matches cert.pem; cert.pem is signed by the identity CA and,
+// with a CRL, the CRL is the identity CA's, current, and does not revoke cert.pem;
+// governance.p7s and permissions.p7s verify against the permissions CA; the permissions are for
+// cert.pem's subject and valid now; the certificate is the role's (plant, controller, memory:
+// CN=fjm-ROLE; viewer: not one of those three); with `domain` >= 0, the domain is at most
+// kMaxSecuredDomain and both the governance and the permissions cover it.
+// ExitError(kExitSecurity, "security: ...") at the first failure.
+Identity check(const Files& f, int domain = -1);
+
+// Whether a governance's or permissions' XML covers `domain`: one of its <domains> blocks (inside
+// <domain_rule> or <allow_rule>) names it (<id>N</id> or <id_range><min>A</min><max>B</max>,
+// no <max>: unbounded). Exposed for the unit test.
+bool domains_cover(const std::string& xml, const std::string& rule_tag, int domain);
 
 // "file://" + path (absolute), the URI form both Fast DDS (PKIDH.cpp: "file://") and Cyclone
 // ("file:" + a path) take.

@@ -35,6 +35,9 @@ struct SecurityOptions {
   std::string permissions_ca;  // the permissions CA certificate
   std::string governance;      // governance.p7s (signed by the permissions CA)
   std::string permissions;     // permissions.p7s (signed by the permissions CA)
+  // The identity CA's certificate revocation list (identity_crl.pem); empty: none. Fast DDS
+  // refuses a peer (and this participant) whose certificate it lists.
+  std::string identity_crl;
   // The identity CA's subject as peers announce it ("dds.ca.sn", fjm::security::Identity):
   // the handshake watch waits only for peers of this CA. Empty: for every peer with an identity.
   std::string identity_ca_subject;

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Revocation (make-pki.sh --revoke NAME, --rotate): identities that were valid, copied away before
+# they were revoked, against a live secured cell.
+#  0. control: the same cell with the CRL removed from the services' directories (as before
+#     there was one): the old viewer reads the tracking samples and the old controller's command
+#     writer matches the plant: the probes work;
+#  1. the services refuse to start with a revoked certificate of their own (exit 12, one
+#     sentence), fjm-monitor too;
+#  2. the cell of the rotated PKI (each service loads identity_crl.pem): the revoked viewer reads
+#     nothing, the rotated-out controller's commands and ABORTs match nothing, a current viewer
+#     reads the run, and the JSON lines equal fjm-sim's.
+source "$FJM_SRC/tests/services/lib.sh"
+source "$FJM_SRC/tests/security/lib.sh"
+make_pki "$T/pki" --viewer alice
+cp -a "$T/pki/alice" "$T/old_alice"
+cp -a "$T/pki/controller" "$T/old_controller"
+make_pki "$T/pki" --revoke alice
+[ ! -e "$T/pki/alice/cert.pem" ] || fail "--revoke alice kept alice's certificate"
+make_pki "$T/pki" --rotate
+crl=$T/pki/ca/identity_crl.pem
+for c in old_alice old_controller; do
+  serial=$(openssl x509 -in "$T/$c/cert.pem" -noout -serial | cut -d= -f2)
+  openssl crl -in "$crl" -noout -text | grep -q "Serial Number: $serial" || fail "the CRL does not list $c ($serial)"
+done
+openssl verify -crl_check -CAfile "$T/pki/ca/identity_ca.cert.pem" -CRLfile "$crl" "$T/pki/controller/cert.pem" >/dev/null ||
+  fail "the rotated controller certificate does not verify with the CRL"
+cmp -s "$crl" "$T/pki/plant/identity_crl.pem" || fail "the plant's directory holds another CRL"
+note "CRL: $(openssl crl -in "$crl" -noout -text | grep -c 'Serial Number') revoked (alice by --revoke, 4 by --rotate)"
+"$SIM" "$SHORT" --json -q >"$T/sim.jsonl"
+
+# --- 1. a revoked identity of one's own: refused at start
+cp -a "$T/old_controller" "$T/revoked_controller"; cp "$crl" "$T/revoked_controller/identity_crl.pem"
+rc=0; timeout 20 "$CONTROLLER" --scenario "$SHORT" --security "$T/revoked_controller" >"$T/revoked_start.log" 2>&1 || rc=$?
+[ $rc = 12 ] || { cat "$T/revoked_start.log"; fail "controller with a revoked certificate: exit $rc, expected 12"; }
+[ "$(grep -c '\[error\]' "$T/revoked_start.log")" = 1 ] || { cat "$T/revoked_start.log"; fail "expected one error line"; }
+grep -q "security: the identity certificate '.*/revoked_controller/cert.pem' (CN=fjm-controller, serial [0-9A-F]*) was revoked on .* by '.*/identity_crl.pem'" "$T/revoked_start.log" ||
+  { cat "$T/revoked_start.log"; fail "controller with a revoked certificate: not the sentence"; }
+note "revoked own certificate: $(sed -n 's/.*\[error\] //p' "$T/revoked_start.log")"
+if [ -x "$FJM_BIN/monitor/fjm-monitor" ]; then
+  mkdir -p "$T/revoked_alice"; cp "$T/old_alice"/*.pem "$T/old_alice"/*.p7s "$T/revoked_alice/"; cp "$crl" "$T/revoked_alice/identity_crl.pem"
+  rc=0; timeout 20 "$FJM_BIN/monitor/fjm-monitor" --security "$T/revoked_alice" --timeout 1 >"$T/revoked_mon.log" 2>&1 || rc=$?
+  [ $rc = 12 ] && grep -q "was revoked on" "$T/revoked_mon.log" || { cat "$T/revoked_mon.log"; fail "fjm-monitor with a revoked certificate: exit $rc"; }
+fi
+
+# run_cell TAG: memory, plant and controller of the rotated PKI (FJM_SECURITY) on run TAG,
+# the old viewer and old controller probing, and a current viewer; JSON lines in $T/TAG.jsonl
+run_cell() {
+  local tag=$1; shift
+  start memory_$tag "$MEMORY" --db "$T/$tag.db"
+  start plant_$tag "$PLANT" --scenario "$SHORT" --run-id $tag
+  probe cur_$tag --run-id $tag --seconds 200 --until "$T/stop_$tag" --security "$T/pki" --role viewer listen
+  probe alice_$tag --run-id $tag --seconds 200 --until "$T/stop_$tag" --security "$T/old_alice" --role viewer listen
+  probe ctl_$tag --run-id $tag --seconds 200 --until "$T/stop_$tag" --security "$T/old_controller" --role controller "$@"
+  sleep 1
+  timeout 150 "$CONTROLLER" --scenario "$SHORT" --run-id $tag --json >"$T/$tag.jsonl" 2>"$T/controller_$tag.log" ||
+    fail "$tag: controller exit $?"
+  # the monitoring topics are reliable: give the readers a moment for the last samples
+  sleep 1
+  touch "$T/stop_$tag"
+  for p in cur_$tag alice_$tag ctl_$tag; do wait_probe $p; done
+  local m p; m=$(eval echo "\$PID_memory_$tag") p=$(eval echo "\$PID_plant_$tag")
+  kill -TERM "$m" "$p" 2>/dev/null || true
+  wait "$m" "$p" 2>/dev/null || true
+}
+
+export FJM_SECURITY=$T/pki
+# --- 0. control: the services without the CRL (what they were before they loaded one)
+mkdir -p "$T/crl_aside"
+for r in plant controller memory; do mv "$T/pki/$r/identity_crl.pem" "$T/crl_aside/$r.pem"; done
+run_cell ctrl writer:fjm/control_command writer:fjm/trial_command
+grep -q "revoked certificate(s)" "$T/plant_ctrl.log" && fail "control: the plant loaded a CRL"
+[ "$(value alice_ctrl received fjm/tracking_error)" -gt 0 ] || fail "control: the revoked viewer read nothing without a CRL (the probe does not work)"
+[ "$(value ctl_ctrl matched fjm/control_command)" -ge 1 ] || fail "control: the old controller's command writer matched nothing without a CRL"
+note "control (no CRL loaded): revoked viewer read $(value alice_ctrl received fjm/tracking_error) tracking samples, rotated-out controller's command writer matched $(value ctl_ctrl matched fjm/control_command) reader(s)"
+for r in plant controller memory; do mv "$T/crl_aside/$r.pem" "$T/pki/$r/identity_crl.pem"; done
+
+# --- 2. the services load the CRL
+run_cell rev inject abort
+for s in plant_rev memory_rev controller_rev; do
+  grep -q "DDS-Security: 5 revoked certificate(s) in .*identity_crl.pem" "$T/$s.log" ||
+    { head -5 "$T/$s.log"; fail "$s did not load the CRL"; }
+done
+cmp "$T/sim.jsonl" "$T/rev.jsonl" || { diff "$T/sim.jsonl" "$T/rev.jsonl" | head -4; fail "JSON lines differ from fjm-sim under the revoked controller's attack"; }
+[ "$(value cur_rev received fjm/tracking_error)" -gt 0 ] || fail "the current viewer read nothing"
+[ "$(value alice_rev received fjm/tracking_error)" = 0 ] || fail "the revoked viewer read $(value alice_rev received fjm/tracking_error) tracking samples"
+[ "$(value alice_rev received fjm/iteration_summary)" = 0 ] || fail "the revoked viewer read summaries"
+for t in control_command trial_command; do
+  [ "$(value ctl_rev matched fjm/$t)" = 0 ] || fail "the rotated-out controller's fjm/$t writer matched $(value ctl_rev matched fjm/$t)"
+  [ "$(value ctl_rev published fjm/$t)" -gt 0 ] || fail "the rotated-out controller published no fjm/$t"
+done
+[ "$(value ctl_rev received fjm/plant_state)" = 0 ] || fail "the rotated-out controller received plant states"
+note "CRL loaded: revoked viewer read 0 (current viewer $(value cur_rev received fjm/tracking_error)); rotated-out controller: $(value ctl_rev published fjm/control_command) commands, $(value ctl_rev published fjm/trial_command) ABORTs, none matched; JSON == fjm-sim"
+echo "ok: revoked and rotated-out identities are refused by a live cell"
