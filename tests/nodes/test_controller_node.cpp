@@ -1480,6 +1480,54 @@ TEST(ControllerNodeHandshake, ATrialWithoutAnyStateAndAPendingHandshakeAsksForAN
   EXPECT_EQ(r.trial.take().back().command(), TRIAL_ABORT);
 }
 
+// One plant per trial: the participant of a trial's first state owns the trial; states of
+// another participant (a second plant with a valid identity on the run) are refused, counted and
+// named once, not counted as out of order; a new attempt may come from another plant (a
+// restarted one).
+TEST(ControllerNode, StatesOfASecondPlantParticipantAreRefusedAndNamed) {
+  LogCapture log;
+  Rig r;
+  r.start_new_run();
+  r.begin();
+  Source a, b;
+  a.known = b.known = true;
+  a.prefix[11] = 0xa;
+  b.prefix[11] = 0xb;
+  {
+    SampleSourceScope s(a);
+    ASSERT_TRUE(r.tick(0));
+    ASSERT_TRUE(r.tick(1));
+  }
+  {
+    SampleSourceScope s(b);
+    EXPECT_FALSE(r.tick(2));
+    EXPECT_FALSE(r.tick(1));
+  }
+  {
+    SampleSourceScope s(a);
+    ASSERT_TRUE(r.tick(2));
+  }
+  EXPECT_EQ(r.node.plant_writers().refused(), 2);
+  EXPECT_EQ(r.node.state_filter().count(Reject::OutOfOrder), 0);
+  EXPECT_EQ(log.count("state of tick 2 of run 'r' from participant "
+                      "00.00.00.00.00.00.00.00.00.00.00.0b ignored: this trial's plant is "
+                      "participant 00.00.00.00.00.00.00.00.00.00.00.0a (a second plant on the run?)"),
+            1)
+      << log.text();
+  r.node.on_timer(r.clock.advance(2001ms));  // plant timeout: ABORT, a new attempt
+  ASSERT_EQ(r.trial.take().size(), 1u);
+  r.begin();
+  {
+    SampleSourceScope s(b);  // the new attempt's first state: b owns it
+    ASSERT_TRUE(r.tick(0));
+  }
+  {
+    SampleSourceScope s(a);
+    EXPECT_FALSE(r.tick(1));
+  }
+  EXPECT_EQ(r.node.plant_writers().refused(), 3);
+}
+
 }  // namespace
 
 }  // namespace fjm::nodes

@@ -359,5 +359,73 @@ TEST(PlantNode, RealtimeTrialEndsAtTickN) {
   EXPECT_EQ(r.out.sent_.back().tick(), r.n);
 }
 
+// One controller per trial: the participant whose START began the trial owns it; commands and
+// ABORTs of another participant (a second controller with a valid identity) are refused,
+// counted and named once; a START of another participant (a restarted controller) takes over.
+TEST(PlantNode, CommandsAndAbortsOfAnotherParticipantThanTheStartersAreRefused) {
+  PlantLog log;
+  Rig r;
+  Source a, b;
+  a.known = b.known = true;
+  a.prefix[0] = 1;
+  b.prefix[0] = 2;
+  {
+    SampleSourceScope s(a);
+    r.start();
+  }
+  ASSERT_EQ(r.out.take().size(), 1u);  // state(0)
+  {
+    SampleSourceScope s(b);
+    r.node.on_command(r.cmd(0, 20.0), r.clock.now);
+    r.node.on_trial(r.trial(TRIAL_ABORT, 0, 7), r.clock.now);
+  }
+  EXPECT_TRUE(r.out.take().empty());
+  EXPECT_TRUE(r.node.active());
+  EXPECT_EQ(r.node.tick(), 0);
+  {
+    SampleSourceScope s(a);
+    r.node.on_command(r.cmd(0, 1.0), r.clock.now);
+  }
+  EXPECT_EQ(r.out.take().size(), 1u);
+  EXPECT_EQ(r.node.tick(), 1);
+  EXPECT_EQ(r.node.controller_writers().refused(), 2);
+  EXPECT_EQ(log.count("command of tick 0 of run 'r' from participant "
+                      "02.00.00.00.00.00.00.00.00.00.00.00 ignored: this trial's controller is "
+                      "participant 01.00.00.00.00.00.00.00.00.00.00.00 (a second controller on the "
+                      "run?)"),
+            1)
+      << log.text();
+  EXPECT_NE(r.node.counters().find("; 2 samples of 1 other controller participant(s)"),
+            std::string::npos)
+      << r.node.counters();
+  {
+    SampleSourceScope s(b);  // a restarted controller: its START begins a trial of its own
+    r.start(1, 8);
+    r.node.on_command(r.cmd(0, 1.0, 1, 8), r.clock.now);
+  }
+  EXPECT_EQ(r.node.iteration(), 1);
+  EXPECT_EQ(r.node.tick(), 1);
+  {
+    SampleSourceScope s(a);  // now the other one
+    r.node.on_trial(r.trial(TRIAL_STOP, 1, 8), r.clock.now);
+  }
+  EXPECT_TRUE(r.node.active());
+  EXPECT_EQ(r.node.controller_writers().refused(), 3);
+}
+
+// Samples of no known participant (test ports, Cyclone DDS services) are never refused.
+TEST(PlantNode, SamplesOfNoKnownParticipantAreNotRefused) {
+  Rig r;
+  Source a;
+  a.known = true;
+  {
+    SampleSourceScope s(a);
+    r.start();
+  }
+  r.node.on_command(r.cmd(0, 1.0), r.clock.now);
+  EXPECT_EQ(r.node.tick(), 1);
+  EXPECT_EQ(r.node.controller_writers().refused(), 0);
+}
+
 }  // namespace
 }  // namespace fjm::nodes

@@ -8,7 +8,8 @@ find_package(CLI11 REQUIRED)
 add_executable(fjm-probe fjm_probe.cpp)
 target_link_libraries(fjm-probe PRIVATE fjm_transport fjm_security fjm_idl_fastdds CLI11::CLI11)
 
-set(FJM_SECURITY_TESTS startup_errors attacks secured_runs handshake_stall revocation expiry)
+set(FJM_SECURITY_TESTS startup_errors attacks secured_runs handshake_stall revocation expiry
+  duplicate_roles)
 if(TARGET fjm-monitor)
   list(APPEND FJM_SECURITY_TESTS monitor_viewer)
 endif()

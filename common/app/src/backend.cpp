@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "fjm/cli/exit_codes.hpp"
+#include "fjm/nodes/sole_writer.hpp"
 #include "fjm/transport/participant.hpp"
 #include "fjm/transport/pubsub_of.hpp"
 #ifdef FJM_HAVE_CYCLONEDDS
@@ -173,8 +174,15 @@ Inbox<T>::Inbox(Backend& b, const std::string& topic, const transport::Qos& qos,
     return;
   }
 #endif
+  // the nodes see which participant wrote each sample (fjm/nodes/sole_writer.hpp)
+  auto with_source = [on = std::move(on_data)](const T& s) {
+    nodes::Source src;
+    src.known = transport::delivering_participant(src.prefix.data());
+    nodes::SampleSourceScope scope(src);
+    on(s);
+  };
   impl_ = std::make_unique<DdsInbox<T, typename PubSubOf<T>::type>>(
-      *i.fast, topic, qos, std::move(on_data),
+      *i.fast, topic, qos, std::move(with_source),
       transport::ReaderEvents{
           adapt<eprosima::fastdds::dds::SubscriptionMatchedStatus>(ev.on_matched),
           adapt<eprosima::fastdds::dds::LivelinessChangedStatus>(ev.on_liveliness_changed)});

@@ -296,6 +296,9 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
   if (!state_filter_.active_trial(phase_ == Phase::Trial, s.iteration(), s.attempt(),
                                   ctrl_.iteration(), attempt_, cfg_.run_id))
     return;
+  if (!plant_.first_of_trial((std::uint64_t(std::uint32_t(ctrl_.iteration())) << 32) | attempt_,
+                             cfg_.run_id, "state of tick", s.tick()))
+    return;
   if (!state_filter_.in_order(s.tick(), ctrl_.next_tick(), cfg_.run_id)) return;
   const int i = s.tick();
   const State x{s.x()[0], s.x()[1], s.x()[2], s.x()[3]};
@@ -387,7 +390,8 @@ void ControllerNode::finish() {
   send_trial(TRIAL_STOP, last_, 0);
   std::string line = "run '" + cfg_.run_id + "' complete: iterations 0.." + std::to_string(last_ - 1) +
                      " (" + std::to_string(last_ - first()) + " in this process); ignored plant states: " +
-                     state_filter_.summary() + "; " + std::to_string(restarts_) + " restarted trials";
+                     state_filter_.summary() + "; " + std::to_string(restarts_) + " restarted trials" +
+                         (plant_.refused() ? "; " + plant_.summary() : "");
   if (implausible_ > 0)
     line += " (" + std::to_string(implausible_) + " after an implausible plant state)";
   if (memory_filter_.total() > 0) line += "; ignored memory samples: " + memory_filter_.summary();

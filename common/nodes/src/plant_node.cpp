@@ -61,6 +61,7 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
                     c.iteration(), c.n_ticks(), c.dt(), n_, dt_);
       return;
     }
+    controller_.own();  // its sender is the trial's controller
     k_ = c.iteration();
     attempt_ = c.attempt();
     tick_ = 0;
@@ -75,6 +76,9 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
     spdlog::info("iteration {} started (attempt {:08x})", k_, attempt_);
     publish(0.0, now);
   } else {
+    if (!controller_.from_owner(cfg_.run_id, c.command() == TRIAL_ABORT ? "ABORT of iteration" : "STOP of iteration",
+                                c.iteration()))
+      return;
     if (active_) {
       spdlog::info("iteration {} {} by the controller at tick {}", k_,
                    c.command() == TRIAL_ABORT ? "aborted" : "stopped", tick_);
@@ -88,6 +92,7 @@ void PlantNode::on_trial(const TrialCommand& c, TimePoint now) {
 void PlantNode::on_command(const ControlCommand& c, TimePoint now) {
   if (!proto::same_id(c.run_id(), cfg_.run_id) && !filter_.same_run(proto::str(c.run_id()), cfg_.run_id))
     return;
+  if (!controller_.from_owner(cfg_.run_id, "command of tick", c.tick())) return;
   if (!proto::all_finite(c)) {  // (the message only then: this is the per-tick path)
     filter_.finite(false, cfg_.run_id,
                    "command for tick " + std::to_string(c.tick()) + " of iteration " +
@@ -229,8 +234,10 @@ std::string late_bursts_text(const LateBursts& b) {
 }
 
 std::string PlantNode::counters() const {
+  const std::string others = controller_.summary();
   return "ignored samples: " + filter_.summary() + "; " + std::to_string(timeouts_) +
-         " trials aborted by timeout, " + std::to_string(liveliness_aborts_) + " by lost liveliness";
+         " trials aborted by timeout, " + std::to_string(liveliness_aborts_) + " by lost liveliness" +
+         (others.empty() ? "" : "; " + others);
 }
 
 void PlantNode::stop() { spdlog::info("plant stops; {}", counters()); }

@@ -9,7 +9,27 @@
 
 namespace fdds = eprosima::fastdds::dds;
 
+namespace fjm::transport {
+
+namespace {
+thread_local const fdds::InstanceHandle_t* t_delivering = nullptr;
+}
+
+bool delivering_participant(unsigned char prefix[12]) {
+  // SampleInfo::publication_handle is the writer's GUID: prefix (participant) then entity id
+  if (t_delivering == nullptr || !t_delivering->isDefined()) return false;
+  for (int i = 0; i < 12; ++i) prefix[i] = t_delivering->value[i];
+  return true;
+}
+
+}  // namespace fjm::transport
+
 namespace fjm::transport::detail {
+
+Delivering::Delivering(const fdds::InstanceHandle_t* writer) : previous_(t_delivering) {
+  t_delivering = writer;
+}
+Delivering::~Delivering() { t_delivering = previous_; }
 
 ReaderBase::ReaderBase(Participant& participant, const std::string& topic_name,
                        fdds::TypeSupport type, const Qos& qos, ReaderEvents events, Drain drain)

@@ -60,6 +60,7 @@
 #include "fjm/cli/exit_codes.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
+#include "fjm/nodes/sole_writer.hpp"
 #include "fjm/protocol/protocol.hpp"
 #include "fjm/core/scenario.hpp"
 
@@ -177,6 +178,9 @@ class ControllerNode {
   std::uint64_t request_id() const { return request_id_; }
   long restarts() const { return restarts_; }
   const SampleFilter& state_filter() const { return state_filter_; }
+  // The plant participant of each trial (the sender of its first state): states of another
+  // participant are refused (fjm/nodes/sole_writer.hpp).
+  const SoleWriter& plant_writers() const { return plant_; }
   const SampleFilter& memory_filter() const { return memory_filter_; }
   // Plant states of other run ids, per run id (at most kMaxForeignRuns run ids are kept).
   static constexpr std::size_t kMaxForeignRuns = 16;
@@ -220,6 +224,7 @@ class ControllerNode {
   Controller ctrl_;
   std::mt19937_64 rng_;
   SampleFilter state_filter_, memory_filter_;
+  SoleWriter plant_{"plant"};
 
   Phase phase_ = Phase::Idle;
   bool pending_ = false;

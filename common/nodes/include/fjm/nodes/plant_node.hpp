@@ -29,6 +29,7 @@
 #include "fjm/nodes/latency_histogram.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
+#include "fjm/nodes/sole_writer.hpp"
 #include "fjm/core/plant.hpp"
 #include "fjm/core/scenario.hpp"
 #include "fjm/core/sensor.hpp"
@@ -82,6 +83,9 @@ class PlantNode {
   int tick() const { return tick_; }
   const State& state() const { return plant_.state(); }  // the true state
   const SampleFilter& filter() const { return filter_; }
+  // The controller participant of the trial (the sender of its START): commands, ABORT and STOP
+  // of another participant are refused (fjm/nodes/sole_writer.hpp).
+  const SoleWriter& controller_writers() const { return controller_; }
   long timeouts() const { return timeouts_; }
   long liveliness_aborts() const { return liveliness_aborts_; }
   long late() const { return late_; }
@@ -115,6 +119,7 @@ class PlantNode {
   PlantSimulator plant_;
   Sensor sensor_;  // plant.measurement: the published x is measured, x_true the true state
   SampleFilter filter_;
+  SoleWriter controller_{"controller"};
   bool active_ = false;
   int k_ = -1;
   std::uint32_t attempt_ = 0;

@@ -32,7 +32,23 @@ struct ReaderEvents {
       on_liveliness_changed;
 };
 
+// Inside a Reader's callback: the 12-byte GUID prefix of the participant that wrote the sample
+// being handled (true); false outside a callback or when Fast DDS did not say.
+bool delivering_participant(unsigned char prefix[12]);
+
 namespace detail {
+
+// Sets the writer that delivering_participant() reports, for its lifetime (this thread).
+class Delivering {
+ public:
+  explicit Delivering(const eprosima::fastdds::dds::InstanceHandle_t* writer);
+  ~Delivering();
+  Delivering(const Delivering&) = delete;
+  Delivering& operator=(const Delivering&) = delete;
+
+ private:
+  const eprosima::fastdds::dds::InstanceHandle_t* previous_;
+};
 
 class ReaderBase : private eprosima::fastdds::dds::DataReaderListener {
  public:
@@ -107,7 +123,10 @@ class Reader : public detail::ReaderBase {
       T sample;
       eprosima::fastdds::dds::SampleInfo info;
       while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-        if (info.valid_data) on_data(sample);
+        if (info.valid_data) {
+          detail::Delivering from(&info.publication_handle);
+          on_data(sample);
+        }
       }
     };
   }
