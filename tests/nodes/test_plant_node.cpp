@@ -395,7 +395,7 @@ TEST(PlantNode, CommandsAndAbortsOfAnotherParticipantThanTheStartersAreRefused) 
                       "run?)"),
             1)
       << log.text();
-  EXPECT_NE(r.node.counters().find("; 2 samples of 1 other controller participant(s)"),
+  EXPECT_NE(r.node.counters().find("; 2 samples of another participant than the trial's controller (1 participant(s))"),
             std::string::npos)
       << r.node.counters();
   {

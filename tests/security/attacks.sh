@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The attacks of the attack probe, against a cell secured with DDS-Security (deploy/security).
-#  0. control: without security the probe's command injection reaches the plant (the JSON lines
-#     differ from fjm-sim) and its listener receives the plant's states: the probe works;
+#  0. control: without security the probe's command injection reaches the plant (which refuses
+#     it: not the trial's controller, fjm/nodes/sole_writer.hpp) and its listener receives the
+#     plant's states: the probe works;
 #  1. a secured run (memory, plant, controller each with its own identity) while three probes
 #     attack: an unauthenticated participant (listens on every topic; injects commands, rogue
 #     ABORT / STOP / START), one whose identity comes from another CA (every attack: commands,
@@ -36,8 +37,10 @@ kill "$PID_memory0" "$PID_plant0" 2>/dev/null || true
 wait "$PID_memory0" "$PID_plant0" 2>/dev/null || true
 [ "$(value control received fjm/plant_state)" -gt 0 ] || fail "control: the unsecured probe received no plant state"
 [ "$(value control published fjm/control_command)" -gt 0 ] || fail "control: the probe published no command"
-cmp -s "$T/sim.jsonl" "$T/control.jsonl" && fail "control: the injected commands changed nothing (the probe does not work)"
-note "control (no security): probe received $(value control received fjm/plant_state) states, its commands changed the result"
+refused0=$(sed -n 's/.*; \([0-9]*\) samples of another participant than the trial.s controller.*/\1/p' "$T/plant0.log")
+[ "${refused0:-0}" -gt 0 ] || { grep "ignored samples" "$T/plant0.log"; fail "control: none of the probe's commands reached the plant (the probe does not work)"; }
+same=differ; cmp -s "$T/sim.jsonl" "$T/control.jsonl" && same="equal"
+note "control (no security): probe received $(value control received fjm/plant_state) states; its $(value control published fjm/control_command) commands reached the plant, which refused $refused0 (another participant than the trial's controller); JSON lines $same fjm-sim's"
 
 # --- 1. the secured run under attack
 export FJM_SECURITY=$T/pki FJM_DDS_TRACE=1

@@ -24,7 +24,7 @@ cmp "$T/sim.jsonl" "$T/dup.jsonl" || { diff "$T/sim.jsonl" "$T/dup.jsonl" | head
 final=$(grep "run 'dup' complete" "$T/controller.log") || fail "no final line"
 ooo=$(sed -n 's/.* \([0-9]*\) out of order.*/\1/p' <<<"$final")
 [ "$ooo" = 0 ] || fail "the controller counted $ooo out-of-order states with two plants: $final"
-refused=$(sed -n 's/.*; \([0-9]*\) samples of 1 other plant participant(s).*/\1/p' <<<"$final")
+refused=$(sed -n 's/.*; \([0-9]*\) samples of another participant than the trial.s plant.*/\1/p' <<<"$final")
 [ -n "$refused" ] && [ "$refused" -gt 0 ] || fail "the controller refused no state of the second plant: $final"
 warn=$(grep -m1 "from participant .* ignored: this trial's plant is participant" "$T/controller.log") ||
   fail "no warning naming the two plant participants"
@@ -50,7 +50,7 @@ cmp "$T/sim.jsonl" "$T/att.jsonl" || { diff "$T/sim.jsonl" "$T/att.jsonl" | head
   fail "the second controller sent nothing"
 [ "$(value rogue matched fjm/control_command)" -ge 1 ] || fail "the second controller's writer did not match the plant (the attack did not happen)"
 line=$(grep "ignored samples" "$T/plant.log") || fail "no 'ignored samples' line"
-prefused=$(sed -n 's/.*; \([0-9]*\) samples of 1 other controller participant(s).*/\1/p' <<<"$line")
+prefused=$(sed -n 's/.*; \([0-9]*\) samples of another participant than the trial.s controller.*/\1/p' <<<"$line")
 [ -n "$prefused" ] && [ "$prefused" -gt 0 ] || fail "the plant refused nothing of the second controller: $line"
 restarts=$(sed -n 's/.*; \([0-9]*\) restarted trials.*/\1/p' "$T/controller_att.log")
 aborts=$(grep -c "aborted by the controller at tick" "$T/plant.log" || true)

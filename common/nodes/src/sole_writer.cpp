@@ -56,8 +56,9 @@ bool SoleWriter::refuse(const std::string& run_id, const char* what, long n) {
 
 std::string SoleWriter::summary() const {
   if (refused_ == 0) return "";
-  return std::to_string(refused_) + " samples of " + std::to_string(warned_.size()) +
-         (warned_.size() >= kMaxNamed ? "+" : "") + " other " + role_ + " participant(s)";
+  return std::to_string(refused_) + " samples of another participant than the trial's " + role_ +
+         " (" + std::to_string(warned_.size()) + (warned_.size() >= kMaxNamed ? "+" : "") +
+         " participant(s))";
 }
 
 }  // namespace fjm::nodes

@@ -55,7 +55,9 @@ class SoleWriter {
   bool from_owner(const std::string& run_id, const char* what, long n);
   long refused() const { return refused_; }
   const Source& owner() const { return owner_; }
-  // "N samples of K other <role> participant(s)" ("" when none).
+  // "N samples of another participant than the trial's <role> (K participant(s))" ("" when
+  // none); K counts each participant refused at least once (an owner of one trial may be refused
+  // in another).
   std::string summary() const;
 
  private:

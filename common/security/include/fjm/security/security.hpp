@@ -65,7 +65,7 @@ Identity check(const Files& f, int domain = -1);
 
 // Whether a governance's or permissions' XML covers `domain`: one of its <domains> blocks (inside
 // <domain_rule> or <allow_rule>) names it (<id>N</id> or <id_range><min>A</min><max>B</max>,
-// no <max>: unbounded). Exposed for the unit test.
+// no <max>: unbounded).
 bool domains_cover(const std::string& xml, const std::string& rule_tag, int domain);
 
 // "file://" + path (absolute), the URI form both Fast DDS (PKIDH.cpp: "file://") and Cyclone
