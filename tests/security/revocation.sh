@@ -8,7 +8,11 @@
 #     sentence), fjm-monitor too;
 #  2. the cell of the rotated PKI (each service loads identity_crl.pem): the revoked viewer reads
 #     nothing, the rotated-out controller's commands and ABORTs match nothing, a current viewer
-#     reads the run, and the JSON lines equal fjm-sim's.
+#     reads the run, and the JSON lines equal fjm-sim's;
+#  3. fjm-monitor (Cyclone DDS 0.10, org.eclipse.cyclonedds.sec.auth.crl) with the rotated PKI
+#     matches no writer of the rotated-out controller (started from its old directory, whose own
+#     CRL does not list it), and matches the current controller's; without the CRL it matches
+#     the rotated-out one (control).
 source "$FJM_SRC/tests/services/lib.sh"
 source "$FJM_SRC/tests/security/lib.sh"
 make_pki "$T/pki" --viewer alice
@@ -90,4 +94,34 @@ for t in control_command trial_command; do
 done
 [ "$(value ctl_rev received fjm/plant_state)" = 0 ] || fail "the rotated-out controller received plant states"
 note "CRL loaded: revoked viewer read 0 (current viewer $(value cur_rev received fjm/tracking_error)); rotated-out controller: $(value ctl_rev published fjm/control_command) commands, $(value ctl_rev published fjm/trial_command) ABORTs, none matched; JSON == fjm-sim"
+
+# --- 3. the Cyclone viewer loads the CRL too
+if [ -x "$FJM_BIN/monitor/fjm-monitor" ]; then
+  export FJM_QOS_PROFILE=$FJM_SRC/tests/monitor/fastdds_loopback.xml
+  export CYCLONEDDS_URI=file://$FJM_SRC/deploy/cyclonedds_loopback.xml
+  mon_matched() { grep -q "fjm/tracking_error: 1 writer(s) matched" "$T/monitor_$1.log"; }
+  # cyc_run TAG IDENTITY: a monitor, then a controller (alone: no memory answers) with IDENTITY
+  cyc_run() {
+    local tag=$1 id=$2 i
+    "$FJM_BIN/monitor/fjm-monitor" --security "$T/pki" --run-id cyc_$tag --timeout 60 >/dev/null 2>"$T/monitor_$tag.log" &
+    PIDS+=($!); eval "PID_mon_$tag=$!"
+    wait_log "$T/monitor_$tag.log" "waiting for the controller" 15
+    start cctl_$tag "$CONTROLLER" --scenario "$SHORT" --run-id cyc_$tag --security "$id" --memory-timeout 60000
+    for i in $(seq 200); do mon_matched $tag && break; sleep 0.1; done
+  }
+  # control: without the CRL in the viewer's directory the monitor matches the old controller
+  mv "$T/pki/viewer/identity_crl.pem" "$T/crl_aside/viewer.pem"
+  cyc_run nocrl "$T/old_controller"
+  mon_matched nocrl || fail "control: fjm-monitor without a CRL did not match the rotated-out controller"
+  kill -TERM "$PID_cctl_nocrl" "$PID_mon_nocrl" 2>/dev/null || true; wait "$PID_cctl_nocrl" "$PID_mon_nocrl" 2>/dev/null || true
+  mv "$T/crl_aside/viewer.pem" "$T/pki/viewer/identity_crl.pem"
+  cyc_run old "$T/old_controller"
+  mon_matched old && fail "fjm-monitor (with the CRL) matched the rotated-out controller's writer"
+  grep -q "DDS-Security on: identity CN=fjm-controller" "$T/cctl_old.log" || fail "the old controller did not start"
+  kill -TERM "$PID_cctl_old" "$PID_mon_old" 2>/dev/null || true; wait "$PID_cctl_old" "$PID_mon_old" 2>/dev/null || true
+  cyc_run cur "$T/pki"
+  mon_matched cur || fail "fjm-monitor did not match the current controller's writer either (control)"
+  kill -TERM "$PID_cctl_cur" "$PID_mon_cur" 2>/dev/null || true; wait "$PID_cctl_cur" "$PID_mon_cur" 2>/dev/null || true
+  note "Cyclone viewer: without a CRL it matched the rotated-out controller; with the CRL not in 20 s; the current controller matched"
+fi
 echo "ok: revoked and rotated-out identities are refused by a live cell"
