@@ -95,7 +95,8 @@ d=$(broken key_0400); chmod 0400 "$d/key.pem"
 run_briefly_ok() { timeout 3 "$PLANT" --scenario "$SHORT" "$@" >"$T/ok.log" 2>&1 || true; grep -q "DDS-Security on: identity CN=fjm-plant" "$T/ok.log" || { cat "$T/ok.log"; fail "plant with $* did not start"; }; }
 run_briefly_ok --security "$d"
 
-# the certificate revocation list: another CA's, or one that revokes this certificate
+# the certificate revocation list: another CA's, or not a CRL (a CRL that revokes this
+# certificate: security.revocation)
 d=$(broken crl_other); cp "$T/other/plant/identity_crl.pem" "$d/identity_crl.pem"
 expect_error crl_other_ca "the certificate revocation list '.*/crl_other/identity_crl.pem' is not signed by the identity CA" --security "$d"
 d=$(broken crl_garbage); echo "not a CRL" >"$d/identity_crl.pem"
