@@ -95,6 +95,15 @@ done
 [ "$(value ctl_rev received fjm/plant_state)" = 0 ] || fail "the rotated-out controller received plant states"
 note "CRL loaded: revoked viewer read 0 (current viewer $(value cur_rev received fjm/tracking_error)); rotated-out controller: $(value ctl_rev published fjm/control_command) commands, $(value ctl_rev published fjm/trial_command) ABORTs, none matched; JSON == fjm-sim"
 
+# a running service whose CRL file changes says once that it keeps the CRL it loaded
+start plant_w "$PLANT" --scenario "$SHORT" --run-id w
+wait_log "$T/plant_w.log" "plant ready" 15
+make_pki "$T/pki" --revoke viewer
+wait_log "$T/plant_w.log" "security: the certificate revocation list '.*/pki/plant/identity_crl.pem' changed since this participant was created: it still uses the one it loaded; restart this service" 10
+kill -TERM "$PID_plant_w"; wait "$PID_plant_w" || fail "plant exit $? after its CRL changed"
+[ "$(grep -c "revocation list .* changed" "$T/plant_w.log")" = 1 ] || fail "the CRL change was logged more than once"
+note "CRL changed under a running plant: $(sed -n 's/.*\[warning\] //p' "$T/plant_w.log" | grep "revocation list" | head -1)"
+
 # --- 3. the Cyclone viewer loads the CRL too
 if [ -x "$FJM_BIN/monitor/fjm-monitor" ]; then
   export FJM_QOS_PROFILE=$FJM_SRC/tests/monitor/fastdds_loopback.xml

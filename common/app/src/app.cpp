@@ -5,6 +5,10 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <chrono>
+#include <fstream>
+#include <mutex>
+#include <sstream>
 #include <ctime>
 #include <cstdlib>
 #include <filesystem>
@@ -24,6 +28,36 @@ void on_signal(int) { g_stop.store(true); }
 std::atomic<std::time_t> g_expires_at{0};
 std::string g_expires_what;  // written once, before g_expires_at
 std::atomic<bool> g_expired{false};
+
+// The CRL the participant was created with (path and text; empty path: none), compared with the
+// file at most once a second from stop_requested(): a change is logged once (Fast DDS keeps the
+// CRL it loaded until the participant is created again).
+std::mutex g_crl_m;
+std::string g_crl_path, g_crl_text;
+std::atomic<bool> g_crl_watched{false};
+std::atomic<long long> g_crl_next_check{0};  // steady-clock ns
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void check_crl_changed() {
+  const long long now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now().time_since_epoch())
+                            .count();
+  long long due = g_crl_next_check.load(std::memory_order_relaxed);
+  if (now < due || !g_crl_next_check.compare_exchange_strong(due, now + 1000000000LL)) return;
+  std::lock_guard<std::mutex> lk(g_crl_m);
+  if (g_crl_path.empty() || file_text(g_crl_path) == g_crl_text) return;
+  spdlog::warn("security: the certificate revocation list '{}' changed since this participant "
+               "was created: it still uses the one it loaded; restart this service to apply the "
+               "new one (deploy/docs/security_identities.md)",
+               g_crl_path);
+  g_crl_watched.store(false);  // once
+}
 
 std::string exe_dir() {
   std::error_code ec;
@@ -140,6 +174,12 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
     if (!f.crl.empty())
       spdlog::info("DDS-Security: {} revoked certificate(s) in {}", id.revoked, f.crl);
     watch_expiry(id);
+    {
+      std::lock_guard<std::mutex> lk(g_crl_m);
+      g_crl_path = f.crl;
+      g_crl_text = f.crl.empty() ? std::string() : file_text(f.crl);
+    }
+    g_crl_watched.store(!f.crl.empty());
   }
   spdlog::info("domain {}, QoS profile {}{}", po.domain_id,
                po.profile_file.empty() ? "(Fast DDS defaults)" : po.profile_file,
@@ -175,6 +215,7 @@ bool stop_requested() {
     g_stop.store(true);
     spdlog::error("{}", security_expired_message());
   }
+  if (g_crl_watched.load(std::memory_order_relaxed)) check_crl_changed();
   return g_stop.load();
 }
 

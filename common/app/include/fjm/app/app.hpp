@@ -58,6 +58,8 @@ void install_signal_handlers();
 // The stop flag; it is also set (once, with one error line) when a secured service's own
 // DDS-Security files expire while it runs: DDS-Security checks validity only at a handshake, so
 // an expired identity would otherwise stay connected (deploy/docs/security_identities.md).
+// Secured, it also logs one warning when the identity's CRL file changed since the participant
+// was created (looked at once a second at most): Fast DDS keeps the CRL it loaded.
 bool stop_requested();
 void request_stop();
 // Secured: from now on stop_requested() watches the earliest end of validity of the identity's
