@@ -112,10 +112,17 @@ int main(int argc, char** argv) {
       node.watch_handshakes(handshakes);
       const auto attached = drv.attach(node);
       drv.call([](ControllerNode& n, fjm::nodes::TimePoint now) { n.start(now); });
+      // A changed CRL (make-pki.sh --revoke / --rotate): a new participant loads it, and peers it
+      // now revokes (a removed viewer) lose this controller's data; not while a commit is under
+      // way (the next pass resumes from the memory, as a restarted controller would).
+      bool reload_crl = false;
       drv.run(milliseconds(20),
-              [](ControllerNode& n) {
+              [&reload_crl](ControllerNode& n) {
                 if (fjm::app::stop_requested()) n.interrupt(fjm::nodes::Clock::now());
-                return n.finished();
+                using P = ControllerNode::Phase;
+                reload_crl = !n.finished() && fjm::app::crl_changed() && n.phase() != P::CommitPending &&
+                             n.phase() != P::Committing && n.phase() != P::Resending;
+                return n.finished() || reload_crl;
               },
               [&](ControllerNode& n) {
                 if (!header && n.resumed()) {
@@ -125,9 +132,14 @@ int main(int argc, char** argv) {
                 for (const auto& f : n.take_results())
                   std::cout << (json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;
               });
-      if (node.wants_new_participant()) {
+      if (node.wants_new_participant() || reload_crl) {
         if (node.resumed()) cfg.new_run = false;  // the run exists now: never archive it again
-        cfg.handshake_stall = std::min(2 * cfg.handshake_stall, milliseconds(60000));
+        if (reload_crl) {
+          spdlog::info("security: a new participant, to load the changed certificate revocation list");
+          // a request of its own: the memory answers a request id it has seen with its first reply
+          cfg.seed = (std::uint64_t(std::random_device{}()) << 32) ^ std::random_device{}();
+        } else
+          cfg.handshake_stall = std::min(2 * cfg.handshake_stall, milliseconds(60000));
         continue;
       }
       if (fjm::app::security_expired()) return fjm::kExitSecurity;  // its identity expired (logged)

@@ -9,6 +9,8 @@
 #  2. the cell of the rotated PKI (each service loads identity_crl.pem): the revoked viewer reads
 #     nothing, the rotated-out controller's commands and ABORTs match nothing, a current viewer
 #     reads the run, and the JSON lines equal fjm-sim's;
+#  2b. a viewer revoked while it reads: fjm-controller loads the changed CRL into a new
+#     participant and the viewer reads no more;
 #  3. fjm-monitor (Cyclone DDS 0.10, org.eclipse.cyclonedds.sec.auth.crl) with the rotated PKI
 #     matches no writer of the rotated-out controller (started from its old directory, whose own
 #     CRL does not list it), and matches the current controller's; without the CRL it matches
@@ -99,10 +101,37 @@ note "CRL loaded: revoked viewer read 0 (current viewer $(value cur_rev received
 start plant_w "$PLANT" --scenario "$SHORT" --run-id w
 wait_log "$T/plant_w.log" "plant ready" 15
 make_pki "$T/pki" --revoke viewer
-wait_log "$T/plant_w.log" "security: the certificate revocation list '.*/pki/plant/identity_crl.pem' changed since this participant was created: it still uses the one it loaded; restart this service" 10
+wait_log "$T/plant_w.log" "security: the certificate revocation list '.*/pki/plant/identity_crl.pem' changed since this participant was created: it still uses the one it loaded until it is created again" 10
 kill -TERM "$PID_plant_w"; wait "$PID_plant_w" || fail "plant exit $? after its CRL changed"
 [ "$(grep -c "revocation list .* changed" "$T/plant_w.log")" = 1 ] || fail "the CRL change was logged more than once"
 note "CRL changed under a running plant: $(sed -n 's/.*\[warning\] //p' "$T/plant_w.log" | grep "revocation list" | head -1)"
+
+# --- 2b. a viewer revoked while it reads a run: the controller creates its participant again
+# with the changed CRL (between commits), the revoked viewer reads no more, the reissued viewer
+# reads the rest, and the run ends as fjm-sim's
+cp -a "$T/pki/viewer" "$T/live_viewer"
+start memory_live "$MEMORY" --db "$T/live.db"
+start plant_live "$PLANT" --scenario "$SHORT" --run-id live
+probe live --run-id live --seconds 200 --until "$T/stop_live" --security "$T/live_viewer" --role viewer listen
+sleep 1
+"$CONTROLLER" --scenario "$SHORT" --run-id live --json >"$T/live.jsonl" 2>"$T/controller_live.log" &
+ctl=$!; PIDS+=($ctl)
+wait_log "$T/controller_live.log" "iteration 0 committed" 60
+make_pki "$T/pki" --revoke viewer
+wait_log "$T/controller_live.log" "a new participant, to load the changed certificate revocation list" 10
+probe relive --run-id live --seconds 200 --until "$T/stop_live" --security "$T/pki" --role viewer listen
+wait $ctl || fail "controller exit $? after loading the changed CRL"
+sleep 1
+touch "$T/stop_live"
+wait_probe live; wait_probe relive
+kill -TERM "$PID_memory_live" "$PID_plant_live" 2>/dev/null || true
+wait "$PID_memory_live" "$PID_plant_live" 2>/dev/null || true
+cmp "$T/sim.jsonl" "$T/live.jsonl" || { diff "$T/sim.jsonl" "$T/live.jsonl" | head -4; fail "JSON lines differ from fjm-sim after the CRL reload"; }
+old_read=$(value live received fjm/tracking_error) new_read=$(value relive received fjm/tracking_error)
+[ "$old_read" -ge 501 ] || fail "the viewer read $old_read tracking samples before it was revoked, want >= 501 (iteration 0)"
+[ "$old_read" -lt 1002 ] || fail "the revoked viewer read $old_read tracking samples: it kept reading after the CRL reload"
+[ "$new_read" -gt 0 ] || fail "the reissued viewer read nothing after the CRL reload"
+note "viewer revoked while reading: it read $old_read of the run's 1503 tracking samples (iteration 0, then part of 1 until the controller loaded the changed CRL into a new participant); the reissued viewer read $new_read; JSON == fjm-sim"
 
 # --- 3. the Cyclone viewer loads the CRL too
 if [ -x "$FJM_BIN/monitor/fjm-monitor" ]; then

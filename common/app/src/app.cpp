@@ -34,7 +34,7 @@ std::atomic<bool> g_expired{false};
 // CRL it loaded until the participant is created again).
 std::mutex g_crl_m;
 std::string g_crl_path, g_crl_text;
-std::atomic<bool> g_crl_watched{false};
+std::atomic<bool> g_crl_watched{false}, g_crl_changed{false};
 std::atomic<long long> g_crl_next_check{0};  // steady-clock ns
 
 std::string file_text(const std::string& path) {
@@ -53,10 +53,12 @@ void check_crl_changed() {
   std::lock_guard<std::mutex> lk(g_crl_m);
   if (g_crl_path.empty() || file_text(g_crl_path) == g_crl_text) return;
   spdlog::warn("security: the certificate revocation list '{}' changed since this participant "
-               "was created: it still uses the one it loaded; restart this service to apply the "
-               "new one (deploy/docs/security_identities.md)",
+               "was created: it still uses the one it loaded until it is created again "
+               "(fjm-controller does that between commits; restart fjm-plant and fjm-memory to "
+               "apply it)",
                g_crl_path);
   g_crl_watched.store(false);  // once
+  g_crl_changed.store(true);
 }
 
 std::string exe_dir() {
@@ -180,6 +182,7 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
       g_crl_text = f.crl.empty() ? std::string() : file_text(f.crl);
     }
     g_crl_watched.store(!f.crl.empty());
+    g_crl_changed.store(false);
   }
   spdlog::info("domain {}, QoS profile {}{}", po.domain_id,
                po.profile_file.empty() ? "(Fast DDS defaults)" : po.profile_file,
@@ -220,6 +223,7 @@ bool stop_requested() {
 }
 
 bool security_expired() { return g_expired.load(); }
+bool crl_changed() { return g_crl_changed.load(); }
 
 std::string security_expired_message() {
   char when[32] = "";

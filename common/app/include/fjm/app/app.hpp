@@ -68,6 +68,9 @@ void watch_expiry(const security::Identity& id);
 // Whether the stop came from that expiry, its sentence, and the exit code of a service that
 // stopped: kExitSecurity after the expiry, else `code`.
 bool security_expired();
+// Secured: whether the identity's CRL file changed since the participant was created (then
+// logged once); make_participant loads the current one and clears it.
+bool crl_changed();
 std::string security_expired_message();
 int exit_code(int code);
 
