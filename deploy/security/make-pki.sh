@@ -383,7 +383,9 @@ make_identity() {  # DIR CN ROLE
   local key="$dir/key.pem" cert="$dir/cert.pem" renewed=0
   cp "$out/ca/identity_ca.cert.pem" "$dir/identity_ca.cert.pem"
   cp "$out/ca/permissions_ca.cert.pem" "$dir/permissions_ca.cert.pem"
-  install -m 0644 "$out/ca/identity_crl.pem" "$dir/identity_crl.pem"
+  # replaced in one step: running services compare it with the CRL they loaded
+  install -m 0644 "$out/ca/identity_crl.pem" "$dir/.identity_crl.pem.new"
+  mv -f "$dir/.identity_crl.pem.new" "$dir/identity_crl.pem"
   chmod 0644 "$dir/identity_ca.cert.pem" "$dir/permissions_ca.cert.pem"
   if [ "$rotate" = 1 ] || [ ! -s "$key" ] || [ ! -s "$cert" ] || revoked_now "$1"; then
     openssl ecparam -name prime256v1 -genkey -noout -out "$work/key.pem" 2>/dev/null

@@ -24,3 +24,5 @@ endforeach()
 # security.attacks bounds its secured run itself (150 s under attack, 60 s after the attackers
 # stop: attacks.sh) and reports a stall; this is only the outer limit
 set_tests_properties(security.attacks PROPERTIES TIMEOUT 420)
+# security.revocation runs four cells one after the other (150 s on a loaded machine)
+set_tests_properties(security.revocation PROPERTIES TIMEOUT 420)

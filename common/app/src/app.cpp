@@ -4,15 +4,15 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
-#include <ctime>
-#include <cstdlib>
-#include <filesystem>
-#include <map>
 
 #include "fjm/cli/exit_codes.hpp"
 #include "fjm/security/security.hpp"
@@ -206,7 +206,8 @@ void install_signal_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 void watch_expiry(const security::Identity& id) {
-  if (id.expires_at == 0 || g_expires_at.load() != 0) return;
+  // the identity of the latest participant (fjm-controller creates one again after --rotate)
+  g_expires_at.store(0);
   g_expires_what = id.expires_what;
   g_expires_at.store(id.expires_at);
 }

@@ -63,7 +63,7 @@ void install_signal_handlers();
 bool stop_requested();
 void request_stop();
 // Secured: from now on stop_requested() watches the earliest end of validity of the identity's
-// files (make_participant calls it).
+// files (make_participant calls it; a later participant's identity replaces the earlier one).
 void watch_expiry(const security::Identity& id);
 // Whether the stop came from that expiry, its sentence, and the exit code of a service that
 // stopped: kExitSecurity after the expiry, else `code`.
