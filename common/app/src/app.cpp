@@ -4,10 +4,15 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <mutex>
+#include <sstream>
 
 #include "fjm/cli/exit_codes.hpp"
 #include "fjm/security/security.hpp"
@@ -17,6 +22,44 @@ namespace fjm::app {
 namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
+
+// The end of validity of this process's DDS-Security files (0: unsecured), what it is, and
+// whether it has passed (then the service stops: security_expired()).
+std::atomic<std::time_t> g_expires_at{0};
+std::string g_expires_what;  // written once, before g_expires_at
+std::atomic<bool> g_expired{false};
+
+// The CRL the participant was created with (path and text; empty path: none), compared with the
+// file at most once a second from stop_requested(): a change is logged once (Fast DDS keeps the
+// CRL it loaded until the participant is created again).
+std::mutex g_crl_m;
+std::string g_crl_path, g_crl_text;
+std::atomic<bool> g_crl_watched{false}, g_crl_changed{false};
+std::atomic<long long> g_crl_next_check{0};  // steady-clock ns
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void check_crl_changed() {
+  const long long now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now().time_since_epoch())
+                            .count();
+  long long due = g_crl_next_check.load(std::memory_order_relaxed);
+  if (now < due || !g_crl_next_check.compare_exchange_strong(due, now + 1000000000LL)) return;
+  std::lock_guard<std::mutex> lk(g_crl_m);
+  if (g_crl_path.empty() || file_text(g_crl_path) == g_crl_text) return;
+  spdlog::warn("security: the certificate revocation list '{}' changed since this participant "
+               "was created: it still uses the one it loaded until it is created again "
+               "(fjm-controller does that between commits; restart fjm-plant and fjm-memory to "
+               "apply it)",
+               g_crl_path);
+  g_crl_watched.store(false);  // once
+  g_crl_changed.store(true);
+}
 
 std::string exe_dir() {
   std::error_code ec;
@@ -118,7 +161,7 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
   po.name = name;
   if (!o.security.empty() && o.security != "none") {
     const security::Files f = security::locate(o.security, security::role_of(name));
-    const security::Identity id = security::check(f);
+    const security::Identity id = security::check(f, po.domain_id);
     po.security.enabled = true;
     po.security.identity_ca = f.identity_ca;
     po.security.identity_ca_subject = id.ca_subject;
@@ -127,8 +170,19 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
     po.security.permissions_ca = f.permissions_ca;
     po.security.governance = f.governance;
     po.security.permissions = f.permissions;
+    po.security.identity_crl = f.crl;
     spdlog::info("DDS-Security on: identity {} ({}, valid until {})", id.subject, f.dir,
                  id.not_after);
+    if (!f.crl.empty())
+      spdlog::info("DDS-Security: {} revoked certificate(s) in {}", id.revoked, f.crl);
+    watch_expiry(id);
+    {
+      std::lock_guard<std::mutex> lk(g_crl_m);
+      g_crl_path = f.crl;
+      g_crl_text = f.crl.empty() ? std::string() : file_text(f.crl);
+    }
+    g_crl_watched.store(!f.crl.empty());
+    g_crl_changed.store(false);
   }
   spdlog::info("domain {}, QoS profile {}{}", po.domain_id,
                po.profile_file.empty() ? "(Fast DDS defaults)" : po.profile_file,
@@ -151,7 +205,39 @@ void install_signal_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }
-bool stop_requested() { return g_stop.load(); }
+void watch_expiry(const security::Identity& id) {
+  // the identity of the latest participant (fjm-controller creates one again after --rotate)
+  g_expires_at.store(0);
+  g_expires_what = id.expires_what;
+  g_expires_at.store(id.expires_at);
+}
+
+bool stop_requested() {
+  const std::time_t at = g_expires_at.load(std::memory_order_relaxed);
+  if (at != 0 && !g_expired.load(std::memory_order_relaxed) && std::time(nullptr) >= at) {
+    g_expired.store(true);
+    g_stop.store(true);
+    spdlog::error("{}", security_expired_message());
+  }
+  if (g_crl_watched.load(std::memory_order_relaxed)) check_crl_changed();
+  return g_stop.load();
+}
+
+bool security_expired() { return g_expired.load(); }
+bool crl_changed() { return g_crl_changed.load(); }
+
+std::string security_expired_message() {
+  char when[32] = "";
+  const std::time_t at = g_expires_at.load();
+  std::tm tm{};
+  gmtime_r(&at, &tm);
+  std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return "security: " + g_expires_what + " expired at " + when +
+         " while running: stopping (peers would refuse it at their next handshake; renew it: "
+         "deploy/security/make-pki.sh DIR --rotate)";
+}
+
+int exit_code(int code) { return security_expired() ? kExitSecurity : code; }
 void request_stop() { g_stop.store(true); }
 
 }  // namespace fjm::app

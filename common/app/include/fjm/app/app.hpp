@@ -7,6 +7,7 @@
 #include <chrono>
 #include <string>
 
+#include "fjm/security/security.hpp"
 #include "fjm/transport/participant.hpp"
 
 namespace fjm::app {
@@ -54,8 +55,24 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
 
 // SIGINT / SIGTERM set the stop flag (installed once).
 void install_signal_handlers();
+// The stop flag; it is also set (once, with one error line) when a secured service's own
+// DDS-Security files expire while it runs: DDS-Security checks validity only at a handshake, so
+// an expired identity would otherwise stay connected (deploy/docs/security_identities.md).
+// Secured, it also logs one warning when the identity's CRL file changed since the participant
+// was created (looked at once a second at most): Fast DDS keeps the CRL it loaded.
 bool stop_requested();
 void request_stop();
+// Secured: from now on stop_requested() watches the earliest end of validity of the identity's
+// files (make_participant calls it; a later participant's identity replaces the earlier one).
+void watch_expiry(const security::Identity& id);
+// Whether the stop came from that expiry, its sentence, and the exit code of a service that
+// stopped: kExitSecurity after the expiry, else `code`.
+bool security_expired();
+// Secured: whether the identity's CRL file changed since the participant was created (then
+// logged once); make_participant loads the current one and clears it.
+bool crl_changed();
+std::string security_expired_message();
+int exit_code(int code);
 
 // Monotonic seconds, for logs and timing.
 inline double now_s() {
