@@ -192,7 +192,7 @@ transport::Participant make_participant(const CommonOptions& o, const std::strin
     if (!p.secured() && !p.loopback_only())
       spdlog::warn("DDS-Security is off and this participant's transport is not loopback-only: "
                    "any host on the network can join domain {} and command or impersonate the "
-                   "services (run with --security DIR, see deploy/DEPLOYMENT.md section 10)",
+                   "services (run with --security DIR, see deploy/docs/security.md)",
                    po.domain_id);
     return p;
   } catch (const transport::TransportError& e) {

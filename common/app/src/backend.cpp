@@ -87,7 +87,7 @@ Backend make_backend(const CommonOptions& o, const std::string& name) {
   if (!cyclone_loopback_only(cfg))
     spdlog::warn("DDS-Security is off and this participant's transport is not loopback-only: "
                  "any host on the network can join domain {} and command or impersonate the "
-                 "services (DDS-Security needs --dds fastdds, see deploy/DEPLOYMENT.md section 10)",
+                 "services (DDS-Security needs --dds fastdds, see deploy/docs/security.md)",
                  po.domain_id);
   return Backend(std::move(impl));
 #else
