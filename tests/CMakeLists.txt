@@ -1,4 +1,12 @@
 find_package(GTest REQUIRED)
+# Every test carries one tier label (tests/run.sh picks the tiers) besides its library's label:
+#   unit     no DDS, no service process, seconds (GoogleTest suites, fjm-sim / fjm-sweep /
+#            fjm-history command-line tests): ctest -L unit, bash tests/run.sh --quick
+#   service  service processes or participants over DDS on this host
+#   slow     soak, container, network namespaces, iceoryx shared memory, the security attack
+#            run, fuzz replays (and, outside ctest, the sanitizer and fuzz steps of
+#            bash tests/run.sh --full)
+# bash tests/run.sh runs everything but slow; --full runs everything.
 # The tests that run on a fixed DDS domain take the next free id with fjm_test_domain(VAR), from
 # FJM_TEST_DOMAIN_BASE on (190, 191, ... in the order the tests are declared). Two checkouts can run
 # their suites at once on one host with different bases (e.g. -DFJM_TEST_DOMAIN_BASE=140); the
@@ -18,9 +26,9 @@ function(fjm_test_domain var)
 endfunction()
 include(GoogleTest)
 add_subdirectory(core)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/CMakeLists.txt)
-  add_subdirectory(scenario)
-endif()
+add_subdirectory(scenario)
+add_subdirectory(store)
+add_subdirectory(cli)
 if(FJM_BUILD_SERVICES)
   add_subdirectory(transport)
   add_subdirectory(protocol)

@@ -8,13 +8,13 @@
 #   bash tests/sanitize.sh --ci     the CI step (tests/run.sh): only the targets of the unit tests
 #        (test_core test_scenario test_protocol test_store test_nodes) and the services
 #        (fjm-sim fjm-memory fjm-plant fjm-controller fjm-history), then the unit tests
-#        (labels core, scenario, protocol, nodes, memory without dds) and the service tests
+#        (labels core, scenario, protocol, nodes, store without dds) and the service tests
 #        services.lockstep_identity, services.resume_after_kill, services.fast_restart, soak.short,
 #        soak.controller_recovery
 #   env: FJM_SAN_BUILD_DIR (default build-asan), FJM_SAN_CC / FJM_SAN_CXX (default gcc / g++),
 #        FJM_JOBS (default 2), FJM_SAN_TARGETS (build only these targets, e.g. the unit tests
 #        "test_core test_scenario test_protocol test_store test_nodes"; then pass the matching
-#        ctest arguments, e.g. -L "core|scenario|protocol|nodes|memory" -LE dds),
+#        ctest arguments, e.g. -L "core|scenario|protocol|nodes|store" -LE dds),
 #        FJM_SAN_OPT (optimisation flags; --ci: "-O1 -g1", else RelWithDebInfo's -O2 -g)
 #
 # fjm-sim links its C++ runtime shared here (FJM_SIM_STATIC_DEPS=OFF): a static libstdc++'s own
@@ -86,7 +86,7 @@ set +e
 if [ $ci = 1 ]; then
   # The unit tests (no DDS), then the service tests of the scope (one ctest call each: ctest
   # cannot select "labels L or names R" in one).
-  ctest --output-on-failure -j"$jobs" --timeout 1800 -L "core|scenario|protocol|nodes|memory" -LE dds
+  ctest --output-on-failure -j"$jobs" --timeout 1800 -L "core|scenario|protocol|nodes|store" -LE dds
   rc=$?
   ctest --output-on-failure -j"$jobs" --timeout 1800 \
     -R '^(services\.lockstep_identity|services\.resume_after_kill|services\.fast_restart|soak\.short|soak\.controller_recovery)$'

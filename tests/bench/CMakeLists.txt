@@ -5,5 +5,7 @@ target_link_libraries(fjm-bench-core PRIVATE fjm_core benchmark::benchmark)
 # fjm-stall-probe: the machine's floor for the real-time mode (bench_realtime.sh runs it first)
 add_executable(fjm-stall-probe stall_probe.cpp)
 target_link_libraries(fjm-stall-probe PRIVATE fjm_app)
+# its test: about 2 s of spinning, no DDS (tier unit)
 add_test(NAME bench.stall_probe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stall_probe_test.sh
   $<TARGET_FILE:fjm-stall-probe>)
+set_tests_properties(bench.stall_probe PROPERTIES LABELS "bench;unit" TIMEOUT 60)

@@ -7,7 +7,7 @@
 add_test(NAME container.distributed_run
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_container_test.sh)
 set_tests_properties(container.distributed_run PROPERTIES
-  LABELS "container"
+  LABELS "container;slow"
   SKIP_RETURN_CODE 77
   RUN_SERIAL TRUE
   TIMEOUT 3600)
@@ -15,4 +15,4 @@ set_tests_properties(container.distributed_run PROPERTIES
 # The compose file is valid for Docker Compose (docker-compose v1 validates without an engine).
 add_test(NAME container.compose_config
   COMMAND bash -c "command -v docker-compose >/dev/null || exit 77; docker-compose -f ${CMAKE_SOURCE_DIR}/deploy/compose.yaml config -q")
-set_tests_properties(container.compose_config PROPERTIES LABELS "container" SKIP_RETURN_CODE 77)
+set_tests_properties(container.compose_config PROPERTIES LABELS "container;slow" SKIP_RETURN_CODE 77)

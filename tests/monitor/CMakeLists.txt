@@ -5,7 +5,7 @@ if(TARGET fjm-monitor)
   add_test(NAME monitor.cyclone_reads_fastdds
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_reads_fastdds.sh)
   set_tests_properties(monitor.cyclone_reads_fastdds PROPERTIES
-    LABELS "monitor;dds"
+    LABELS "monitor;dds;service"
     TIMEOUT 300
     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};PYTHON3=${Python3_EXECUTABLE}")
 endif()

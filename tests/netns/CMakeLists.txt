@@ -6,7 +6,7 @@
 # shares nothing with the tests on the host's loopback.
 add_test(NAME netns.distributed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_netns_test.sh)
 set_tests_properties(netns.distributed PROPERTIES
-  LABELS "netns"
+  LABELS "netns;slow"
   RUN_SERIAL TRUE
   TIMEOUT 600
   SKIP_RETURN_CODE 77

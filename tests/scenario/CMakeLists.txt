@@ -9,4 +9,4 @@ target_compile_definitions(test_scenario PRIVATE
   FJM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../golden"
   FJM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/scenarios"
   FJM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../..")
-gtest_discover_tests(test_scenario PROPERTIES LABELS "scenario")
+gtest_discover_tests(test_scenario PROPERTIES LABELS "scenario;unit")

@@ -1,5 +1,5 @@
 # DDS-Security tests: the start-up checks, a secured distributed run and resume, the
-# attacks of the issue's probe refused, fjm-monitor (Cyclone) reading a secured run as a viewer.
+# attacks of fjm-probe refused, fjm-monitor (Cyclone) reading a secured run as a viewer.
 # fjm-probe is the attacker. Each test on its own fixed domain (fjm_test_domain).
 find_program(SQLITE3 sqlite3 REQUIRED)
 find_program(OPENSSL openssl REQUIRED)
@@ -15,10 +15,11 @@ foreach(t ${FJM_SECURITY_TESTS})
   fjm_test_domain(domain)
   add_test(NAME security.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
   set_tests_properties(security.${t} PROPERTIES
-    LABELS "security;dds"
+    LABELS "security;dds;service"
     TIMEOUT 300
     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain};FJM_PROBE=$<TARGET_FILE:fjm-probe>")
 endforeach()
 # security.attacks bounds its secured run itself (150 s under attack, 60 s after the attackers
 # stop: attacks.sh) and reports a stall; this is only the outer limit
-set_tests_properties(security.attacks PROPERTIES TIMEOUT 420)
+# (over 3 minutes: the slow tier, not the default suite)
+set_tests_properties(security.attacks PROPERTIES TIMEOUT 420 LABELS "security;dds;slow")

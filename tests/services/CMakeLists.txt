@@ -17,7 +17,7 @@ function(fjm_service_test_env name script scenario)
     set(env "${env};${e}")
   endforeach()
   add_test(NAME services.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh)
-  set_tests_properties(services.${name} PROPERTIES LABELS "services;dds" TIMEOUT 300 ENVIRONMENT "${env}")
+  set_tests_properties(services.${name} PROPERTIES LABELS "services;dds;service" TIMEOUT 300 ENVIRONMENT "${env}")
 endfunction()
 function(fjm_service_test name script)
   fjm_service_test_env(${name} ${script} "${ARGV2}")
@@ -50,8 +50,11 @@ if(TARGET fjm_transport_cyclone)
   fjm_service_test_env(fast_restart_cyclone fast_restart "" FJM_DDS=cyclonedds)
   # Shared memory (deploy/cyclonedds_shm.xml, iceoryx's RouDi in a namespace of the test's own):
   # the resume after SIGKILL with the per-tick pair over iceoryx; skipped (77) without root.
+  # Tier slow, like netns: it needs root, a mount + network namespace and the iceoryx package,
+  # which only bash tests/run.sh --full installs.
   fjm_service_test_env(shared_memory shared_memory "")
-  set_tests_properties(services.shared_memory PROPERTIES SKIP_RETURN_CODE 77)
+  set_tests_properties(services.shared_memory PROPERTIES SKIP_RETURN_CODE 77
+                       LABELS "services;dds;slow")
   fjm_service_test_env(mixed_vendor mixed_vendor "")
   fjm_service_test_env(dds_flag dds_flag "")
   fjm_service_test_env(realtime_trial_cyclone realtime_trial "" FJM_DDS=cyclonedds)

@@ -5,7 +5,7 @@ find_program(SQLITE3 sqlite3 REQUIRED)
 fjm_test_domain(soak_domain)
 add_test(NAME soak.short COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soak.sh)
 set_tests_properties(soak.short PROPERTIES
-  LABELS "soak;dds"
+  LABELS "soak;dds;slow"
   TIMEOUT 600
   ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${soak_domain}")
 
@@ -14,7 +14,7 @@ set_tests_properties(soak.short PROPERTIES
 fjm_test_domain(recovery_domain)
 add_test(NAME soak.controller_recovery COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/controller_recovery.sh)
 set_tests_properties(soak.controller_recovery PROPERTIES
-  LABELS "soak;dds"
+  LABELS "soak;dds;slow"
   TIMEOUT 300
   ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${recovery_domain}")
 
@@ -25,6 +25,6 @@ target_link_libraries(fjm-flood PRIVATE fjm_transport fjm_idl_fastdds)
 fjm_test_domain(flood_domain)
 add_test(NAME soak.flood_rss COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flood_rss.sh)
 set_tests_properties(soak.flood_rss PROPERTIES
-  LABELS "soak;dds"
+  LABELS "soak;dds;slow"
   TIMEOUT 300
   ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${flood_domain};FJM_FLOOD=$<TARGET_FILE:fjm-flood>")

@@ -952,7 +952,7 @@ TEST(StoreOpenCheck, RefusesADamagedFileAndDoesNotWriteIt) {
   }
 }
 
-// The probe of the issue: 8 x 64 random bytes overwritten, then the memory opens the file and
+// Random damage: 8 x 64 random bytes overwritten, then the memory opens the file and
 // writes a run. Every seed: the open refuses the file (and leaves its bytes as they were), or the
 // file was not damaged where it matters and stays intact after a new run is written into it.
 TEST(StoreOpenCheck, RandomDamageIsRefusedOrHarmless) {

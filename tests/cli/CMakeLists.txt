@@ -1,0 +1,4 @@
+# test_cli: fjm_cli (exit-code table, command-line parsing, the catch-all, shell quoting). No DDS.
+add_executable(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE fjm_cli GTest::gtest_main)
+gtest_discover_tests(test_cli PROPERTIES LABELS "cli;unit")
