@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The in-process speed of this build against another revision, both measured in one run (issue
-# 12, part 5: the VM's speed drifts from day to day, so only ratios taken side by side mean much).
+# The in-process speed of this build against another revision, both measured in one run (the
+# machine's speed drifts from day to day, so only ratios taken side by side mean much).
 # Builds REV's fjm-bench-core and fjm-sim (core only, FJM_BUILD_SERVICES=OFF, Release) in a git
 # worktree in a temporary directory, then runs REV's and this build's binaries in turn, pinned to
 # one CPU, ROUNDS times each:
@@ -11,7 +11,7 @@
 #
 #   bash tests/bench/compare_core.sh [--rounds N] [--cpu C] [--law M1|M2|M3]
 #        [--scenario FILE] [--build DIR] REV
-# e.g. bash tests/bench/compare_core.sh a98a74a   (the issue's baseline)
+# e.g. bash tests/bench/compare_core.sh a98a74a   (an older revision as the baseline)
 set -euo pipefail
 usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
 rounds=8 cpu=0 law=M1 build="" scenario="" rev=""

@@ -1,5 +1,6 @@
-# Small shell helpers shared by the process-level tests (sourced by tests/services/lib.sh and
-# tests/netns/run_netns_test.sh). Defines functions only; no traps, no environment.
+# Shell functions shared by the process-level tests (sourced by tests/services/lib.sh,
+# tests/netns/run_netns_test.sh and tests/sweep/sweep_cli.sh). Defines functions only; no traps,
+# no environment.
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 note() { echo "[$(date +%T.%N | cut -c1-12)] $*"; }

@@ -1,4 +1,4 @@
-# Helpers of the fjm-history tests (sourced after tests/services/lib.sh, which sets T and fail).
+# Shell library of the fjm-history tests (sourced after tests/services/lib.sh, which sets T and fail).
 # The caller sets HIST (fjm-history), DB (the database under test) and SHA (its sha256).
 
 # rsql FILE SQL: a read-only query (a read-write sqlite3 could checkpoint a WAL into the file).

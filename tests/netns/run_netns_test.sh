@@ -68,7 +68,7 @@ T=$(mktemp -d "${TMPDIR:-/tmp}/fjm-netns.XXXXXX")
 CREATED_NS=()
 T_START=$EPOCHREALTIME
 
-source "$FJM_SRC/tests/services/helpers.sh"  # fail, note, wait_log, sql
+source "$FJM_SRC/tests/common/shell.sh"  # fail, note, wait_log, sql
 elapsed() { awk -v a="$1" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.2f", b - a }'; }
 PHASE_T0=
 TIMINGS=()

@@ -1,4 +1,4 @@
-# Helpers of the security tests (sourced after tests/services/lib.sh): the PKIs and the probe.
+# Shell library of the security tests (sourced after tests/services/lib.sh): the PKIs and the probe.
 : "${FJM_PROBE:?FJM_PROBE (the fjm-probe executable) must be set}"
 PKI_SH=$FJM_SRC/deploy/security/make-pki.sh
 # make_pki DIR [make-pki.sh options]: a PKI, quietly

@@ -1,4 +1,4 @@
-# Helpers of the service tests (sourced). Each test gets its own DDS domain (FJM_TEST_DOMAIN,
+# Shell library of the service tests (sourced). Each test gets its own DDS domain (FJM_TEST_DOMAIN,
 # set per test by CMake) and its own temporary directory; every process it starts is killed on
 # exit, also when the test fails.
 set -euo pipefail
@@ -37,7 +37,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-source "$(dirname "${BASH_SOURCE[0]}")/helpers.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/../common/shell.sh"
 
 # start NAME CMD... : runs CMD in the background with its stderr+stdout in $T/NAME.log;
 # the pid is in PID_<NAME>. The log is emptied here, before CMD starts: the redirection of a
