@@ -13,8 +13,9 @@
 # the abort and is marked in the table.
 # FJM_BENCH_DT (e.g. 0.001) runs the scenario at another step; FJM_BENCH_PLANT_ARGS /
 # FJM_BENCH_CONTROLLER_ARGS add flags in the rt cases (e.g. "--cpu 0", "--profile FILE").
-# Writes the table and the histograms into FJM_BENCH_OUT (default deploy/figures):
-#   realtime_latency.md (the table), realtime_latency.png (the histograms, gnuplot),
+# Writes the table and the histograms into FJM_BENCH_OUT (default BUILD_DIR/bench_realtime):
+#   realtime_latency.md (the table), realtime_latency.png (the histograms, gnuplot:
+#   bench_realtime_plot.py, which can draw it again from the .dat alone),
 #   realtime_latency.dat (us, then the count of each case).
 # Also prints the load (uptime) before and after and the scheduling of the plant's threads.
 # First, fjm-stall-probe spins on every CPU for FJM_BENCH_PROBE_S (6) s (0: skipped), at normal
@@ -25,7 +26,7 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$top/build}
 bin=$build/services
-out=${FJM_BENCH_OUT:-$top/deploy/figures}
+out=${FJM_BENCH_OUT:-$build/bench_realtime}
 trials=${FJM_BENCH_TRIALS:-3}
 prio=${FJM_RT_PRIORITY:-50}
 cases=${FJM_BENCH_CASES:-"quiet-normal quiet-rt hog-normal hog-rt"}
@@ -96,68 +97,6 @@ done
 echo "load after: $(uptime)"
 
 dt=$(sed -n 's/^  dt: *\([0-9.e-]*\).*/\1/p' "$scen" | head -1)
-python3 - "$T" "$out" "$trials" "$cases" "$prio" "$dt" <<'PY'
-import json, re, sys, glob
-T, out, trials, cases, prio, dt = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4].split(), sys.argv[5], float(sys.argv[6])
-rate, budget = f"{1 / dt / 1000:g} kHz", round(dt * 1e6)
-def quantile(h, n, q):
-    want = max(1, int(q * n + 0.999999)); seen = 0
-    for us in sorted(h):
-        seen += h[us]
-        if seen >= want: return us + 1 if us < 4999 else ">= 5000"
-    return None
-rows, hists = [], {}
-for c in cases:
-    late, ticks, h, mx, per, aborted = 0, 0, {}, 0.0, [], 0
-    for i in range(1, trials + 1):
-        log = open(f"{T}/plant-{c}-{i}.log").read()
-        # every attempt of the trial (the controller restarts an aborted one)
-        ms = re.findall(r"iteration 0 realtime: (\d+) periods, (\d+) late commands \(([0-9.]+)%\).*?max (\d+) us", log)
-        if not ms:
-            per.append(None); continue
-        done = "iteration 0 done" in log
-        aborted += not done
-        p, l = sum(int(m[0]) for m in ms), sum(int(m[1]) for m in ms)
-        late += l; ticks += p
-        per.append(f"{100.0 * l / max(p, 1):.2f} %" + ("" if done and len(ms) == 1 else f" ({len(ms)} attempts{'' if done else ', none complete'})"))
-        mx = max(mx, max(float(m[3]) for m in ms))
-        for line in open(f"{T}/h-{c}-{i}.txt"):
-            us, n = map(int, line.split()); h[us] = h.get(us, 0) + n
-    n = sum(h.values()); hists[c] = h
-    r = {"bench": "realtime", "case": c, "trials": trials, "aborted_trials": aborted, "ticks": ticks, "late": late,
-         "late_percent": round(100.0 * late / ticks, 4) if ticks else None, "late_percent_per_trial": per,
-         "latency_us": {"p50": quantile(h, n, .5), "p99": quantile(h, n, .99),
-                        "p99.9": quantile(h, n, .999), "max": mx}}
-    rows.append(r); print(json.dumps(r))
-with open(f"{out}/realtime_latency.md", "w") as f:
-    f.write("| case | late commands (periods run) | late per trial | latency p50 | p99 | p99.9 | max |\n")
-    f.write("|---|---|---|---|---|---|---|\n")
-    for r in rows:
-        l = r["latency_us"]
-        f.write(f"| {r['case']} | {r['late']} of {r['ticks']} ({r['late_percent']} %) | {', '.join(str(p) for p in r['late_percent_per_trial'])} "
-                f"| {l['p50']} us | {l['p99']} us | {l['p99.9']} us | {l['max']:.0f} us |\n")
-print(open(f"{out}/realtime_latency.md").read())
-top = max([max(h) for h in hists.values() if h] + [250])
-with open(f"{out}/realtime_latency.dat", "w") as f:
-    f.write("# us " + " ".join(cases) + "\n")
-    for us in range(0, min(top, 4999) + 1):
-        f.write(f"{us} " + " ".join(str(hists[c].get(us, 0)) for c in cases) + "\n")
-labels = {"quiet-normal": "no hog, normal scheduling", "quiet-rt": f"no hog, --rt-priority {prio}",
-          "hog-normal": "CPU hog on CPU 1, normal scheduling", "hog-rt": f"CPU hog on CPU 1, --rt-priority {prio}"}
-plots = ", ".join(f"'{out}/realtime_latency.dat' using 1:($${k + 2}>0?$${k + 2}:NaN) with steps lw 2 title '{labels.get(c, c)}'"
-                  .replace("$$", "$") for k, c in enumerate(cases))
-open(f"{T}/plot.gp", "w").write(f"""set terminal pngcairo size 1000,560 font ',11'
-set output '{out}/realtime_latency.png'
-set title 'fjm-plant --realtime at {rate}: command latency, {trials} x 6 s per case (paper M1)'
-set xlabel 'command latency: period start (state i written) to command i received [us], 1 us bins'
-set ylabel 'periods'
-set logscale y
-set logscale x
-set xrange [10:{max(top + 50, 1.5 * budget)}]
-set grid
-set arrow from {budget}, graph 0 to {budget}, graph 1 nohead dt 2 lc rgb 'red'
-set label 'deadline (next period, {budget} us)' at {budget * 1.03}, graph 0.95 tc rgb 'red'
-plot {plots}
-""")
-PY
-gnuplot "$T/plot.gp" && echo "wrote $out/realtime_latency.png, .md, .dat"
+python3 "$top/tests/bench/bench_realtime_report.py" "$T" "$out" "$trials" "$cases" "$prio" "$dt"
+python3 "$top/tests/bench/bench_realtime_plot.py" "$out/realtime_latency.dat" "$out/realtime_latency.png"
+echo "wrote $out/realtime_latency.png, .md, .dat"

@@ -61,19 +61,7 @@ one() {  # NAME SECURITY-DIR-or-none ROUND
   ctl_cpu=$(awk '{ print $1 + $2 }' "$T/$name-controller.cpu")
   kill -TERM $m $p; wait $m $p 2>/dev/null || true
   [ $rc = 0 ] || { tail -3 "$T/$name-controller.log" >&2; echo "{\"bench\": \"security\", \"config\": \"$config\", \"round\": $round, \"error\": $rc}"; return; }
-  python3 - "$T/$name.db" "$config" "$t0" "$t1" "$plant_cpu" "$ctl_cpu" "$round" <<'PY'
-import json, sqlite3, sys
-db, name, t0, t1 = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
-cpu = float(sys.argv[5]) + float(sys.argv[6])
-rnd = int(sys.argv[7])
-c = sqlite3.connect(db)
-wall, = c.execute("SELECT wall_time_s FROM iterations WHERE run_id='bench' AND iteration=0").fetchone()
-n = c.execute("SELECT n_ticks FROM runs WHERE run_id='bench'").fetchone()[0] + 1
-print(json.dumps({"bench": "security_lockstep", "config": name, "round": rnd, "ticks": n,
-                  "iteration_wall_s": round(wall, 3), "us_per_tick": round(wall / n * 1e6, 1),
-                  "controller_process_s": round(t1 - t0, 2),
-                  "cpu_us_per_tick": round(cpu / n * 1e6, 1)}))
-PY
+  python3 "$top/tests/bench/bench_security_row.py" "$T/$name.db" "$config" "$t0" "$t1" "$plant_cpu" "$ctl_cpu" "$round"
 }
 rounds=${FJM_BENCH_ROUNDS:-1}
 {
@@ -85,19 +73,4 @@ rounds=${FJM_BENCH_ROUNDS:-1}
 } | tee "$T/all.jsonl"
 same=true
 for f in "$T"/*-r*.jsonl; do cmp -s "$T/plain-r1.jsonl" "$f" || same=false; done
-python3 - "$T/all.jsonl" "$same" <<'PY'
-import json, statistics, sys
-rows = [r for r in map(json.loads, open(sys.argv[1])) if "us_per_tick" in r]
-def med(config, key):
-    v = [r[key] for r in rows if r["config"] == config]
-    return statistics.median(v) if v else None
-base, cbase = med("plain", "us_per_tick"), med("plain", "cpu_us_per_tick")
-out = {"bench": "security_ratio", "rounds": max(r["round"] for r in rows),
-       "plain_us_per_tick": round(base, 1), "plain_cpu_us_per_tick": round(cbase, 1)}
-for name in dict.fromkeys(r["config"] for r in rows):
-    if name != "plain":
-        out[name + "_over_plain"] = round(med(name, "us_per_tick") / base, 2)
-        out[name + "_cpu_over_plain"] = round(med(name, "cpu_us_per_tick") / cbase, 2)
-out["json_identical"] = sys.argv[2] == "true"
-print(json.dumps(out))
-PY
+python3 "$top/tests/bench/bench_security_ratio.py" "$T/all.jsonl" "$same"

@@ -65,15 +65,7 @@ note "ok: fjm-sim --db holds the same learning checksums and trace rows as the d
 ok runs
 grep -Eq "^$RUN +M1 +short-m1-T1 +3/3 " "$T/out" || { cat "$T/out"; fail "runs: no line for $RUN"; }
 ok runs --json
-python3 - "$T/out" <<'EOF' || fail "runs --json"
-import json, sys
-runs = [json.loads(l) for l in open(sys.argv[1])]
-assert [r["run_id"] for r in runs] == ["hist"], runs
-r = runs[0]
-assert r["method"] == "M1" and r["iterations"] == 3 and r["iterations_planned"] == 3, r
-assert r["created_by"].startswith("fjm-ailc ") and "fjm-sim" not in r["created_by"], r
-assert r["n_ticks"] == 5000 and isinstance(r["last_J"], float), r
-EOF
+python3 "$(dirname "$0")/history_db_runs.py" "$T/out" || fail "runs --json"
 ok iterations "$RUN" --json
 cmp "$T/ctl.jsonl" "$T/out" || { diff "$T/ctl.jsonl" "$T/out" | head; fail "iterations --json != controller JSON lines"; }
 ok iterations "$RUN"
@@ -82,23 +74,7 @@ note "ok: iterations --json == controller --json (3 lines), runs, table"
 
 # --- export ------------------------------------------------------------------------------
 check_csv() {  # FILE HEADER ROWS
-  python3 - "$@" <<'EOF' || fail "CSV check of $1"
-import math, sys
-path, header, rows = sys.argv[1], sys.argv[2], int(sys.argv[3])
-lines = open(path).read().split("\n")
-assert lines[-1] == "", "no final newline"
-lines = lines[:-1]
-assert lines[0] == header, "header: " + lines[0]
-assert len(lines) - 1 == rows, "%d data rows, expected %d" % (len(lines) - 1, rows)
-ncol = header.count(",") + 1
-for i, l in enumerate(lines[1:]):
-    cells = l.split(",")
-    assert len(cells) == ncol, "row %d: %d cells" % (i, len(cells))
-    for c in cells:
-        v = float(c)  # raises on anything that is not a number, inf or nan
-        assert c == "nan" or not math.isnan(v), c
-    assert int(cells[0]) >= 0
-EOF
+  python3 "$(dirname "$0")/check_csv.py" "$@" || fail "CSV check of $1"
 }
 LHEAD="tick,t,delta_hat,theta_1,theta_2,theta_3,theta_4,theta_5,theta_6,theta_7,theta_8,theta_9,theta_10,theta_11"
 THEAD="iteration,tick,t,y_d,x1,e1,e_r,eps1,s,lower,upper,u,u_sat"
@@ -115,14 +91,7 @@ ok export "$RUN" --iteration last --what learning --csv "$T/last.csv"
 "$HIST" --db "$DB" export "$RUN" -k 2 >"$T/k2.csv"
 cmp "$T/last.csv" "$T/k2.csv" || fail "--csv FILE differs from stdout / 'last' is not iteration 2"
 # The last learning sample is what the iteration reported as delta_T (same digits as %.17g).
-python3 - "$T/k2.csv" "$T/ctl.jsonl" <<'EOF' || fail "learning CSV vs delta_T"
-import json, sys
-last = open(sys.argv[1]).read().strip().split("\n")[-1].split(",")
-rep = json.loads(open(sys.argv[2]).read().strip().split("\n")[-1])
-assert int(last[0]) == 5000, last[0]
-assert float(last[2]) == rep["delta_T"], (last[2], rep["delta_T"])
-assert [float(x) for x in last[3:]] == rep["theta_T"]
-EOF
+python3 "$(dirname "$0")/history_db_learning.py" "$T/k2.csv" "$T/ctl.jsonl" || fail "learning CSV vs delta_T"
 note "ok: export learning 3 x 5001 rows, trace rows as stored, numbers only"
 
 # --- plot --------------------------------------------------------------------------------

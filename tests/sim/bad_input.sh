@@ -20,14 +20,7 @@ source "$FJM_SRC/tests/history/lib_history.sh"  # rsql, expect
 
 # --- 7: non-finite numbers ------------------------------------------------------------------
 state() {  # state INDEX VALUE > FILE: the short scenario with initial_state[INDEX] = VALUE
-  python3 - "$SHORT" "$1" "$2" <<'PY'
-import re, sys
-text = open(sys.argv[1]).read()
-m = re.search(r"initial_state: \[([^\]]*)\]", text)
-v = [s.strip() for s in m.group(1).split(",")]
-v[int(sys.argv[2])] = sys.argv[3]
-print(text[:m.start(1)] + ", ".join(v) + text[m.end(1):], end="")
-PY
+  python3 "$FJM_SRC/tests/sim/set_initial_state.py" "$SHORT" "$1" "$2"
 }
 for c in "1 1e308" "2 1e308" "0 2e9"; do
   set -- $c
@@ -60,16 +53,7 @@ echo "ok: 2e9 and 1e8 ticks per iteration refused at load (exit 2)"
 # --- 6: a damaged history, a read-only directory ---------------------------------------------
 "$SIM" "$SHORT" -q --db "$T/good.db" >/dev/null || fail "fjm-sim --db: exit $?"
 cp "$T/good.db" "$T/bad.db"
-python3 - "$T/bad.db" <<'PY'
-import random, sys
-path = sys.argv[1]
-data = bytearray(open(path, "rb").read())
-rng = random.Random(10)
-for _ in range(8):
-    at = rng.randrange(0, len(data) - 64)
-    data[at:at + 64] = bytes(rng.randrange(256) for _ in range(64))
-open(path, "wb").write(data)
-PY
+python3 "$FJM_SRC/tests/sim/damage_file.py" "$T/bad.db"
 SHA=$(sha256sum "$T/bad.db" | cut -d' ' -f1)
 unchanged() { [ "$(sha256sum "$T/bad.db" | cut -d' ' -f1)" = "$SHA" ] || fail "$1 wrote into the damaged file"; }
 expect 7 "damaged" "$SIM" "$SHORT" -q --db "$T/bad.db"; unchanged fjm-sim

@@ -44,13 +44,7 @@ cmp "$T/sim.jsonl" "$T/out" || { diff "$T/sim.jsonl" "$T/out" | head; fail "iter
 ok runs
 grep -Eq "^$RUN +M1 +short-m1-T1 +3/3 " "$T/out" || { cat "$T/out"; fail "runs: no line for $RUN"; }
 ok runs --json
-python3 - "$T/out" <<'EOF' || fail "runs --json"
-import json, sys
-r = [json.loads(l) for l in open(sys.argv[1])]
-assert [x["run_id"] for x in r] == ["simrun"], r
-assert r[0]["created_by"].startswith("fjm-ailc ") and r[0]["created_by"].endswith(" (fjm-sim)"), r
-assert r[0]["iterations"] == 3 and r[0]["n_ticks"] == 5000, r
-EOF
+python3 "$FJM_SRC/tests/sim/history_sim_runs.py" "$T/out" || fail "runs --json"
 note "ok: fjm-sim --db, then fjm-history iterations --json == fjm-sim --json, runs"
 
 # --- the trace: one format, the same rows ---------------------------------------------------------
@@ -73,16 +67,7 @@ note "ok: fjm-sim --trace == fjm-history export --what trace (header and $(($(wc
 
 # --- learning export, plot ------------------------------------------------------------------------
 ok export "$RUN" -k last --what learning --csv "$T/last.csv"
-python3 - "$T/last.csv" "$T/sim.jsonl" <<'EOF' || fail "learning CSV"
-import json, sys
-lines = open(sys.argv[1]).read().strip().split("\n")
-assert lines[0] == "tick,t,delta_hat," + ",".join("theta_%d" % j for j in range(1, 12)), lines[0]
-assert len(lines) == 5002, len(lines)
-last = lines[-1].split(",")
-rep = json.loads(open(sys.argv[2]).read().strip().split("\n")[-1])
-assert int(last[0]) == 5000 and float(last[2]) == rep["delta_T"], (last[:3], rep["delta_T"])
-assert [float(x) for x in last[3:]] == rep["theta_T"]
-EOF
+python3 "$FJM_SRC/tests/sim/history_sim_learning.py" "$T/last.csv" "$T/sim.jsonl" || fail "learning CSV"
 if command -v gnuplot >/dev/null; then
   ok plot "$RUN" --out "$T/fig"
   for f in ${RUN}_tracking ${RUN}_control ${RUN}_error J_comparison; do
@@ -127,23 +112,7 @@ cmp "$FIX/fixture.jsonl" "$T/v1.jsonl" || fail "v1: iterations --json != fixture
 # the numbers agree to 1.6e-15 relative, not in every bit: close_jsonl compares them (violated and
 # abort_tick exactly), and the bits are compared with a fresh version-3 file written by this code.
 close_jsonl() {  # close_jsonl A B: same lines, same keys, integers/booleans equal, reals within 1e-9
-  python3 - "$1" "$2" <<'PY' || fail "$1 and $2 differ beyond 1e-9: see above"
-import json, math, sys
-a = [json.loads(l) for l in open(sys.argv[1])]; b = [json.loads(l) for l in open(sys.argv[2])]
-def close(x, y, path):
-    if isinstance(x, dict):
-        assert isinstance(y, dict) and x.keys() == y.keys(), path
-        for k in x: close(x[k], y[k], path + "." + k)
-    elif isinstance(x, list):
-        assert isinstance(y, list) and len(x) == len(y), path
-        for i, (u, v) in enumerate(zip(x, y)): close(u, v, "%s[%d]" % (path, i))
-    elif isinstance(x, float) or isinstance(y, float):
-        assert math.isclose(x, y, rel_tol=1e-9, abs_tol=1e-12), "%s: %r != %r" % (path, x, y)
-    else:
-        assert x == y, "%s: %r != %r" % (path, x, y)
-assert len(a) == len(b), "%d != %d lines" % (len(a), len(b))
-for i, (x, y) in enumerate(zip(a, b)): close(x, y, "line %d" % (i + 1))
-PY
+  python3 "$FJM_SRC/tests/sim/close_jsonl.py" "$1" "$2" || fail "$1 and $2 differ beyond 1e-9: see above"
 }
 "$SIM" "$FIX/fixture.yaml" --json --db "$V1" --run-id again >"$T/again.jsonl" 2>"$T/again.err" || fail "fjm-sim on v1"
 grep -q "upgraded from schema version 1 to 3" "$T/again.err" || fail "no upgrade message: $(cat "$T/again.err")"

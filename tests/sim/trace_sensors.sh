@@ -14,21 +14,7 @@ PLAIN=$FJM_SRC/deploy/scenarios/short_m1_T1.yaml
 head -1 "$T/table.txt" | grep -q "J_true" || fail "no J_true column in the table: $(head -1 "$T/table.txt")"
 "$SIM" "$SENS" -q --iterations 2 --json >"$T/s.jsonl" || fail "fjm-sim --json exit $?"
 [ "$(grep -c '"J_true": ' "$T/s.jsonl")" = 2 ] || fail "JSON lines without J_true: $(cat "$T/s.jsonl")"
-python3 - "$T/s.csv" <<'PY' || fail "trace check"
-import csv, math, sys
-R = 2 * math.pi / 2**20
-rows = list(csv.DictReader(open(sys.argv[1])))
-assert list(rows[0].keys())[-1] == "x1_true", list(rows[0].keys())
-assert len(rows) == 2 * (5000 // 7 + 1 + 1), len(rows)  # ticks 0, 7, ... and the last (5000)
-differ = 0
-for r in rows:
-    x1, xt = float(r["x1"]), float(r["x1_true"])
-    assert abs(x1 / R - round(x1 / R)) < 1e-6, r          # a multiple of the resolution
-    assert abs(x1 - xt) <= R / 2 * (1 + 1e-9), r           # within half a step of the truth
-    assert float(r["e1"]) == x1 - float(r["y_d"]), r       # the controller's e1 is the measured one
-    differ += x1 != xt
-assert differ > len(rows) * 0.9, differ
-PY
+python3 "$FJM_SRC/tests/sim/trace_sensors_csv.py" "$T/s.csv" || fail "trace check"
 "$SIM" "$PLAIN" -q --iterations 1 --trace "$T/p.csv" --trace-every 1000 >"$T/plain.txt" || fail "plain exit $?"
 [ "$(head -1 "$T/p.csv")" = "iteration,tick,t,y_d,x1,e1,e_r,eps1,s,lower,upper,u,u_sat" ] \
   || fail "trace header without measurement changed: $(head -1 "$T/p.csv")"
@@ -39,11 +25,5 @@ grep -q "J_true" "$T/plain.txt" && fail "J_true without a measurement section"
 n=$(sql "$T/h.db" "SELECT COUNT(*) FROM traces WHERE run_id = 's'")
 m=$(($(wc -l <"$T/d.csv") - 1))
 [ "$n" = "$m" ] || fail "stored trace rows $n, trace file rows $m"
-python3 - "$T/h.db" "$T/d.csv" <<'PY' || fail "stored x1 differs from the trace's"
-import csv, sqlite3, sys
-db = dict(sqlite3.connect(sys.argv[1]).execute("SELECT tick, x1 FROM traces WHERE run_id = 's'"))
-rows = list(csv.DictReader(open(sys.argv[2])))
-assert all(db[int(r["tick"])] == float(r["x1"]) for r in rows), "x1 of the db != trace"
-assert any(float(r["x1"]) != float(r["x1_true"]) for r in rows)
-PY
+python3 "$FJM_SRC/tests/sim/trace_sensors_db.py" "$T/h.db" "$T/d.csv" || fail "stored x1 differs from the trace's"
 echo "ok: trace x1 measured + x1_true, true-state figures only with plant.measurement, --db stores the measured trace"

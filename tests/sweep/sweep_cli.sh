@@ -14,7 +14,7 @@
 #   - --plot: a PNG when gnuplot exists; FJM_GNUPLOT not an executable: exit 11 before running.
 set -euo pipefail
 : "${FJM_SRC:?}" "${FJM_SIM:?}" "${FJM_SWEEP:?}"
-source "$FJM_SRC/tests/services/helpers.sh"  # fail
+source "$FJM_SRC/tests/common/shell.sh"  # fail
 T=$(mktemp -d "${TMPDIR:-/tmp}/fjm-sweep-test.XXXXXX")
 trap 'rc=$?; [ $rc -eq 0 ] && rm -rf "$T" || echo "files kept in $T"; exit $rc' EXIT
 SHORT=$FJM_SRC/deploy/scenarios/short_m1_T1.yaml
@@ -33,42 +33,7 @@ grep -q 'fjm-sweep: 9 cases (18 iterations) in ' "$T/grid.err" || fail "no final
 [ "$(wc -l <"$T/grid.csv")" -eq 19 ] || fail "grid CSV: expected 1 + 9 x 2 lines"
 head -1 "$T/grid.csv" | grep -qx 'case,plant.M,controller.kc,k,J,violated,abort_tick,delta_T,theta_T_norm,status,max_abs_e1_after_Ts' \
   || fail "grid CSV header: $(head -1 "$T/grid.csv")"
-python3 - "$T" "$FJM_SIM" <<'PY'
-import csv, json, math, re, subprocess, sys
-T, sim = sys.argv[1], sys.argv[2]
-base = open(T + "/base.yaml").read()
-rows = list(csv.DictReader(open(T + "/grid.csv")))
-Ms, kcs = ["1.99", "2.0", "2.01"], ["0.01", "0.03", "0.05"]
-aborted = 0
-for case in range(9):
-    M, kc = Ms[case // 3], kcs[case % 3]
-    text, n1 = re.subn(r"(?m)^  M: 2\.0\b", "  M: " + M, base, count=1)
-    text, n2 = re.subn(r"(?m)^  kc: 0\.07\b", "  kc: " + kc, text, count=1)
-    assert n1 == 1 and n2 == 1
-    path = "%s/case%d.yaml" % (T, case)
-    open(path, "w").write(text)
-    out = subprocess.run([sim, path, "--json", "--iterations", "2", "-q"], capture_output=True,
-                         text=True, check=True).stdout.splitlines()
-    mine = [r for r in rows if r["case"] == str(case)]
-    assert len(out) == 2 and len(mine) == 2, (case, out, mine)
-    for k, (line, r) in enumerate(zip(out, mine)):
-        j = json.loads(line)
-        th = 0.0
-        for x in j["theta_T"]:
-            th += x * x
-        want = {"plant.M": M, "controller.kc": kc, "k": str(k), "J": repr(j["J"]),
-                "violated": "1" if j["violated"] else "0",
-                "abort_tick": str(j.get("abort_tick", -1)), "delta_T": repr(j["delta_T"]),
-                "theta_T_norm": repr(math.sqrt(th)),
-                "max_abs_e1_after_Ts": repr(j["max_abs_e1_after_Ts"]),
-                "status": "aborted" if "abort_tick" in j else "ok"}
-        for key, v in want.items():
-            if r[key] != v:
-                sys.exit("case %d k %d %s: fjm-sweep %s, fjm-sim %s" % (case, k, key, r[key], v))
-        aborted += "abort_tick" in j
-assert aborted > 0 and aborted < 18, aborted  # both outcomes compared
-print("ok: 3 x 3 grid equal to fjm-sim on every case and iteration (%d of 18 aborted)" % aborted)
-PY
+python3 "$FJM_SRC/tests/sweep/sweep_grid_vs_sim.py" "$T" "$FJM_SIM"
 # --write-scenarios: the cases as files; the base's values give the base's canonical dump.
 "$FJM_SWEEP" "$T/base.yaml" --vary plant.M=1.99:2.01:3 --write-scenarios "$T/cases" --iterations 1 -q >/dev/null
 [ "$(ls "$T/cases" | wc -l)" -eq 3 ] || fail "--write-scenarios: expected 3 files"
@@ -87,18 +52,7 @@ SENS=$FJM_SRC/tests/services/short_m1_T1_sensors.yaml
 sed 's/^    noise_std: .*/    noise_std: [0.0, 2e-4, 0.0, 1.0e-4]/' "$SENS" >"$T/sens1.yaml"
 grep -q 'noise_std: \[0.0, 2e-4,' "$T/sens1.yaml" || fail "could not edit noise_std"
 "$FJM_SIM" "$T/sens1.yaml" --json --iterations 2 -q >"$T/sens1.jsonl"
-python3 - "$T/sens.csv" "$T/sens1.jsonl" <<'PY2'
-import csv, json, sys
-rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["case"] == "1"]
-sim = [json.loads(l) for l in open(sys.argv[2])]
-assert "J_true" in rows[0], list(rows[0])
-extra = [k for k in sim[0] if k not in ("iteration", "J", "violated", "delta_T", "theta_T", "abort_tick")]
-for r, j in zip(rows, sim):
-    for k in extra:
-        assert r[k] == repr(j[k]), (k, r[k], j[k])
-    assert r["J"] == repr(j["J"])
-print("ok: the per-iteration figures of plant.measurement (%s) are CSV columns equal to fjm-sim's" % ", ".join(extra))
-PY2
+python3 "$FJM_SRC/tests/sweep/sweep_sensors_columns.py" "$T/sens.csv" "$T/sens1.jsonl"
 
 # --- Monte Carlo: seeded, independent of --jobs ---------------------------------------------
 mc() { "$FJM_SWEEP" "$T/base.yaml" --random 5 --spread plant.M,plant.K=1% --spread plant.initial_state[0]=0.01 \
@@ -111,12 +65,7 @@ cmp -s "$T/mc1.out" "$T/mc3.out" || fail "--random: the summaries differ"
 cmp -s "$T/mc1.csv" "$T/mc6.csv" && fail "--random: seeds 5 and 6 gave the same cases"
 [ "$(wc -l <"$T/mc1.csv")" -eq 11 ] || fail "--random CSV: expected 1 + 5 x 2 lines"
 head -1 "$T/mc1.csv" | grep -q '^case,plant.M,plant.K,plant.initial_state\[0\],k,J,' || fail "--random CSV header"
-python3 - "$T/mc1.csv" <<'PY'
-import csv, sys
-for r in csv.DictReader(open(sys.argv[1])):
-    M, K, q = float(r["plant.M"]), float(r["plant.K"]), float(r["plant.initial_state[0]"])
-    assert 1.98 <= M < 2.02 and 9.9 <= K < 10.1 and 0.49 <= q < 0.51, r
-PY
+python3 "$FJM_SRC/tests/sweep/sweep_random_ranges.py" "$T/mc1.csv"
 echo "ok: --random reproducible with the seed, independent of --jobs, within the spread"
 
 # --- bad input: one line, exit 2, before any case runs ----------------------------------------
