@@ -10,4 +10,6 @@ target_include_directories(test_nodes PRIVATE ${CMAKE_SOURCE_DIR}/tests/common $
 target_compile_definitions(test_nodes PRIVATE
   FJM_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/deploy/scenarios"
   FJM_FIXTURE_DIR="${CMAKE_SOURCE_DIR}/tests/fixtures")
-gtest_discover_tests(test_nodes PROPERTIES LABELS "nodes;unit" TIMEOUT 120)
+# The tier: the directory's LABELS (gtest_discover_tests keeps only the first of a list).
+set_property(DIRECTORY PROPERTY LABELS unit)
+gtest_discover_tests(test_nodes PROPERTIES LABELS nodes TIMEOUT 120)

@@ -9,4 +9,6 @@ target_compile_definitions(test_scenario PRIVATE
   FJM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../golden"
   FJM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/scenarios"
   FJM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../..")
-gtest_discover_tests(test_scenario PROPERTIES LABELS "scenario;unit")
+# The tier: the directory's LABELS (gtest_discover_tests keeps only the first of a list).
+set_property(DIRECTORY PROPERTY LABELS unit)
+gtest_discover_tests(test_scenario PROPERTIES LABELS scenario)

@@ -5,4 +5,6 @@ target_link_libraries(test_store PRIVATE fjm_store SQLiteCpp GTest::gtest_main)
 target_include_directories(test_store PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
 target_compile_definitions(test_store PRIVATE
   FJM_FIXTURE_DIR="${CMAKE_SOURCE_DIR}/tests/fixtures/history_v1")
-gtest_discover_tests(test_store DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS "store;unit")
+# The tier: the directory's LABELS (gtest_discover_tests keeps only the first of a list).
+set_property(DIRECTORY PROPERTY LABELS unit)
+gtest_discover_tests(test_store DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS store)

@@ -15,4 +15,7 @@ if(TARGET fjm_transport_cyclone)
 endif()
 target_compile_definitions(test_transport PRIVATE
   FJM_PROFILE_FILE="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/qos/fjm_fastdds_profiles.xml")
-gtest_discover_tests(test_transport DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS "transport;dds;service")
+# The tier and dds: the directory's LABELS (gtest_discover_tests keeps only the first label
+# of a list).
+set_property(DIRECTORY PROPERTY LABELS service dds)
+gtest_discover_tests(test_transport DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS transport)
