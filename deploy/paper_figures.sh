@@ -16,7 +16,7 @@
 # as fjm-sim --json) and the service logs (logs/).
 #
 #   bash deploy/paper_figures.sh
-# Environment: OUT (default out/figures), FJM_DB (default $OUT/paper.db; an existing file is
+# Environment: OUT (default ${FJM_BUILD_DIR:-build}/paper_figures), FJM_DB (default $OUT/paper.db; an existing file is
 # kept: earlier runs of the same ids are archived, see fjm-controller --new-run), FJM_DOMAIN
 # (default 43), FJM_SKIP_BUILD=1 to use an existing build in ${FJM_BUILD_DIR:-build}.
 set -euo pipefail
@@ -33,7 +33,7 @@ for exe in memory/fjm-memory plant/fjm-plant controller/fjm-controller history/f
 done
 command -v gnuplot >/dev/null || { echo "paper_figures: gnuplot not found: apt-get install gnuplot-nox" >&2; exit 1; }
 
-out=${OUT:-out/figures}
+out=${OUT:-${FJM_BUILD_DIR:-$top/build}/paper_figures}
 mkdir -p "$out/logs"
 out=$(cd "$out" && pwd)
 db=${FJM_DB:-$out/paper.db}

@@ -49,7 +49,11 @@ if [ $mode = full ]; then
 else
   bash "$top/deploy/install-deps.sh"
 fi
-bash "$top/deploy/build.sh"
+# FJM_TEST_DOMAIN_BASE: the first DDS domain id of the fixed-domain tests (tests/CMakeLists.txt;
+# default 190): another base lets two checkouts run their suites on one host at once.
+build_args=()
+[ -z "${FJM_TEST_DOMAIN_BASE:-}" ] || build_args+=(-DFJM_TEST_DOMAIN_BASE="$FJM_TEST_DOMAIN_BASE")
+bash "$top/deploy/build.sh" "${build_args[@]}"
 stamp "build done"
 build=${FJM_BUILD_DIR:-$top/build}
 
