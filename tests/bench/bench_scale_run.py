@@ -1,5 +1,5 @@
-# the N-pair runs of tests/bench/bench_scale.sh and their rows (scale.csv, scale.md).
-import datetime, json, os, re, signal, sqlite3, statistics, subprocess, sys, time
+# The N-pair runs of tests/bench/bench_scale.sh and their rows (scale.csv, scale.md).
+import datetime, json, os, re, shutil, signal, sqlite3, statistics, subprocess, sys, time
 
 bin_dir, out, scen, iters, nlist = sys.argv[1:6]
 nlist = [int(x) for x in nlist.split()]
@@ -24,7 +24,8 @@ def load():
 def nft(*args):
     return subprocess.run(["nft", *args], capture_output=True, text=True)
 
-counting = netns and nft("list", "tables").returncode == 0
+# the UDP counters need nft (Debian package nftables); without it the columns stay empty
+counting = netns and shutil.which("nft") is not None and nft("list", "tables").returncode == 0
 if counting:
     nft("add", "table", "inet", "fjmscale")
     nft("add", "chain", "inet", "fjmscale", "in", "{ type filter hook input priority 0; }")

@@ -1,4 +1,4 @@
-# the summary line of tests/bench/bench_security.sh: each configuration's median over plain's.
+# The summary line of tests/bench/bench_security.sh: each configuration's median over plain's.
 import json, statistics, sys
 rows = [r for r in map(json.loads, open(sys.argv[1])) if "us_per_tick" in r]
 def med(config, key):

@@ -1,4 +1,4 @@
-# one JSON line of tests/bench/bench_security.sh: a run's wall and CPU time per tick.
+# One JSON line of tests/bench/bench_security.sh: a run's wall and CPU time per tick.
 import json, sqlite3, sys
 db, name, t0, t1 = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
 cpu = float(sys.argv[5]) + float(sys.argv[6])

@@ -1,4 +1,4 @@
-# the JSON lines of tests/bench/bench_services.sh (lockstep tick, commit, resume) for one vendor.
+# The JSON lines of tests/bench/bench_services.sh (lockstep tick, commit, resume) for one vendor.
 import json, re, sqlite3, sys, statistics
 T, iters, dds, rounds = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
 db = sqlite3.connect(f"{T}/b.db")

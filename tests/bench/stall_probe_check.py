@@ -1,4 +1,4 @@
-# tests/bench/stall_probe_test.sh: the report of fjm-stall-probe --json is consistent.
+# Part of tests/bench/stall_probe_test.sh: the report of fjm-stall-probe --json is consistent.
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 cpu_rows = [r for r in rows if r["cpu"] != "any"]

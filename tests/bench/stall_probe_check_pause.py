@@ -1,4 +1,4 @@
-# tests/bench/stall_probe_test.sh: the periods inside --pause-ms are not counted.
+# Part of tests/bench/stall_probe_test.sh: the periods inside --pause-ms are not counted.
 import json, sys
 r = json.loads(open(sys.argv[1]).readline())
 assert r["pause_ms"] == 500 and 5000 <= r["periods"] <= 7100, r

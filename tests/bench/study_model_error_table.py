@@ -1,4 +1,4 @@
-# the table of tests/bench/study_model_error.sh, from the CSV and JSON files in the current directory.
+# The table of tests/bench/study_model_error.sh, from the CSV and JSON files in the current directory.
 import csv, json
 def summ(rs):
     return dict(ab=[k for k, J, a in rs if a], J9=[J for k, J, a in rs if k == 9][0])

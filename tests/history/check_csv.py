@@ -1,4 +1,4 @@
-# tests/history/history_db.sh: FILE has HEADER, ROWS data rows, and numbers (or nan) only.
+# Part of tests/history/history_db.sh: FILE has HEADER, ROWS data rows, and numbers (or nan) only.
 import math, sys
 path, header, rows = sys.argv[1], sys.argv[2], int(sys.argv[3])
 lines = open(path).read().split("\n")

@@ -1,4 +1,4 @@
-# tests/history/history_db.sh: the last learning row equals the reported delta_T and theta_T.
+# Part of tests/history/history_db.sh: the last learning row equals the reported delta_T and theta_T.
 import json, sys
 last = open(sys.argv[1]).read().strip().split("\n")[-1].split(",")
 rep = json.loads(open(sys.argv[2]).read().strip().split("\n")[-1])

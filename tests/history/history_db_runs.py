@@ -1,4 +1,4 @@
-# tests/history/history_db.sh: fjm-history runs --json of the distributed run.
+# Part of tests/history/history_db.sh: fjm-history runs --json of the distributed run.
 import json, sys
 runs = [json.loads(l) for l in open(sys.argv[1])]
 assert [r["run_id"] for r in runs] == ["hist"], runs

@@ -1,4 +1,4 @@
-# tests/sim/history_sim_db.sh: A and B have the same lines and keys, integers and booleans equal, reals within 1e-9.
+# Part of tests/sim/history_sim_db.sh: A and B have the same lines and keys, integers and booleans equal, reals within 1e-9.
 import json, math, sys
 a = [json.loads(l) for l in open(sys.argv[1])]; b = [json.loads(l) for l in open(sys.argv[2])]
 def close(x, y, path):

@@ -1,4 +1,4 @@
-# tests/sim/bad_input.sh: overwrites 8 x 64 bytes of FILE with seeded random bytes.
+# Part of tests/sim/bad_input.sh: overwrites 8 x 64 bytes of FILE with seeded random bytes.
 import random, sys
 path = sys.argv[1]
 data = bytearray(open(path, "rb").read())

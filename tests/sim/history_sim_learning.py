@@ -1,4 +1,4 @@
-# tests/sim/history_sim_db.sh: the learning CSV's header, length and last row.
+# Part of tests/sim/history_sim_db.sh: the learning CSV's header, length and last row.
 import json, sys
 lines = open(sys.argv[1]).read().strip().split("\n")
 assert lines[0] == "tick,t,delta_hat," + ",".join("theta_%d" % j for j in range(1, 12)), lines[0]

@@ -1,4 +1,4 @@
-# tests/sim/history_sim_db.sh: fjm-history runs --json of the fjm-sim --db run.
+# Part of tests/sim/history_sim_db.sh: fjm-history runs --json of the fjm-sim --db run.
 import json, sys
 r = [json.loads(l) for l in open(sys.argv[1])]
 assert [x["run_id"] for x in r] == ["simrun"], r

@@ -1,4 +1,4 @@
-# tests/sim/bad_input.sh: prints SCENARIO with initial_state[INDEX] = VALUE.
+# Part of tests/sim/bad_input.sh: prints SCENARIO with initial_state[INDEX] = VALUE.
 import re, sys
 text = open(sys.argv[1]).read()
 m = re.search(r"initial_state: \[([^\]]*)\]", text)

@@ -1,4 +1,4 @@
-# tests/sim/trace_sensors.sh: the measured x1 of the trace is quantised and within half a step of x1_true.
+# Part of tests/sim/trace_sensors.sh: the measured x1 of the trace is quantised and within half a step of x1_true.
 import csv, math, sys
 R = 2 * math.pi / 2**20
 rows = list(csv.DictReader(open(sys.argv[1])))

@@ -1,4 +1,4 @@
-# tests/sim/trace_sensors.sh: the stored x1 is the trace's measured one.
+# Part of tests/sim/trace_sensors.sh: the stored x1 is the trace's measured one.
 import csv, sqlite3, sys
 db = dict(sqlite3.connect(sys.argv[1]).execute("SELECT tick, x1 FROM traces WHERE run_id = 's'"))
 rows = list(csv.DictReader(open(sys.argv[2])))

@@ -1,4 +1,4 @@
-# tests/sweep/sweep_cli.sh: the 3 x 3 grid CSV equals fjm-sim on every case and iteration.
+# Part of tests/sweep/sweep_cli.sh: the 3 x 3 grid CSV equals fjm-sim on every case and iteration.
 import csv, json, math, re, subprocess, sys
 T, sim = sys.argv[1], sys.argv[2]
 base = open(T + "/base.yaml").read()

@@ -1,4 +1,4 @@
-# tests/sweep/sweep_cli.sh: the --random cases stay within their spreads.
+# Part of tests/sweep/sweep_cli.sh: the --random cases stay within their spreads.
 import csv, sys
 for r in csv.DictReader(open(sys.argv[1])):
     M, K, q = float(r["plant.M"]), float(r["plant.K"]), float(r["plant.initial_state[0]"])

@@ -1,4 +1,4 @@
-# tests/sweep/sweep_cli.sh: the per-iteration figures of plant.measurement are CSV columns equal to fjm-sim's.
+# Part of tests/sweep/sweep_cli.sh: the per-iteration figures of plant.measurement are CSV columns equal to fjm-sim's.
 import csv, json, sys
 rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["case"] == "1"]
 sim = [json.loads(l) for l in open(sys.argv[2])]
