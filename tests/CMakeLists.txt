@@ -6,7 +6,9 @@ find_package(GTest REQUIRED)
 #   slow     soak, container, network namespaces, iceoryx shared memory, the security attack
 #            run, fuzz replays (and, outside ctest, the sanitizer and fuzz steps of
 #            bash tests/run.sh --full)
-# bash tests/run.sh runs everything but slow; --full runs everything.
+# bash tests/run.sh runs everything but slow; --full runs everything. The GoogleTest directories
+# set their tier with the directory's LABELS property (gtest_discover_tests keeps only the first
+# label of a list); tests.tiers checks that every test of the build has exactly one tier.
 # The tests that run on a fixed DDS domain take the next free id with fjm_test_domain(VAR), from
 # FJM_TEST_DOMAIN_BASE on (190, 191, ... in the order the tests are declared). Two checkouts can run
 # their suites at once on one host with different bases (e.g. -DFJM_TEST_DOMAIN_BASE=140); the
@@ -46,3 +48,7 @@ endif()
 add_subdirectory(container)
 add_subdirectory(sim)
 add_subdirectory(sweep)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME tests.tiers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_tiers.py
+         ${CMAKE_BINARY_DIR} ${CMAKE_CTEST_COMMAND})
+set_tests_properties(tests.tiers PROPERTIES LABELS "tests;unit" TIMEOUT 60)
