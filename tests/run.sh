@@ -3,8 +3,8 @@
 #
 #   bash tests/run.sh            the default suite: every test but the slow tier (ctest -LE slow:
 #                                the unit and service tiers); installs the build's packages only
-#   bash tests/run.sh --quick    build, then the unit tier only (ctest -L unit: no DDS, seconds):
-#                                the check before each commit
+#   bash tests/run.sh --quick    build, then the unit tier only (ctest -L unit: no DDS, no service
+#                                process, seconds each): the check before each commit
 #   bash tests/run.sh --full     everything, as CI (.ci/run): every tier (the slow one too: soak,
 #                                container, network namespaces, iceoryx shared memory, the
 #                                security attack run), then the build without DDS and its tests,
@@ -18,8 +18,8 @@
 #   bash tests/run.sh --full -L soak       any tier (with arguments --full runs only this ctest
 #                                          call, without the core, fuzz and sanitizer steps)
 # Tier labels (tests/CMakeLists.txt): unit, service, slow; each test also carries its library's
-# or tool's label (core, scenario, store, cli, nodes, protocol, app, sim, history, sweep, memory,
-# transport, services, monitor, security, soak, netns, container, bench, fuzz).
+# or tool's label (core, arm, scenario, store, cli, nodes, protocol, app, sim, history, sweep, memory,
+# transport, services, monitor, security, soak, netns, container, bench, fuzz; tests.tiers: tests).
 #
 # The steps of --full after ctest: a build without DDS (-DFJM_BUILD_SERVICES=OFF, into
 # ${FJM_CORE_BUILD_DIR:-build-core}) and its tests (fjm-sim, fjm-history and the libraries under
@@ -29,13 +29,16 @@
 # build-asan) runs the unit tests and the services' identity, resume, soak and recovery tests
 # (tests/sanitize.sh --ci; FJM_SANITIZE=0 skips it).
 # Every mode checks with ldd that fjm-sim, fjm-history and the node tests link no DDS library.
+# Environment: FJM_BUILD_DIR (build), FJM_JOBS (2), FJM_TEST_DOMAIN_BASE (190: the first DDS
+# domain id of the fixed-domain tests; another base lets two checkouts test on one host at once),
+# FJM_CORE_BUILD_DIR, FJM_FUZZ_SECONDS, FJM_FUZZ_SEED, FJM_SANITIZE (--full).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 mode=default
 case ${1:-} in
   --quick) mode=quick; shift ;;
   --full) mode=full; shift ;;
-  -h|--help) sed -n '2,31p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  -h|--help) sed -n '2,34p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
 esac
 t_start=$(date +%s)
 stamp() { echo "tests/run.sh: $1 after $(( $(date +%s) - t_start )) s"; }
@@ -49,8 +52,6 @@ if [ $mode = full ]; then
 else
   bash "$top/deploy/install-deps.sh"
 fi
-# FJM_TEST_DOMAIN_BASE: the first DDS domain id of the fixed-domain tests (tests/CMakeLists.txt;
-# default 190): another base lets two checkouts run their suites on one host at once.
 build_args=()
 [ -z "${FJM_TEST_DOMAIN_BASE:-}" ] || build_args+=(-DFJM_TEST_DOMAIN_BASE="$FJM_TEST_DOMAIN_BASE")
 bash "$top/deploy/build.sh" "${build_args[@]}"
