@@ -18,13 +18,15 @@
 # The benchmark figures need a benchmark run first (several minutes each on 2 cores, best on a
 # quiet machine: the numbers measure the machine): `bash deploy/make_figures.sh --bench [OUTDIR]`
 # runs them into build/ and then draws everything. Without --bench, a benchmark figure whose raw
-# data is not in build/ is skipped with a message (the exit code stays 0).
+# data is not in build/ is skipped with a message (the exit code stays 0). The benchmarks take
+# their usual environment, e.g. FJM_DDS=cyclonedds FJM_BENCH_PLANT_ARGS="--cpu 0"
+# FJM_BENCH_CONTROLLER_ARGS="--cpu 0" for the pinned Cyclone runs of the real-time figures.
 #
 #   bash deploy/make_figures.sh [--bench] [--services] [--skip-build] [OUTDIR]
 # Environment: FJM_BUILD_DIR (default build), FJM_JOBS (build jobs).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
 bench=0 services=0 skip_build=0 out=""
 while [ $# -gt 0 ]; do
   case $1 in
