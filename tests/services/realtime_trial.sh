@@ -22,7 +22,9 @@ grep -q "iteration 0 done: 5001 ticks in " <<<"$done_line" || fail "not 5001 tic
 wall=$(sed -n 's/.* ticks in \([0-9.]*\) s.*/\1/p' <<<"$done_line")
 awk -v w="$wall" 'BEGIN { exit !(w >= 0.9995 && w < 3.0) }' ||
   fail "trial wall time $wall s: expected 1.000 s <= wall < 3 s (absolute grid)"
-summary=$(grep -o "iteration 0 realtime: .*" "$T/plant.log" | tail -1)
+# the summary of the attempt that was done (on a loaded machine the controller may restart the
+# trial after it, and a later attempt may be aborted: its summary has fewer periods)
+summary=$(awk '/iteration 0 done: /{d=1; next} d && /iteration 0 realtime: /{sub(/.*iteration 0 realtime: /, "iteration 0 realtime: "); s=$0; d=0} END{print s}' "$T/plant.log")
 echo "plant: $summary"
 grep -Eq "^iteration 0 realtime: 5000 periods, [0-9]+ late commands \([0-9.]+%\); command latency p50 " <<<"$summary" ||
   fail "summary line: $summary"
