@@ -4,7 +4,7 @@
 # The bounds are about 1.5x the torque the arm needs along y_d + e_r. Beyond the paper
 # (deploy/docs/arm.md): the centralised transform on the nominal chain, Ts = 1.5 s (at 0.9 s
 # e_r asks joint 1 for 62 N m), delta_max 3 and one channel gain of 30 on both joints.
-# Measured with fjm-sim: 10 iterations, no abort, no saturation; J_1 5.3e-4 -> 5.3e-5,
+# Measured with fjm-sim: 10 iterations, no abort, no saturation; J_1 5.3e-4 -> 5.4e-5,
 # J_2 8.3e-3 -> 9.3e-4.
 
 name: arm2-m1
@@ -44,4 +44,7 @@ controller:
   beta: 2.0
   kc: [0.07, 0.07]
   delta_max: 3.0            # delta_hat in [0, 3]: its growth saturates the motors by k = 9
+  theta_leakage_perp: 1.0   # leaks the part of theta_hat orthogonal to phi: bounded over 1000 iterations
   channel_gain: 30.0        # the same loop gain on both joints
+  on_abort: last_completed  # an aborted trial teaches the laws nothing (its model state is kept)
+  model_adaptation: {}      # identify the links' inertial parameters (deploy/docs/arm.md)

@@ -18,14 +18,16 @@ inline ArmParams arm_links(int n) {
   ArmParams p;
   p.g = 9.8;
   const Link all[] = {Link{2, 1, 1, 0.5, 10, 2, -20, 30}, Link{1, 0.8, 0.4, 0.21333333333333335, 10, 1, -4, 5},
-                      rod(0.5, 0.5, 10, 0.5, -2, 4),     rod(0.3, 0.3, 10, 0.3, -1, 1),
-                      rod(0.3, 0.3, 10, 0.3, -1, 1),     rod(0.3, 0.3, 10, 0.3, -1, 1),
-                      rod(0.3, 0.3, 10, 0.3, -1, 1)};
+                      rod(0.5, 0.5, 10, 0.5, -2, 4),     rod(0.3, 0.3, 10, 0.3, -3, 3),
+                      rod(0.3, 0.3, 10, 0.3, -3, 3),     rod(0.3, 0.3, 10, 0.3, -3, 3),
+                      rod(0.3, 0.3, 10, 0.3, -3, 3)};
   for (int i = 0; i < n; ++i) p.links.push_back(all[i]);
   if (n >= 3) {  // about 1.5x what the 3-link arm needs along y_d + e_r
     p.links[0].u_min = -26, p.links[0].u_max = 42;
     p.links[1].u_min = -8, p.links[1].u_max = 12.5;
   }
+  if (n >= 4)  // a speed case: joints 1-3 carry more than the 3-link arm's links
+    for (Link& L : p.links) L.u_min *= 3, L.u_max *= 3;
   return p;
 }
 
@@ -45,7 +47,8 @@ inline ArmState arm_initial_state(const ArmParams& p) {
 
 // The n-link scenario: joint 1 follows the paper's reference, joint 2 0.3 sin t + 0.1 cos t,
 // joint 3 0.2 sin t + 0.1 cos t, further joints 0.1 sin t + 0.1 cos t, each growing like the paper's (a_k, w_k + 0.01 k / 7); the
-// paper's gains and kc on every joint, delta_max 3, channel gain 30; T = 6 s, dt = 0.2 ms, Ts = 1.5 s (at the paper's 0.9 s
+// paper's gains and kc on every joint, delta_max 3, theta_leakage_perp 1, channel gain 30, on_abort last_completed,
+// model adaptation with its defaults; T = 6 s, dt = 0.2 ms, Ts = 1.5 s (at the paper's 0.9 s
 // e_r's fourth derivative asks joint 1, which carries the rest of the arm, for 62 N m).
 inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
   ArmScenario s;
@@ -76,8 +79,12 @@ inline ArmScenario arm_scenario(int n, int iterations = 10, double kc = 0.07) {
   c.beta = 2;
   s.kc.assign(std::size_t(n), kc);
   c.delta_max = 3;        // delta_hat in [0, 3]: its growth would saturate the motors by k = 9
+  c.theta_leakage_perp = 1;  // theta_hat bounded over 1000 iterations
   s.channel_gain = 30;    // the same loop gain on every joint (link 3's would be 480)
+  c.on_abort = OnAbort::LastCompleted;
+  c.model_adaptation = ModelAdaptation{};
   s.initial_state = arm_initial_state(s.plant);
+  s.theta_balance = true;
   return s;
 }
 

@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "arm_cases.hpp"
@@ -101,6 +103,135 @@ TEST(ArmScenarioCheck, NamesTheKey) {
   a = s;
   a.kc[1] = 0;
   EXPECT_EQ(message(a).rfind("controller.kc[1]: ", 0), 0u) << message(a);
+}
+
+// Model adaptation: with link 2 10% heavier than the controller's model, the identified chain
+// predicts the true plant's torques after one (aborted) trial to 2 %, with a third of the nominal
+// model's error at most; the carried state restores it
+// bit for bit, and with on_abort: last_completed no iteration after the first aborts.
+TEST(ArmModelAdaptation, IdentifiesTheTruePlantsTorques) {
+  fjm::ArmScenario s = fjm::testing::arm_scenario(2, 4);
+  s.plant.links[1].m *= 1.1;
+  s.plant.links[1].I *= 1.1;
+  s.controller.model_adaptation = fjm::ModelAdaptation{};
+  s.controller.on_abort = fjm::OnAbort::LastCompleted;
+  fjm::ArmController ctrl(s);
+  const fjm::ArmPlant plant(s.plant);
+  fjm::ArmState x = s.initial_state;
+  x.th = fjm::gravity_balance(s.plant, x.q);
+  ctrl.begin_iteration(0, nullptr);
+  for (int i = 0; i <= ctrl.n(); ++i) {
+    const fjm::ArmTick out = ctrl.control(i, x);
+    if (out.abort || ctrl.done()) break;
+    fjm::JointVec<double> us{};
+    for (int j = 0; j < 2; ++j) us[std::size_t(j)] = plant.sat(j, out.u[std::size_t(j)]);
+    x = plant.rk4_step(x, us, s.timing.dt);
+    ctrl.advance();
+  }
+  ASSERT_NE(ctrl.identifier(), nullptr);
+  fjm::ArmDynamics identified(s.model);
+  identified.set_inertial(ctrl.identifier()->estimate());
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const fjm::ArmDynamics nominal(s.model);
+  double err_identified = 0, err_nominal = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    fjm::JointVec<double> q{}, qd{}, qdd{};
+    for (int j = 0; j < 2; ++j) {
+      q[std::size_t(j)] = u(rng);
+      qd[std::size_t(j)] = u(rng);
+      qdd[std::size_t(j)] = 3 * u(rng);
+    }
+    const auto want = plant.dynamics().inverse_dynamics(q, qd, qdd, true);
+    const auto got = identified.inverse_dynamics(q, qd, qdd, true);
+    const auto nom = nominal.inverse_dynamics(q, qd, qdd, true);
+    for (int j = 0; j < 2; ++j) {
+      const std::size_t k = std::size_t(j);
+      EXPECT_NEAR(got[k], want[k], 2e-2 * (1 + std::fabs(want[k])));
+      err_identified += std::fabs(got[k] - want[k]);
+      err_nominal += std::fabs(nom[k] - want[k]);
+    }
+  }
+  EXPECT_LT(err_identified, err_nominal / 3);
+  // The carried state restores the estimate exactly.
+  const std::vector<double>& carried = ctrl.learning()[0].model;
+  ASSERT_EQ(int(carried.size()), ctrl.identifier()->state_dim());
+  fjm::ArmIdentifier again(*s.controller.model_adaptation, s.model, s.timing.dt);
+  again.begin_iteration(&carried);
+  EXPECT_EQ(again.estimate(), ctrl.identifier()->estimate());
+
+  fjm::ArmSimulator sim(s);
+  for (int k = 0; k < 4; ++k) {
+    const fjm::ArmFigures f = sim.run_iteration(k);
+    if (k > 0) EXPECT_EQ(f.abort_tick, -1) << "k " << k;
+  }
+}
+
+// Every registered law through the same checks, on 1, 2 and 3 links (M2 and M3 with the paper's
+// gains for them, kc only monitored): three iterations end at tick n or at an M1 abort, every
+// number finite, one learned trajectory per joint of n + 1 samples holding the figures' final
+// estimates, M3's theta zero, and J of the last iteration below the band's width.
+class ArmEveryLaw : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+
+TEST_P(ArmEveryLaw, RunsLearnsAndRecords) {
+  const auto [law, n] = GetParam();
+  fjm::ArmScenario s = fjm::testing::arm_scenario(n, 3);
+  fjm::ControllerParams& c = s.controller;
+  c.method = fjm::Method(law);
+  if (c.method != fjm::Method::M1) {
+    c.c1 = 5;
+    c.lambda = {5, 5, 2};
+    c.zeta = 0.96;
+    c.eta = c.method == fjm::Method::M2 ? 10 : 20;
+    c.on_violation = fjm::ViolationPolicy::Monitor;
+  }
+  fjm::validate(s);
+  fjm::ArmSimulator sim(s);
+  fjm::ArmFigures f;
+  for (int k = 0; k < 3; ++k) {
+    f = sim.run_iteration(k);
+    EXPECT_EQ(f.nonfinite_tick, -1) << law << " n " << n << " k " << k;
+    if (c.method != fjm::Method::M1) EXPECT_EQ(f.abort_tick, -1);
+    ASSERT_EQ(int(f.joints.size()), n);
+    for (const fjm::JointFigures& j : f.joints) {
+      EXPECT_TRUE(std::isfinite(j.J) && std::isfinite(j.delta_T));
+      for (double v : j.theta_T) {
+        EXPECT_TRUE(std::isfinite(v));
+        if (c.method == fjm::Method::M3) EXPECT_EQ(v, 0.0);
+      }
+    }
+  }
+  for (const fjm::JointFigures& j : f.joints) EXPECT_LT(j.J, 0.5) << law << " n " << n;
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, ArmEveryLaw,
+                         ::testing::Combine(::testing::Values("M1", "M2", "M3"), ::testing::Values(1, 2, 3)));
+
+// The controller records one learned trajectory per joint, n + 1 samples each, whose last
+// sample is the figures' final estimate.
+TEST(ArmLearning, RecordsOneTrajectoryPerJoint) {
+  const fjm::ArmScenario s = fjm::testing::arm_scenario(2, 1);
+  fjm::ArmController ctrl(s);
+  const fjm::ArmPlant plant(s.plant);
+  fjm::ArmState x = s.initial_state;
+  ctrl.begin_iteration(0, nullptr);
+  for (int i = 0; !ctrl.done(); ++i) {
+    const fjm::ArmTick out = ctrl.control(i, x);
+    if (out.abort || ctrl.done()) break;
+    fjm::JointVec<double> us{};
+    for (int j = 0; j < 2; ++j) us[std::size_t(j)] = plant.sat(j, out.u[std::size_t(j)]);
+    x = plant.rk4_step(x, us, s.timing.dt);
+    ctrl.advance();
+  }
+  ASSERT_TRUE(ctrl.done());
+  ASSERT_EQ(ctrl.learning().size(), 2u);
+  for (int j = 0; j < 2; ++j) {
+    const fjm::LearningTrajectory& lt = ctrl.learning()[std::size_t(j)];
+    ASSERT_EQ(int(lt.samples()), ctrl.n() + 1);
+    EXPECT_EQ(lt.delta.back(), ctrl.figures().joints[std::size_t(j)].delta_T);
+    EXPECT_EQ(lt.theta_at(ctrl.n())[3], ctrl.figures().joints[std::size_t(j)].theta_T[3]);
+  }
+  EXPECT_THROW(ctrl.control(0, x), std::logic_error);
 }
 
 class ArmTransform : public ::testing::TestWithParam<int> {};

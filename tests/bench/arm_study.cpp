@@ -78,11 +78,30 @@ int main(int argc, char** argv) {
   me->add_option("--random", random, "Random plants (every mass uniform in +-10%)");
   me->add_option("--seed", seed, "Seed of the random plants");
   me->add_option("--iterations", iterations, "Iterations per plant");
+  bool adapt = false, last_completed = false;
+  double bounds_scale = 1;
+  me->add_option("--bounds-scale", bounds_scale, "Scale every joint's torque bounds (default 1)");
+  me->add_flag("--last-completed", last_completed, "controller.on_abort: last_completed");
+  bool no_adapt = false;
+  me->add_flag("--no-model-adaptation", no_adapt,
+               "Remove controller.model_adaptation and set on_abort: hold (the nominal model)");
+  me->add_flag("--model-adaptation", adapt,
+               "Add controller.model_adaptation with its defaults when the scenario has none");
   auto* lg = app.add_subcommand("long", "a fixed reference (no growth per iteration) for many iterations");
   lg->add_option("scenario", path, "Arm scenario file")->required();
   lg->add_option("--iterations", long_iterations, "Iterations (default 1000)");
   CLI11_PARSE(app, argc, argv);
-  const fjm::ArmScenario base = fjm::load_arm_scenario_file(path);
+  fjm::ArmScenario base = fjm::load_arm_scenario_file(path);
+  if (adapt && !base.controller.model_adaptation) base.controller.model_adaptation = fjm::ModelAdaptation{};
+  if (last_completed) base.controller.on_abort = fjm::OnAbort::LastCompleted;
+  if (no_adapt) {
+    base.controller.model_adaptation.reset();
+    base.controller.on_abort = fjm::OnAbort::Hold;
+  }
+  for (fjm::Link& L : base.plant.links) {
+    L.u_min *= bounds_scale;
+    L.u_max *= bounds_scale;
+  }
   const int n = base.n();
   if (me->parsed()) {
     const Outcome nominal = run(base, iterations);
@@ -106,19 +125,27 @@ int main(int argc, char** argv) {
       }
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0.9, 1.1);
-    int clean = 0, held = 0;
+    int clean = 0, held = 0, within2 = 0;
     double worst = 0;
+    std::vector<double> ratios;
     for (int r = 0; r < random; ++r) {
       fjm::ArmScenario s = base;
       for (int i = 0; i < n; ++i) s = with_mass(s, i, u(rng));
       const Outcome o = run(s, iterations);
       if (o.first_abort < 0) ++clean;
       if (o.aborts_after_0 == 0) ++held;
-      for (std::size_t j = 0; j < o.J9.size(); ++j) worst = std::max(worst, o.J9[j] / nominal.J9[j]);
+      double r9 = 0;
+      for (std::size_t j = 0; j < o.J9.size(); ++j) r9 = std::max(r9, o.J9[j] / nominal.J9[j]);
+      worst = std::max(worst, r9);
+      ratios.push_back(r9);
+      if (r9 <= 2) ++within2;
     }
+    std::sort(ratios.begin(), ratios.end());
+    const double median = ratios.empty() ? 0 : ratios[ratios.size() / 2];
     std::printf("\n%d random plants (seed %u, every link mass uniform in +-10%%): %d without an abort, "
-                "%d without an abort from k = 1 on; worst J_i(%d) / nominal %.2f\n",
-                random, seed, clean, held, iterations - 1, worst);
+                "%d without an abort from k = 1 on; max_i J_i(%d) / nominal: median %.2f, worst %.2f, "
+                "<= 2 on %d\n",
+                random, seed, clean, held, iterations - 1, median, worst, within2);
     return 0;
   }
   iterations = long_iterations;
