@@ -9,10 +9,19 @@
 #    early; one restarted late at every period would drift long);
 #  - the controller completed the run and the memory committed it.
 source "$(dirname "$0")/lib.sh"
+# controller.on_violation: monitor: on a loaded machine late commands can drive |eps1| to kc, and
+# M1 would abort the trial; the constraint is not what this test is about
+SCEN=$T/realtime.yaml
+if grep -q "^  on_violation:" "$SHORT"; then
+  sed 's/^  on_violation: .*/  on_violation: monitor/' "$SHORT" >"$SCEN"
+else
+  awk '{ print } /^controller:/ { print "  on_violation: monitor" }' "$SHORT" >"$SCEN"
+fi
+grep -q "^  on_violation: monitor" "$SCEN" || fail "could not set on_violation in $SCEN"
 start memory "$MEMORY" --db "$T/h.db"
-start plant "$PLANT" --scenario "$SHORT" --run-id rt --realtime --command-timeout 2000
+start plant "$PLANT" --scenario "$SCEN" --run-id rt --realtime --command-timeout 2000
 wait_log "$T/plant.log" "plant ready" 20
-"$CONTROLLER" --scenario "$SHORT" --run-id rt --iterations 1 --json >"$T/ctl.jsonl" 2>"$T/controller.log" ||
+"$CONTROLLER" --scenario "$SCEN" --run-id rt --iterations 1 --json >"$T/ctl.jsonl" 2>"$T/controller.log" ||
   fail "controller exit $?"
 wait_log "$T/plant.log" "iteration 0 realtime:" 10
 done_line=$(grep -o "iteration 0 done: .*" "$T/plant.log" | tail -1)
