@@ -1,5 +1,5 @@
 # DDS-Security tests: the start-up checks, a secured distributed run and resume, the
-# attacks of the probe refused, revoked and rotated-out identities refused by a live cell, a
+# attacks of fjm-probe refused, revoked and rotated-out identities refused by a live cell, a
 # service stopping when its identity expires, fjm-monitor (Cyclone) reading a secured run as a viewer.
 # fjm-probe is the attacker. Each test on its own fixed domain (fjm_test_domain).
 find_program(SQLITE3 sqlite3 REQUIRED)
@@ -17,12 +17,13 @@ foreach(t ${FJM_SECURITY_TESTS})
   fjm_test_domain(domain)
   add_test(NAME security.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
   set_tests_properties(security.${t} PROPERTIES
-    LABELS "security;dds"
+    LABELS "security;dds;service"
     TIMEOUT 300
     ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_TEST_DOMAIN=${domain};FJM_PROBE=$<TARGET_FILE:fjm-probe>")
 endforeach()
 # security.attacks bounds its secured run itself (150 s under attack, 60 s after the attackers
 # stop: attacks.sh) and reports a stall; this is only the outer limit
-set_tests_properties(security.attacks PROPERTIES TIMEOUT 420)
-# security.revocation runs four cells one after the other (150 s on a loaded machine)
-set_tests_properties(security.revocation PROPERTIES TIMEOUT 420)
+# (over 3 minutes: the slow tier, not the default suite)
+set_tests_properties(security.attacks PROPERTIES TIMEOUT 420 LABELS "security;dds;slow")
+# security.revocation runs four cells one after the other (110-170 s on a loaded machine: slow)
+set_tests_properties(security.revocation PROPERTIES TIMEOUT 420 LABELS "security;dds;slow")
