@@ -122,15 +122,21 @@ BENCHMARK_CAPTURE(BM_Basis, formulas, false);
 }  // namespace
 
 // The arm (fjm/core/arm_controller.hpp) with n links on the test arms' scenario: controller tick
-// and plant RK4 step. BM_ArmTick/1 is the paper's link through the arm's code (compare BM_Tick/M1
-// for what the single-joint path's specialisation gains).
-void BM_ArmTick(benchmark::State& state) {
+// and plant RK4 step, without and with model adaptation. BM_ArmTick/1 is the paper's link and
+// gains through the arm's code (compare BM_Tick/M1: what the single-joint path's specialisation
+// gains). ns per evaluated tick (the 6-link test arm aborts early in every iteration).
+void arm_ticks(benchmark::State& state, bool adaptive) {
   const int n = int(state.range(0));
   fjm::ArmScenario s = fjm::testing::arm_scenario(n, 7);
-  if (n == 1) s = fjm::to_arm(paper(fjm::Method::M1));
+  if (n == 1) {
+    s = fjm::to_arm(paper(fjm::Method::M1));
+    if (adaptive) s.controller.model_adaptation = fjm::ModelAdaptation{};
+  } else if (!adaptive) {
+    s.controller.model_adaptation.reset();
+  }
   fjm::ArmSimulator sim(s);
   int k = 0;
-  double ticks = 0;  // ticks evaluated (the 6-link case aborts early in every iteration)
+  double ticks = 0;
   for (auto _ : state) {
     auto f = sim.run_iteration(k++ % 7, [&](int, const fjm::ArmState&, const fjm::ArmTick&) { ticks += 1; });
     benchmark::DoNotOptimize(f);
@@ -138,6 +144,9 @@ void BM_ArmTick(benchmark::State& state) {
   state.counters["ns_per_tick"] =
       benchmark::Counter(ticks * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+void BM_ArmTick(benchmark::State& state) { arm_ticks(state, false); }
+void BM_ArmTickAdaptive(benchmark::State& state) { arm_ticks(state, true); }
 BENCHMARK(BM_ArmTick)->Arg(1)->Arg(2)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_ArmTickAdaptive)->Arg(1)->Arg(2)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 BENCHMARK_MAIN();
