@@ -313,7 +313,8 @@ TEST(ScenarioFiles, PaperM2AndM3Values) {
 
 TEST(ScenarioFiles, EveryDeployScenarioLoads) {
   const auto files = yaml_files(kScenarioDir);
-  EXPECT_EQ(files.size(), 12u);  // the paper's 8, short_m1_T1, lasting_m1, robust_m1, paper_m1_kc0.07_sensors
+  EXPECT_EQ(files.size(), 13u);  // the paper's 8, short_m1_T1, lasting_m1, robust_m1, recommended_m1,
+                                 // paper_m1_kc0.07_sensors
   for (const auto& f : files) {
     SCOPED_TRACE(f);
     EXPECT_NO_THROW(fjm::load_scenario_file(f));
@@ -536,6 +537,7 @@ TEST(ScenarioDump, PinnedHashesOfEveryRepositoryScenario) {
       {"deploy/scenarios/paper_m3_robust.yaml", "5b7ae31b07a1e005", "16412b9f1a603c09"},
       {"deploy/scenarios/lasting_m1.yaml", "e67d06f6f1b1a206", "b564a396d7bcb330"},
       {"deploy/scenarios/robust_m1.yaml", "06b01f67ac9ad3d8", "c33ccbba7362536f"},  // reanchor_threshold
+      {"deploy/scenarios/recommended_m1.yaml", "0eb85b9546677417", "77cc910b167b9488"},
       {"deploy/scenarios/short_m1_T1.yaml", "37d2a098a1b65ec3", "3ded085093999b91"},
       {"tests/golden/paper_m1.yaml", "669957bb6cbafc28", "5b50f5eae24b9847"},
       {"tests/golden/paper_m1_kc0.2.yaml", "c96e0a7d215e58cf", "5d1beb2b1f1dcf2c"},
