@@ -7,6 +7,7 @@ add_library(fjm_core STATIC
   src/error_trajectory.cpp
   src/fuzzy.cpp
   src/learning_trajectory.cpp
+  src/learning_mode.cpp
   src/laws.cpp
   src/q_filter.cpp
   src/controller.cpp

@@ -29,7 +29,7 @@
 namespace {
 
 struct Options {
-  std::string scenario_path, trace_path, db, run_id = "default";
+  std::string scenario_path, trace_path, db, run_id = "default", learning_mode;
   std::vector<int> trace_iters;
   int iterations = 0, trace_every = 0;
   bool json = false, quiet = false, new_run = false;
@@ -126,6 +126,13 @@ int run(const Options& o) {
   } catch (const std::exception& e) {
     throw fjm::ExitError(fjm::kExitUsage, e.what());
   }
+  // --learning-mode overrides controller.learning_mode (the scenario, and so its hash, changes:
+  // the history records the mode that ran).
+  if (!o.learning_mode.empty()) {
+    const std::vector<std::string> modes = {"learn", "freeze", "learn_until"};  // LearningMode's order
+    for (std::size_t m = 0; m < modes.size(); ++m)
+      if (o.learning_mode == modes[m]) sc.controller.learning_mode = static_cast<fjm::LearningMode>(m);
+  }
   // As fjm-controller --iterations: the run stops there; the scenario (and its hash) is kept.
   const int last = o.iterations > 0 ? o.iterations : sc.timing.iterations;
   const std::set<int> traced(o.trace_iters.begin(), o.trace_iters.end());
@@ -157,6 +164,10 @@ int run(const Options& o) {
     if (!rec->archived_as().empty() && !o.quiet)
       std::fprintf(stderr, "fjm-sim: previous history archived as %s\n", rec->archived_as().c_str());
     first = rec->resume_into(sim);
+    // learn_until decides from the J of the iterations run so far: replay the stored ones.
+    if (first > 0 && sc.controller.learning_mode == fjm::LearningMode::LearnUntil)
+      for (const fjm::IterationRow& r : store->iterations(o.run_id))
+        sim.replay(r.figures.J, r.figures.abort_tick >= 0);
     if (first > 0 && !o.quiet)
       std::fprintf(stderr, "fjm-sim: run '%s' resumed after iteration %d\n", o.run_id.c_str(), first - 1);
   }
@@ -202,7 +213,7 @@ int run(const Options& o) {
     if (f.invalid()) throw fjm::ExitError(fjm::kExitError, fjm::nonfinite_message(f));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (rec) rec->commit(f, sim.last_learning(), rows, wall);
-    if (!header) std::cout << fjm::table_header(measuring) << "\n";
+    if (!header) std::cout << fjm::table_header(measuring, f.learning != nullptr) << "\n";
     header = true;
     std::cout << (o.json ? fjm::figures_to_json(f) : fjm::table_row(f)) << "\n" << std::flush;
     if (!o.quiet)
@@ -245,6 +256,12 @@ int main(int argc, char** argv) {
   app.add_option("--run-id", o.run_id, "Run id in --db (default 'default')");
   app.add_flag("--new-run", o.new_run,
                "With --db: start the run id afresh, the old history kept as ID@archived-<time>");
+  app.add_option("--learning-mode", o.learning_mode,
+                 "Override controller.learning_mode: learn (the paper's law), freeze (play the "
+                 "previous iteration's learned trajectories back unchanged) or learn_until "
+                 "(deploy/docs/learning.md); the table and JSON lines then say which mode each "
+                 "iteration ran in")
+      ->check(CLI::IsMember({"learn", "freeze", "learn_until"}));
   app.add_flag("-q,--quiet", o.quiet, "No progress on stderr");
   fjm::add_exit_code_footer(app);
   app.failure_message([](const CLI::App*, const CLI::Error& e) {

@@ -9,6 +9,7 @@ add_executable(test_core
   test_sensor.cpp
   test_lasting_learning.cpp
   test_identifier.cpp
+  test_learning_mode.cpp
 )
 target_link_libraries(test_core PRIVATE fjm_core fjm_scenario_io nlohmann_json::nlohmann_json
   GTest::gtest_main GTest::gmock)

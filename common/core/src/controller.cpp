@@ -16,7 +16,8 @@ Controller::Controller(const Scenario& s)
       MgL_over_I_(s.model.MgL_over_I()),
       sat_model_(s.plant),
       basis_(s.controller.fuzzy_width),
-      law_(make_law(s.controller)) {
+      law_(make_law(s.controller)),
+      schedule_(s.controller) {
   if (const auto& ma = s.controller.model_adaptation) {
     ident_.emplace(*ma, K_over_I_, MgL_over_I_, dt_);
     if (ma->reanchor_time > 0) reanchor_tick_ = int(std::llround(ma->reanchor_time / dt_));
@@ -25,7 +26,8 @@ Controller::Controller(const Scenario& s)
 }
 
 void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
-  law_->begin_iteration(prev, n_, dt_);
+  learns_ = schedule_.learns();
+  law_->begin_iteration(prev, n_, dt_, learns_);
   if (ident_) ident_->begin_iteration(prev ? &prev->model : nullptr);
   learn_.model.clear();
   er_t0_ = 0;
@@ -36,6 +38,7 @@ void Controller::begin_iteration(int k, const LearningTrajectory* prev) {
   done_ = false;
   fig_ = IterationFigures{};
   fig_.iteration = k;
+  if (schedule_.mode() != LearningMode::Learn) fig_.learning = learns_ ? "learn" : "freeze";
   learn_.iteration = k;
   // Every sample 0..n is written during the iteration (held values after an abort).
   if (learn_.samples() != std::size_t(n_) + 1 || learn_.theta.size() != (std::size_t(n_) + 1) * kRules)
@@ -87,6 +90,7 @@ void Controller::nonfinite(int i, const State& x, double u, TickOutput& out) {
 
 void Controller::finish() {
   if (ident_) ident_->state_into(learn_.model);
+  schedule_.observe(fig_.J, fig_.abort_tick >= 0);
 }
 
 void Controller::record(int i) {
@@ -104,8 +108,8 @@ double Controller::track(int i, double t, const State& x, const SinCos& sc, Trac
   const double d13 = x[0] - x[2];
   const double sin_x1 = sc.sin;
   double a = K_over_I_, b = MgL_over_I_;
-  if (ident_) {  // the identified model (tick i's measurement included)
-    ident_->observe(i, x[0], d13, sin_x1);
+  if (ident_) {  // the identified model (tick i's measurement included; held when frozen)
+    if (learns_) ident_->observe(i, x[0], d13, sin_x1);
     a = ident_->a_used();
     b = ident_->b_used();
   }
@@ -152,7 +156,11 @@ double Controller::track(int i, double t, const State& x, const SinCos& sc, Trac
 // Step 2, an enforcing law at |eps1| >= kc: the iteration ends at tick i with the estimates
 // held for ticks i..n; no control (out.abort).
 void Controller::abort_at(int i, TickOutput& out) {
-  for (int j = i; j <= n_; ++j) record(j);
+  // (a frozen iteration commits what it would have applied: prev's trajectories)
+  for (int j = i; j <= n_; ++j) {
+    if (!learns_) law_->hold(j);
+    record(j);
+  }
   fig_.abort_tick = i;
   fig_.delta_T = law_->delta();
   fig_.theta_T = law_->theta();
@@ -215,7 +223,10 @@ void Controller::advance() {
   pending_ = -1;
   // 4. estimates advance by explicit Euler (the plant integrates elsewhere).
   if (i < n_) {
-    law_->advance(i, sig_, dt_);
+    if (learns_)
+      law_->advance(i, sig_, dt_);
+    else
+      law_->hold(i + 1);  // frozen: prev's estimates at t_{i+1}
     next_tick_ = i + 1;
   } else {
     fig_.delta_T = law_->delta();

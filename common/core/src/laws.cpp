@@ -18,7 +18,18 @@ namespace fjm {
 FJM_BUILTIN_LAWS(FJM_DECLARE_LAW)
 #undef FJM_DECLARE_LAW
 
-void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n, double dt) {
+void ControlLaw::begin_iteration(const LearningTrajectory* prev, int n, double dt, bool learn) {
+  if (!learn) {  // playback: no alignment, no Q filter
+    if (prev && (prev->n != n || prev->samples() != std::size_t(n) + 1 ||
+                 prev->theta.size() != (std::size_t(n) + 1) * kRules))
+      throw std::invalid_argument("previous learning trajectory has " +
+                                  std::to_string(prev->samples()) + " samples, expected " +
+                                  std::to_string(n + 1));
+    prev_ = prev;
+    theta_.fill(0.0);
+    hold(0);
+    return;
+  }
   const bool direct = p_.learning_form == LearningForm::Direct && learns_theta();
   if (direct) {
     if (!(dt > 0))

@@ -62,11 +62,13 @@ std::string figures_to_json(const IterationFigures& f) {
     s += ", \"max_abs_e1_true_after_Ts\": " + format_double(f.truth->max_abs_e1_true_after_Ts);
     s += ", \"max_abs_x1_error\": " + format_double(f.truth->max_abs_x1_error);
   }
+  // controller.learning_mode other than learn only: the mode this iteration ran in
+  if (f.learning) s += std::string(", \"learning\": \"") + f.learning + "\"";
   s += "}";
   return s;
 }
 
-std::string table_header(bool truth) {
+std::string table_header(bool truth, bool learning) {
   char buf[200];
   std::snprintf(buf, sizeof buf, "%4s  %14s  %14s  %-14s  %12s", "k", "J", "max|e1| t>=Ts",
                 "violated", "delta_hat(T)");
@@ -75,6 +77,7 @@ std::string table_header(bool truth) {
     std::snprintf(buf, sizeof buf, "  %14s  %14s", "J_true", "max|x1-x1true|");
     h += buf;
   }
+  if (learning) h += "  learning";
   return h;
 }
 
@@ -90,6 +93,10 @@ std::string table_row(const IterationFigures& f) {
   std::string row = buf;
   if (f.truth) {
     std::snprintf(buf, sizeof buf, "  %14.6e  %14.6e", f.truth->J_true, f.truth->max_abs_x1_error);
+    row += buf;
+  }
+  if (f.learning) {
+    std::snprintf(buf, sizeof buf, "  %-8s", f.learning);
     row += buf;
   }
   return row;

@@ -231,6 +231,24 @@ const std::vector<ControllerKey>& controller_level_keys() {
     oa.set = [](ControllerParams& p, int x) { p.on_abort = static_cast<OnAbort>(x); };
     oa.dump_default = false;
     v.push_back(oa);
+    // Option beyond the paper (fjm/core/learning_mode.hpp): which iterations learn.
+    ControllerKey lm{"learning_mode", KeyKind::Choice, 190};
+    lm.choices = {"learn", "freeze", "learn_until"};  // LearningMode's order
+    lm.get = [](const ControllerParams& p) { return static_cast<int>(p.learning_mode); };
+    lm.set = [](ControllerParams& p, int x) { p.learning_mode = static_cast<LearningMode>(x); };
+    lm.dump_default = false;
+    v.push_back(lm);
+    for (ControllerKey k : {number_key("learn_until_improvement", 191,
+                                       &ControllerParams::learn_until_improvement, Check::NonNegative),
+                            number_key("learn_until_iterations", 192,
+                                       &ControllerParams::learn_until_iterations, Check::Positive),
+                            number_key("learn_until_resume", 193,
+                                       &ControllerParams::learn_until_resume, Check::NonNegative)}) {
+      k.required = false;
+      k.def = ControllerParams{}.*(k.field);
+      k.dump_default = false;
+      v.push_back(k);
+    }
     return v;
   }();
   return k;
@@ -445,6 +463,10 @@ void check_controller(const ControllerParams& c) {
         break;
     }
   }
+  const double m = c.learn_until_iterations;
+  if (!(m == std::floor(m) && m <= 1e9))
+    throw ScenarioError("controller.learn_until_iterations",
+                        "must be a whole number of iterations (got " + num(m) + ")");
 }
 
 }  // namespace

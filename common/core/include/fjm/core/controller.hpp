@@ -13,6 +13,7 @@
 #include "fjm/core/fuzzy.hpp"
 #include "fjm/core/identifier.hpp"
 #include "fjm/core/laws.hpp"
+#include "fjm/core/learning_mode.hpp"
 #include "fjm/core/plant.hpp"
 #include "fjm/core/reference.hpp"
 #include "fjm/core/scenario.hpp"
@@ -45,6 +46,10 @@ struct IterationFigures {
   int nonfinite_tick = -1;
   const char* nonfinite_what = "";  // e.g. "theta_hat NaN", "state x inf" (static text)
   bool invalid() const { return nonfinite_tick >= 0; }
+  // controller.learning_mode other than learn (fjm/core/learning_mode.hpp): "learn" or "freeze",
+  // the mode this iteration ran in; nullptr (the contract) otherwise, and then the JSON line and
+  // the table row are exactly the golden ones.
+  const char* learning = nullptr;
   // Set by Controller::observe_truth (scenarios with plant.measurement); absent otherwise, and
   // then the JSON line and the table row are exactly the golden ones.
   std::optional<TrueStateFigures> truth;
@@ -66,8 +71,16 @@ class Controller {
 
   // Starts iteration k; prev = iteration k-1's learning samples (nullptr for the first iteration
   // or a fresh run: all estimates zero). prev is read during the iteration, not copied: keep it
-  // alive and unchanged until done().
+  // alive and unchanged until done(). Whether it learns or plays prev back (frozen) is the
+  // learning schedule's decision (controller.learning_mode, schedule()); every iteration that
+  // ends is observed by it.
   void begin_iteration(int k, const LearningTrajectory* prev);
+  // Whether the iteration begun last learns (false: frozen, prev played back).
+  bool learns() const { return learns_; }
+  const LearningSchedule& schedule() const { return schedule_; }
+  // Resume: a stored iteration (its J and abort) observed by the schedule as if it had run here;
+  // replay every stored iteration from the first, in order, before begin_iteration.
+  void replay(double J, bool aborted) { schedule_.observe(J, aborted); }
   // Tick i with the measured state x(t_i). Ticks must come in order 0..n; throws otherwise.
   TickOutput step(int tick, const State& x) { return step(tick, x, sincos_of(x[0])); }
   // The same with sc = sincos_of(x[0]) computed by the caller (the in-process simulator shares
@@ -128,6 +141,8 @@ class Controller {
   ReferenceStepper ref_steps_;
   ErrorTrajectory er_;
   std::optional<ModelIdentifier> ident_;  // controller.model_adaptation
+  LearningSchedule schedule_;             // controller.learning_mode
+  bool learns_ = true;                    // the current iteration learns
   int reanchor_tick_ = -1;                // e_r rebuilt at this tick (-1: never)
   double reanchor_threshold_ = 0;         // ... if the estimates moved at least this much
   double er_t0_ = 0;                      // e_r's time origin (t_r after a re-anchoring)

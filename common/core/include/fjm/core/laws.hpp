@@ -52,7 +52,18 @@ class ControlLaw {
   // Estimates are aligned: theta_hat_k(0) = theta_hat_{k-1}(T) (learning_form: direct:
   // theta_hat_k(0) = Q[theta_hat_{k-1}](0), Q computed here once over the whole of prev).
   // dt (the time step) is needed by learning_form: direct only.
-  void begin_iteration(const LearningTrajectory* prev, int n, double dt = 0);
+  // learn false (controller.learning_mode freeze; fjm/core/learning_mode.hpp): the iteration
+  // plays prev back, theta_hat(t_i) = theta_prev(t_i), delta_hat(t_i) = delta_prev(t_i) (zero
+  // without prev); the controller calls hold(i) instead of advance().
+  void begin_iteration(const LearningTrajectory* prev, int n, double dt = 0, bool learn = true);
+  // Frozen iteration: the estimates at tick i are prev's (zero without prev; theta zero for a law
+  // without theta).
+  void hold(int i) {
+    const double* tp = prev_theta(i);
+    if (learns_theta())
+      for (int l = 0; l < kRules; ++l) theta_[l] = tp[l];
+    delta_ = prev_delta(i);
+  }
 
   // u_i from the estimates at t_i.
   virtual double control(const TickSignals& sig) const = 0;

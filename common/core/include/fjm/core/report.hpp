@@ -16,12 +16,14 @@ std::string format_double(double x);
 
 // {"iteration": k, "J": ..., "max_abs_e1_after_Ts": ..., "violated": ..., "delta_T": ...,
 //  "theta_T": [...]} plus "abort_tick": i at the end when the iteration aborted, then, with
-// f.truth (plant.measurement only), "J_true", "max_abs_e1_true_after_Ts", "max_abs_x1_error".
+// f.truth (plant.measurement only), "J_true", "max_abs_e1_true_after_Ts", "max_abs_x1_error",
+// then, with f.learning (controller.learning_mode other than learn), "learning": "learn" | "freeze".
 std::string figures_to_json(const IterationFigures& f);
 
 // truth: the two columns of the true-state figures (J_true, max |x1 - x1_true|) that table_row
-// appends for an iteration with f.truth (scenarios with plant.measurement).
-std::string table_header(bool truth = false);
+// appends for an iteration with f.truth (scenarios with plant.measurement); learning: the last
+// column, the mode the iteration ran in (f.learning).
+std::string table_header(bool truth = false, bool learning = false);
 std::string table_row(const IterationFigures& f);
 
 // An arm's iteration: {"iteration": k, "violated": ..., ["abort_tick": i, "abort_joint": j,]

@@ -128,6 +128,10 @@ enum class ViolationPolicy { Abort, Monitor };  // M1 default: abort; M2/M3: mon
 // Options beyond the paper (lasting learning; deploy/docs/learning.md):
 enum class LearningForm { Mixed, Direct };  // theta law: the paper's (mixed, default) or direct
 enum class OnAbort { Hold, LastCompleted };  // what the next iteration learns from after an abort
+// Which iterations update the learned estimates (fjm/core/learning_mode.hpp): every one (Learn,
+// the contract), none (Freeze: the previous iteration's trajectories played back unchanged), or
+// until J stops improving (LearnUntil, then frozen; learning resumes when J rises).
+enum class LearningMode { Learn, Freeze, LearnUntil };
 
 // --- model adaptation: controller.model_adaptation (optional block; absent = the contract) ---
 // Online identification of the controller-side model coefficients a = K/I and b = MgL/I
@@ -175,6 +179,15 @@ struct ControllerParams {
   // LastCompleted: an aborted iteration teaches nothing; the next one learns from the last
   // completed iteration (from zero if none). Hold: the contract (the aborted trial's held values).
   OnAbort on_abort = OnAbort::Hold;
+  // Learn: every iteration learns (the contract). Freeze: theta_hat(t) = theta_prev(t),
+  // delta_hat(t) = delta_prev(t), no Euler step, the model identification held. LearnUntil: learn
+  // until J improved by less than learn_until_improvement % in learn_until_iterations
+  // consecutive learning iterations, then freeze; a frozen iteration that aborts or whose J
+  // exceeds learn_until_resume (> 0) makes the next one learn again.
+  LearningMode learning_mode = LearningMode::Learn;
+  double learn_until_improvement = 1.0;  // x [%] >= 0
+  double learn_until_iterations = 3;     // m, a whole number >= 1
+  double learn_until_resume = 0;         // J threshold >= 0 (0: only an abort resumes learning)
   // ---------------------------------------------------------------------------------------------
   // The values of the keys a law declares beyond the shared ones above (by key, e.g. "gamma");
   // read when the law is made, never per tick.

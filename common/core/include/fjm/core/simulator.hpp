@@ -26,6 +26,11 @@ class Simulator {
   // Resume: the stored learning of iteration k-1 becomes theta_prev/delta_prev (on_abort:
   // last_completed: that of the last completed iteration; none: from zero).
   void set_previous(LearningTrajectory prev) { prev_ = std::move(prev); }
+  // Resume with controller.learning_mode learn_until: a stored iteration's J and abort, in
+  // order from the first (Controller::replay).
+  void replay(double J, bool aborted) { ctrl_.replay(J, aborted); }
+  // The controller (its learning schedule: controller().schedule(), controller().learns()).
+  const Controller& controller() const { return ctrl_; }
   // What the next iteration learns from (nullopt: zero).
   const std::optional<LearningTrajectory>& previous() const { return prev_; }
   // The learning samples of the iteration run last (what is committed for it): previous(),

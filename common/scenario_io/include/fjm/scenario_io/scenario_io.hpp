@@ -45,6 +45,11 @@
 //     options beyond the paper (deploy/docs/learning.md; written by the dump only when
 //     not at their default, so that scenarios without them keep their dump and hash):
 //     on_abort: hold | last_completed optional, default hold (every method)
+//     learning_mode: learn | freeze | learn_until   optional, default learn (every method;
+//                                     fjm/core/learning_mode.hpp)
+//     learn_until_improvement: number >= 0   optional, default 1 [%]
+//     learn_until_iterations: whole number >= 1   optional, default 3
+//     learn_until_resume: number >= 0 optional, default 0 (J threshold; 0: only an abort)
 //     delta_max: number >= 0          optional, default 0 = no bound (M1, M2, M3)
 //     theta_max, theta_leakage, theta_leakage_perp: number >= 0   optional, default 0 (M1, M2)
 //     learning_form: mixed | direct   optional, default mixed (M1, M2)
