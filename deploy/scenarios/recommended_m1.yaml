@@ -2,7 +2,8 @@
 # configuration"): the paper's task and plant (M1, kc = 0.07, the iteration-varying reference,
 # 7 iterations of 6 s at dt = 0.2 ms) with the controller's nominal model written out, the
 # lasting-learning options of lasting_m1.yaml (direct form with the zero-phase Q filter,
-# fuzzy_width 0.3, delta_max 20, theta_max 50, theta_leakage_perp 1, on_abort: last_completed)
+# fuzzy_width 0.3, delta_max 20, theta_leakage_perp 1, on_abort: last_completed; theta_max 200
+# instead of 50)
 # and the model_adaptation block of robust_m1.yaml (the model identified online, e_r re-anchored
 # once when the identification moved). Replace plant and model by your machine's nominal values
 # and the reference by your task. Measured: deploy/docs/benchmarks.md "Model error: the M x K grid".
@@ -55,7 +56,8 @@ controller:
   learning_form: direct       # theta_k(t) = Q[theta_{k-1}](t) + D_k(t): no (1 - zeta) kc^2 / eta floor
   q_filter_tau: 0.01          # zero-phase forward-backward first-order Q filter [s]
   delta_max: 20.0             # delta_hat projected onto [0, 20] (beyond ~60 the loop chatters)
-  theta_max: 50.0             # ||theta_hat||_2 <= 50 (a safety bound; never reached here)
+  theta_max: 200.0            # ||theta_hat||_2 <= 200 (lasting_m1: 50; under a model error the
+                              # first trial's transient reaches 50: 200 keeps more plants)
   theta_leakage_perp: 1.0     # leakage of the part of theta_hat orthogonal to phi (stops its drift)
   on_abort: last_completed    # an aborted iteration teaches nothing
   model_adaptation:           # identify a = K/I and b = MgL/I online (state-variable filter + RLS),

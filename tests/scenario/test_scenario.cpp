@@ -537,7 +537,7 @@ TEST(ScenarioDump, PinnedHashesOfEveryRepositoryScenario) {
       {"deploy/scenarios/paper_m3_robust.yaml", "5b7ae31b07a1e005", "16412b9f1a603c09"},
       {"deploy/scenarios/lasting_m1.yaml", "e67d06f6f1b1a206", "b564a396d7bcb330"},
       {"deploy/scenarios/robust_m1.yaml", "06b01f67ac9ad3d8", "c33ccbba7362536f"},  // reanchor_threshold
-      {"deploy/scenarios/recommended_m1.yaml", "0eb85b9546677417", "77cc910b167b9488"},
+      {"deploy/scenarios/recommended_m1.yaml", "a38c866134f3d44e", "d9a1a55bba479f83"},
       {"deploy/scenarios/short_m1_T1.yaml", "37d2a098a1b65ec3", "3ded085093999b91"},
       {"tests/golden/paper_m1.yaml", "669957bb6cbafc28", "5b50f5eae24b9847"},
       {"tests/golden/paper_m1_kc0.2.yaml", "c96e0a7d215e58cf", "5d1beb2b1f1dcf2c"},
