@@ -10,6 +10,7 @@ add_executable(test_core
   test_lasting_learning.cpp
   test_identifier.cpp
   test_learning_mode.cpp
+  test_reference_ramp.cpp
 )
 target_link_libraries(test_core PRIVATE fjm_core fjm_scenario_io nlohmann_json::nlohmann_json
   GTest::gtest_main GTest::gmock)

@@ -7,9 +7,14 @@ namespace fjm {
 
 Reference::Reference(const ReferenceSpec& spec, int k) : offset_(spec.offset) {
   terms_.reserve(spec.terms.size());
-  for (const auto& tr : spec.terms)
-    terms_.push_back({tr.amplitude + tr.amplitude_per_iteration * k,
-                      tr.frequency + tr.frequency_per_iteration * k, tr.phase});
+  // reference.ramp_iterations N > 0: the amplitudes of iteration k scaled by min(1, (k + 1) / N)
+  const int N = spec.ramp_iterations;
+  const double ramp = N > 0 && k + 1 < N ? double(k + 1) / double(N) : 1.0;
+  for (const auto& tr : spec.terms) {
+    double a = tr.amplitude + tr.amplitude_per_iteration * k;
+    if (ramp != 1.0) a *= ramp;
+    terms_.push_back({a, tr.frequency + tr.frequency_per_iteration * k, tr.phase});
+  }
 }
 
 ReferenceSample Reference::at(double t) const {

@@ -171,6 +171,7 @@ void check_model_adaptation(const ModelAdaptation& a, const Timing& t) {
 const std::vector<Field<ReferenceSpec>>& reference_fields() {
   static const std::vector<Field<ReferenceSpec>> f = {
       {"offset", &ReferenceSpec::offset, false, 0.0, Check::Finite},
+      {"ramp_iterations", &ReferenceSpec::ramp_iterations, false, 0.0, Check::NonNegative},
   };
   return f;
 }

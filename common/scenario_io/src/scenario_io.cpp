@@ -469,7 +469,14 @@ std::string dump_body(const Scenario& s) {
   o << "model:\n";
   write_fields(o, flexible_joint_fields(), s.model, "  ");
   o << "reference:\n";
-  write_fields(o, reference_fields(), s.reference, "  ");
+  {
+    std::vector<Field<ReferenceSpec>> f;  // (ramp_iterations only when set)
+    for (const Field<ReferenceSpec>& x : reference_fields())
+      if (f.size() < kReferenceDumpedAlways ||
+          double(s.reference.*std::get<int ReferenceSpec::*>(x.ref)) != x.def)
+        f.push_back(x);
+    write_fields(o, f, s.reference, "  ");
+  }
   if (s.reference.terms.empty()) {
     o << "  terms: []\n";
   } else {

@@ -1,5 +1,6 @@
-// Iteration-varying reference y_d,k(t) = offset + sum_j (A_j + dA_j k) sin((w_j + dw_j k) t + phase_j)
-// with its first three derivatives in closed form.
+// Iteration-varying reference y_d,k(t) = offset + r_k sum_j (A_j + dA_j k) sin((w_j + dw_j k) t + phase_j)
+// with its first three derivatives in closed form; r_k = 1 (the contract), or with
+// reference.ramp_iterations N > 0 (a ramped first trial, beyond the paper) r_k = min(1, (k + 1) / N).
 #pragma once
 
 #include <vector>

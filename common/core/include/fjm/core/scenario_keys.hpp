@@ -82,8 +82,11 @@ const std::vector<Field<ModelAdaptation>>& model_adaptation_fields();
 // only when they differ from their default, so that the canonical dump and the hash of a
 // scenario written before them stay byte for byte.
 inline constexpr std::size_t kModelAdaptationDumpedAlways = 5;
-// reference's keys before the terms sequence (offset).
+// reference's keys before the terms sequence (offset, ramp_iterations).
 const std::vector<Field<ReferenceSpec>>& reference_fields();
+// The first (offset) is always dumped; the later ones (options beyond the paper) only when they
+// differ from their default, so that existing scenarios keep their dump and hash.
+inline constexpr std::size_t kReferenceDumpedAlways = 1;
 // the keys of one reference.terms[j].
 const std::vector<Field<ReferenceTerm>>& term_fields();
 // timing.
