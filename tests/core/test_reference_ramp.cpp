@@ -1,6 +1,6 @@
-// reference.ramp_iterations (a ramped first trial, beyond the paper): the amplitudes of
-// iteration k scaled by min(1, (k + 1) / N), the offset not; the default (0) is the contract,
-// not dumped, the hash unchanged.
+// reference.ramp_iterations (a ramped first trial, beyond the paper): the motion of iteration k
+// about its start y_d,k(0) scaled by min(1, (k + 1) / N); the default (0) is the contract, not
+// dumped, the hash unchanged.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -18,22 +18,23 @@ fjm::ReferenceSpec spec(int ramp) {
   return r;
 }
 
-TEST(ReferenceRamp, ScalesEveryAmplitudeByKPlusOneOverN) {
+TEST(ReferenceRamp, ScalesTheMotionAboutTheStartByKPlusOneOverN) {
   for (int k = 0; k < 6; ++k) {
     SCOPED_TRACE(k);
     const fjm::Reference plain(spec(0), k), ramped(spec(4), k);
     const double r = k + 1 < 4 ? (k + 1) / 4.0 : 1.0;
     ASSERT_EQ(ramped.terms().size(), 2u);
-    EXPECT_EQ(ramped.offset(), 0.1);
     for (std::size_t j = 0; j < 2; ++j) {
       EXPECT_DOUBLE_EQ(ramped.terms()[j].a, r * plain.terms()[j].a);
       EXPECT_EQ(ramped.terms()[j].w, plain.terms()[j].w);  // the frequency is not ramped
       EXPECT_EQ(ramped.terms()[j].phase, plain.terms()[j].phase);
     }
-    // y_d and its derivatives: the offset plus r times the terms.
+    // y_d(0) kept, y_d - y_d(0) and the derivatives scaled by r.
+    const double y0 = plain.at(0).y;
+    EXPECT_NEAR(ramped.at(0).y, y0, 1e-15);
     for (double t : {0.0, 0.7, 2.3}) {
       const fjm::ReferenceSample p = plain.at(t), q = ramped.at(t);
-      EXPECT_NEAR(q.y - 0.1, r * (p.y - 0.1), 1e-15);
+      EXPECT_NEAR(q.y - y0, r * (p.y - y0), 1e-15);
       EXPECT_NEAR(q.yd, r * p.yd, 1e-15);
       EXPECT_NEAR(q.yddd, r * p.yddd, 1e-15);
     }
@@ -42,6 +43,7 @@ TEST(ReferenceRamp, ScalesEveryAmplitudeByKPlusOneOverN) {
   for (int k = 3; k < 6; ++k) {
     const fjm::Reference plain(spec(0), k), ramped(spec(4), k);
     for (std::size_t j = 0; j < 2; ++j) EXPECT_EQ(ramped.terms()[j].a, plain.terms()[j].a);
+    EXPECT_EQ(ramped.offset(), plain.offset());
   }
   // N = 1 ramps nothing.
   const fjm::Reference one(spec(1), 0), plain(spec(0), 0);

@@ -7,12 +7,16 @@ namespace fjm {
 
 Reference::Reference(const ReferenceSpec& spec, int k) : offset_(spec.offset) {
   terms_.reserve(spec.terms.size());
-  // reference.ramp_iterations N > 0: the amplitudes of iteration k scaled by min(1, (k + 1) / N)
+  // reference.ramp_iterations N > 0: the motion of iteration k about its start y_d,k(0) scaled
+  // by r = min(1, (k + 1) / N): the amplitudes times r, the offset plus (1 - r) sum_j a_j sin phase_j
   const int N = spec.ramp_iterations;
   const double ramp = N > 0 && k + 1 < N ? double(k + 1) / double(N) : 1.0;
   for (const auto& tr : spec.terms) {
     double a = tr.amplitude + tr.amplitude_per_iteration * k;
-    if (ramp != 1.0) a *= ramp;
+    if (ramp != 1.0) {
+      offset_ += (1.0 - ramp) * a * fm::sin(tr.phase);
+      a *= ramp;
+    }
     terms_.push_back({a, tr.frequency + tr.frequency_per_iteration * k, tr.phase});
   }
 }

@@ -72,8 +72,8 @@ struct ReferenceTerm {
 struct ReferenceSpec {
   double offset = 0;
   std::vector<ReferenceTerm> terms;
-  // Option beyond the paper (a ramped first trial): N > 0 scales every term's amplitude of
-  // iteration k by min(1, (k + 1) / N) (the offset is not scaled); 0: the contract.
+  // Option beyond the paper (a ramped first trial): N > 0 scales the motion of iteration k
+  // about its start y_d,k(0) by r = min(1, (k + 1) / N) (fjm/core/reference.hpp); 0: the contract.
   int ramp_iterations = 0;
 };
 

@@ -18,8 +18,8 @@
 //   model:                            optional; M, L, K, I, J, g each optional (default: plant's)
 //   reference:                        required
 //     offset: number                  optional, default 0
-//     ramp_iterations: integer >= 0   optional, default 0 (N > 0: amplitudes of iteration k
-//                                     scaled by min(1, (k + 1) / N); beyond the paper)
+//     ramp_iterations: integer >= 0   optional, default 0 (N > 0: the motion of iteration k
+//                                     about y_d(0) scaled by min(1, (k + 1) / N); beyond the paper)
 //     terms:                          required, a sequence of mappings:
 //       - amplitude: number           required
 //         amplitude_per_iteration     optional, default 0
