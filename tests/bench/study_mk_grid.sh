@@ -6,7 +6,7 @@
 # 1e-4 rad/s). Prints one markdown row per scenario: on the plants where the exact-model law has
 # no abort from k = 1 on, how many the scenario holds from k = 1 on, how many abort at k = 0, and
 # J(9) / the exact-model law's J(9), median and max. One case at a time (--jobs 1, JOBS=N to
-# change); about 4 minutes per scenario on the shared 2-core machine.
+# change); about 10 s per scenario (and as much for the exact-model law) on the 2-core VM.
 #   bash tests/bench/study_mk_grid.sh [SCENARIO ...]     (default deploy/scenarios/recommended_m1.yaml)
 #   BUILD=DIR ITER=N JOBS=N KEEP=DIR bash tests/bench/study_mk_grid.sh ...
 set -euo pipefail
