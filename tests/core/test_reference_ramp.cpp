@@ -3,6 +3,8 @@
 // dumped, the hash unchanged.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "fjm/core/reference.hpp"
@@ -86,6 +88,25 @@ TEST(ReferenceRamp, DefaultIsNotDumpedAndASetValueIs) {
   } catch (const fjm::ScenarioError& e) {
     EXPECT_STREQ(e.what(), "reference.ramp_iterations: must be >= 0 (got -2)");
   }
+}
+
+TEST(ReferenceRamp, AnArmScenarioDumpsItPerJointOnlyWhenSet) {
+  std::ifstream in(std::string(FJM_GOLDEN_DIR) + "/../../deploy/scenarios/arm2_m1.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string plain = text.str();
+  // The first joint's reference gets the key (its first line is "    - terms:").
+  const std::size_t at = plain.find("    - terms:");
+  ASSERT_NE(at, std::string::npos);
+  const std::string ramped =
+      plain.substr(0, at) + "    - ramp_iterations: 4\n      terms:" + plain.substr(at + 12);
+  const fjm::ArmScenario a = fjm::parse_arm_scenario(plain), b = fjm::parse_arm_scenario(ramped);
+  ASSERT_EQ(b.reference.at(0).ramp_iterations, 4);
+  EXPECT_EQ(fjm::arm_scenario_to_yaml(a).find("ramp_iterations"), std::string::npos);
+  const std::string dump = fjm::arm_scenario_to_yaml(b);
+  EXPECT_NE(dump.find("      ramp_iterations: 4\n"), std::string::npos) << dump;
+  EXPECT_NE(fjm::arm_scenario_hash(a), fjm::arm_scenario_hash(b));
+  EXPECT_EQ(fjm::arm_scenario_to_yaml(fjm::parse_arm_scenario(dump)), dump);
 }
 
 }  // namespace

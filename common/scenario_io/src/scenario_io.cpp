@@ -813,7 +813,9 @@ std::string arm_scenario_to_yaml(const ArmScenario& s) {
   links(s.model, false);
   o << "reference:\n  joints:\n";
   for (const ReferenceSpec& r : s.reference) {
-    o << "    - offset: " << fmt(r.offset) << "\n      terms:\n";
+    o << "    - offset: " << fmt(r.offset) << "\n";
+    if (r.ramp_iterations != 0) o << "      ramp_iterations: " << r.ramp_iterations << "\n";  // only when set
+    o << "      terms:\n";
     for (const ReferenceTerm& t : r.terms)
       o << "        - {amplitude: " << fmt(t.amplitude) << ", amplitude_per_iteration: "
         << fmt(t.amplitude_per_iteration) << ", frequency: " << fmt(t.frequency)

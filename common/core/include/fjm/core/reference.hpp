@@ -1,8 +1,8 @@
-// Iteration-varying reference y_d,k(t) = offset + sum_j a_j sin(w_j t + phase_j), a_j = A_j + dA_j k,
-// w_j = w_j + dw_j k, with its first three derivatives in closed form. With
+// Iteration-varying reference y_d,k(t) = offset + sum_j a_jk sin(w_jk t + phase_j), a_jk = A_j + dA_j k,
+// w_jk = w_j + dw_j k, with its first three derivatives in closed form. With
 // reference.ramp_iterations N > 0 (a ramped first trial, beyond the paper), r = min(1, (k + 1) / N):
-//   y_d,k(t) = y_d,k(0) + r (sum_j a_j (sin(w_j t + phase_j) - sin phase_j)),
-// i.e. amplitudes r a_j and offset + (1 - r) sum_j a_j sin phase_j (r = 1: the contract's bits).
+//   y_d,k(t) = y_d,k(0) + r (sum_j a_jk (sin(w_jk t + phase_j) - sin phase_j)),
+// i.e. amplitudes r a_jk and offset + (1 - r) sum_j a_jk sin phase_j (r = 1: the contract's bits).
 #pragma once
 
 #include <vector>
