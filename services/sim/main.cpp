@@ -167,7 +167,7 @@ int run(const Options& o) {
     // learn_until decides from the J of the iterations run so far: replay the stored ones.
     if (first > 0 && sc.controller.learning_mode == fjm::LearningMode::LearnUntil)
       for (const fjm::IterationRow& r : store->iterations(o.run_id))
-        sim.replay(r.figures.J, r.figures.abort_tick >= 0);
+        sim.replay(r.figures.iteration, r.figures.J, r.figures.abort_tick >= 0);
     if (first > 0 && !o.quiet)
       std::fprintf(stderr, "fjm-sim: run '%s' resumed after iteration %d\n", o.run_id.c_str(), first - 1);
   }

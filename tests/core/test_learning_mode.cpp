@@ -48,9 +48,10 @@ fjm::ControllerParams until(double x, int m, double resume) {
 // Which iterations learn for the given (J, aborted) sequence.
 std::string pattern(fjm::LearningSchedule s, const std::vector<std::pair<double, bool>>& run) {
   std::string out;
+  int k = 0;
   for (const auto& [J, aborted] : run) {
     out += s.learns() ? 'L' : 'F';
-    s.observe(J, aborted);
+    s.observe(k++, J, aborted);
   }
   return out;
 }
@@ -65,7 +66,7 @@ TEST(LearningMode, DefaultIsTheContractLearnEveryIteration) {
   fjm::LearningSchedule s(d);
   for (int k = 0; k < 5; ++k) {
     EXPECT_TRUE(s.learns());
-    s.observe(1.0, k == 2);  // J constant, an abort: learn regardless
+    s.observe(k, 1.0, k == 2);  // J constant, an abort: learn regardless
   }
   fjm::ControllerParams f;
   f.learning_mode = fjm::LearningMode::Freeze;
@@ -96,6 +97,17 @@ TEST(LearningMode, AnAbortResetsTheCountAndResumesAFrozenRun) {
   EXPECT_EQ(pattern(fjm::LearningSchedule(until(10, 1, 0)),
                     {{1, false}, {1, false}, {1, false}, {0.07, true}, {1, false}, {1, false}, {1, false}}),
             "LLFFLLF");
+}
+
+TEST(LearningMode, AnIterationObservedTwiceCountsOnce) {
+  fjm::LearningSchedule s(until(10, 2, 0));
+  s.observe(0, 1.0, false);
+  s.observe(1, 1.0, false);  // c = 1
+  s.observe(1, 1.0, false);  // the same iteration again (a repeated attempt): ignored
+  EXPECT_EQ(s.small_improvements(), 1);
+  EXPECT_TRUE(s.learns());
+  s.observe(2, 1.0, false);
+  EXPECT_FALSE(s.learns());
 }
 
 TEST(LearningMode, LearnUntilResumesWhenJRisesAboveTheThreshold) {
@@ -255,7 +267,7 @@ TEST(LearningMode, LearnUntilInTheSimulatorFreezesAndHoldsTheLearnedState) {
   fjm::LearningSchedule replay(s.controller);
   for (int k = 0; k < 12; ++k) {
     EXPECT_EQ(replay.learns(), std::strcmp(f[k].learning, "learn") == 0) << k;
-    replay.observe(f[k].J, f[k].abort_tick >= 0);
+    replay.observe(k, f[k].J, f[k].abort_tick >= 0);
   }
   // From the first frozen iteration on, the learned state is that of the last learning one and
   // J repeats (same task, same estimates).

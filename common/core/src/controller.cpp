@@ -90,7 +90,7 @@ void Controller::nonfinite(int i, const State& x, double u, TickOutput& out) {
 
 void Controller::finish() {
   if (ident_) ident_->state_into(learn_.model);
-  schedule_.observe(fig_.J, fig_.abort_tick >= 0);
+  schedule_.observe(k_, fig_.J, fig_.abort_tick >= 0);
 }
 
 void Controller::record(int i) {

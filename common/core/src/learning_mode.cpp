@@ -16,8 +16,9 @@ const char* to_string(LearningMode m) {
   return "learn";
 }
 
-void LearningSchedule::observe(double J, bool aborted) {
-  if (mode_ != LearningMode::LearnUntil) return;
+void LearningSchedule::observe(int k, double J, bool aborted) {
+  if (mode_ != LearningMode::LearnUntil || k <= last_k_) return;
+  last_k_ = k;
   if (frozen_) {
     if (aborted || (resume_ > 0 && J > resume_)) {
       frozen_ = false;

@@ -78,9 +78,9 @@ class Controller {
   // Whether the iteration begun last learns (false: frozen, prev played back).
   bool learns() const { return learns_; }
   const LearningSchedule& schedule() const { return schedule_; }
-  // Resume: a stored iteration (its J and abort) observed by the schedule as if it had run here;
+  // Resume: stored iteration k (its J and abort) observed by the schedule as if it had run here;
   // replay every stored iteration from the first, in order, before begin_iteration.
-  void replay(double J, bool aborted) { schedule_.observe(J, aborted); }
+  void replay(int k, double J, bool aborted) { schedule_.observe(k, J, aborted); }
   // Tick i with the measured state x(t_i). Ticks must come in order 0..n; throws otherwise.
   TickOutput step(int tick, const State& x) { return step(tick, x, sincos_of(x[0])); }
   // The same with sc = sincos_of(x[0]) computed by the caller (the in-process simulator shares

@@ -17,7 +17,8 @@
 //                one learn again (c = 0, J_p = its J).
 //
 // The schedule depends only on the sequence of (J, aborted) of the iterations run so far, so a
-// resumed run rebuilds it by replaying the stored iterations (LearningSchedule::observe).
+// resumed run rebuilds it by replaying the stored iterations (LearningSchedule::observe), and an
+// iteration observed twice (a repeated attempt) counts once.
 #pragma once
 
 #include <limits>
@@ -41,9 +42,10 @@ class LearningSchedule {
   LearningMode mode() const { return mode_; }
   // Whether the next iteration learns.
   bool learns() const { return mode_ == LearningMode::Learn || (mode_ == LearningMode::LearnUntil && !frozen_); }
-  // The iteration that just ran (its J and whether it aborted); it learned iff learns() said so
-  // before it. Iterations must be observed in order, each once.
-  void observe(double J, bool aborted);
+  // Iteration k that just ran (its J and whether it aborted); it learned iff learns() said so
+  // before it. Iterations are observed in order; k not above the last one observed (a repeated
+  // attempt of an iteration) is ignored.
+  void observe(int k, double J, bool aborted);
   // learn_until: consecutive learning iterations with an improvement below x (c above).
   int small_improvements() const { return small_; }
 
@@ -52,6 +54,7 @@ class LearningSchedule {
   double x_ = 1.0;
   int m_ = 3;
   double resume_ = 0;
+  int last_k_ = -1;
   bool frozen_ = false;
   int small_ = 0;
   double last_J_ = std::numeric_limits<double>::quiet_NaN();  // J_p (NaN: none, or an abort)

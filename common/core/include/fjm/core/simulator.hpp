@@ -28,7 +28,7 @@ class Simulator {
   void set_previous(LearningTrajectory prev) { prev_ = std::move(prev); }
   // Resume with controller.learning_mode learn_until: a stored iteration's J and abort, in
   // order from the first (Controller::replay).
-  void replay(double J, bool aborted) { ctrl_.replay(J, aborted); }
+  void replay(int k, double J, bool aborted) { ctrl_.replay(k, J, aborted); }
   // The controller (its learning schedule: controller().schedule(), controller().learns()).
   const Controller& controller() const { return ctrl_; }
   // What the next iteration learns from (nullopt: zero).
