@@ -15,11 +15,11 @@ printf '  learning_mode: learn_until\n  learn_until_improvement: 50.0\n  learn_u
 grep -q learning "$T/plain.jsonl" && fail "a scenario without the key printed the learning field"
 "$SIM" "$T/plain.yaml" --json -q --learning-mode learn | cmp - "$T/plain.jsonl" \
   || fail "--learning-mode learn (the contract) changed the output"
-"$SIM" "$T/plain.yaml" -q --learning-mode freeze --iterations 2 | grep -q '  learning$' \
-  || fail "the table has no learning column with --learning-mode freeze"
+"$SIM" "$T/plain.yaml" -q --learning-mode freeze --iterations 2 >"$T/frozen.txt" || fail "freeze: exit $?"
+grep -q '  learning$' "$T/frozen.txt" || fail "the table has no learning column with --learning-mode freeze"
 "$SIM" "$T/until.yaml" --json -q >"$T/full.jsonl" || fail "until: exit $?"
 grep -q '"learning": "freeze"' "$T/full.jsonl" || fail "learn_until never froze: $(cat "$T/full.jsonl")"
-head -n 1 "$T/full.jsonl" | grep -q '"learning": "learn"' || fail "iteration 0 did not learn"
+[[ $(head -n 1 "$T/full.jsonl") == *'"learning": "learn"'* ]] || fail "iteration 0 did not learn"
 # The override with the file's learn_until keys gives the run of the key.
 sed -e 's/^  learning_mode: .*/  learning_mode: freeze/' "$T/until.yaml" >"$T/frozen.yaml"
 "$SIM" "$T/frozen.yaml" --json -q --learning-mode learn_until | cmp - "$T/full.jsonl"   || fail "--learning-mode learn_until differs from the key"
