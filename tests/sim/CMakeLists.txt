@@ -29,5 +29,5 @@ set_tests_properties(sim.libm_variants PROPERTIES LABELS "sim;unit" TIMEOUT 300
                      ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")
 # controller.learning_mode: fjm-sim --learning-mode, the outputs' learning field, learn_until resumed.
 add_test(NAME sim.learning_mode COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/learning_mode.sh)
-set_tests_properties(sim.learning_mode PROPERTIES LABELS "history" TIMEOUT 120
+set_tests_properties(sim.learning_mode PROPERTIES LABELS "sim;unit" TIMEOUT 120
                      ENVIRONMENT "FJM_BIN=${CMAKE_BINARY_DIR}/services;FJM_SRC=${CMAKE_SOURCE_DIR};FJM_SIM=$<TARGET_FILE:fjm-sim>")
