@@ -469,7 +469,14 @@ std::string dump_body(const Scenario& s) {
   o << "model:\n";
   write_fields(o, flexible_joint_fields(), s.model, "  ");
   o << "reference:\n";
-  write_fields(o, reference_fields(), s.reference, "  ");
+  {
+    std::vector<Field<ReferenceSpec>> f;  // (ramp_iterations only when set)
+    for (const Field<ReferenceSpec>& x : reference_fields())
+      if (f.size() < kReferenceDumpedAlways ||
+          double(s.reference.*std::get<int ReferenceSpec::*>(x.ref)) != x.def)
+        f.push_back(x);
+    write_fields(o, f, s.reference, "  ");
+  }
   if (s.reference.terms.empty()) {
     o << "  terms: []\n";
   } else {
@@ -806,7 +813,9 @@ std::string arm_scenario_to_yaml(const ArmScenario& s) {
   links(s.model, false);
   o << "reference:\n  joints:\n";
   for (const ReferenceSpec& r : s.reference) {
-    o << "    - offset: " << fmt(r.offset) << "\n      terms:\n";
+    o << "    - offset: " << fmt(r.offset) << "\n";
+    if (r.ramp_iterations != 0) o << "      ramp_iterations: " << r.ramp_iterations << "\n";  // only when set
+    o << "      terms:\n";
     for (const ReferenceTerm& t : r.terms)
       o << "        - {amplitude: " << fmt(t.amplitude) << ", amplitude_per_iteration: "
         << fmt(t.amplitude_per_iteration) << ", frequency: " << fmt(t.frequency)
