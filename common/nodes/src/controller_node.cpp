@@ -7,6 +7,7 @@
 
 #include "fjm/core/plant.hpp"
 #include "fjm/scenario_io/scenario_io.hpp"
+#include "internal.hpp"
 
 namespace fjm::nodes {
 
@@ -14,13 +15,8 @@ namespace proto = fjm::protocol;
 using std::chrono::duration;
 using std::chrono::milliseconds;
 
-namespace {
-double ms_between(TimePoint a, TimePoint b) { return duration<double, std::milli>(b - a).count(); }
-// A run id as it goes into a log line: a hostile sample may carry a long one.
-std::string shown(const std::string& id) {
-  return id.size() <= 64 ? id : id.substr(0, 64) + "...";
-}
-}  // namespace
+using detail::ms_between;
+using detail::shown;
 
 ControllerNode::ControllerNode(const Scenario& sc, ControllerConfig cfg, ControllerPorts ports)
     : sc_(sc),

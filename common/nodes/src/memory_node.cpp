@@ -10,10 +10,12 @@
 #include "fjm/core/learning_trajectory.hpp"
 #include "fjm/store/run_recorder.hpp"
 #include "fjm/scenario_io/scenario_io.hpp"
+#include "internal.hpp"
 
 namespace fjm::nodes {
 
 namespace fp = fjm::protocol;
+using detail::ms_between;
 
 namespace {
 
@@ -21,10 +23,6 @@ namespace {
 std::string bounded(std::string s, std::size_t max = 255) {
   if (s.size() > max) s.resize(max);
   return s;
-}
-
-double ms_between(TimePoint a, TimePoint b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
 // Wall-clock duration of a store call, for the logs only (the node's logic uses `now`).

@@ -6,11 +6,13 @@
 #include <cmath>
 
 #include "fjm/protocol/protocol.hpp"
+#include "internal.hpp"
 
 namespace fjm::nodes {
 
 using std::chrono::duration;
 namespace proto = fjm::protocol;
+using detail::shown;
 
 PlantNode::PlantNode(const Scenario& sc, PlantConfig cfg, Outbox<PlantState>& state)
     : sc_(sc),
@@ -25,11 +27,6 @@ void PlantNode::start(TimePoint) {
   spdlog::info("plant ready: run '{}', {} ticks of {} s per trial, {} mode, command timeout {} ms",
                cfg_.run_id, n_, dt_, cfg_.realtime ? "realtime" : "lockstep",
                cfg_.command_timeout.count());
-}
-
-// A run id as it goes into a log line: a hostile sample may carry a long one.
-static std::string shown(const std::string& id) {
-  return id.size() <= 64 ? id : id.substr(0, 64) + "...";
 }
 
 void PlantNode::foreign_start(const TrialCommand& c) {
