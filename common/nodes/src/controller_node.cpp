@@ -309,8 +309,7 @@ void ControllerNode::on_state(const PlantState& s, TimePoint now) {
                     "envelope ({}): rejected, the trial is aborted and the iteration started again",
                     i, k_, x[0], x[1], x[2], x[3], envelope()),
         spdlog::level::err);
-    send_trial(TRIAL_ABORT, k_, attempt_);
-    begin_waiting_plant(k_, now);
+    restart_iteration(now);
     not_before_ = now + cfg_.implausible_delay;
     return;
   }
@@ -402,182 +401,216 @@ void ControllerNode::finish() {
 
 void ControllerNode::on_timer(TimePoint now) {
   pending_ = false;
-  // A chunk reader matched since the trial started: a (restarted) memory that missed trace rows.
-  const int readers = io_.chunks.matched();
-  if (readers > chunk_readers_) memory_joined_at_ = now;
-  chunk_readers_ = readers;
+  note_memory_joined(now);
   switch (phase_) {
     case Phase::Idle:
     case Phase::Finished:
       return;
     case Phase::Discovering:
-      if (io_.request.matched() > 0 && io_.reply.matched() > 0 && io_.restore.matched() > 0 &&
-          io_.chunks.matched() > 0 && io_.committed.matched() > 0) {
-        // A volatile sample written right after discovery can miss a reader that has not matched
-        // this writer yet on its side: the request is repeated (same id; the memory answers a
-        // repeat again, without acting twice) until the reply comes.
-        phase_ = Phase::Requesting;
-        t_request_ = now;
-        request_wait_ = std::min(cfg_.request_repeat_first, cfg_.request_repeat);
-        spdlog::info("learning memory found: resume request sent ({:.1f} ms after the start)",
-                     ms_between(t_start_, now));
-        send_request(now);
-      } else if (handshake_stalled(now, "the learning memory")) {
-        return;
-      } else if (now > deadline_) {
-        fail(kExitNoMemory, "no learning memory (fjm-memory) answered on domain " +
-                                std::to_string(cfg_.domain_id) + " within " +
-                                std::to_string(cfg_.memory_timeout.count()) +
-                                " ms (peers matched per topic: " + memory_matched() + ")");
-      }
-      return;
+      return look_for_memory(now);
     case Phase::Requesting:
-      if (now > deadline_)
-        return fail(kExitNoMemory, "the learning memory did not answer the resume request within " +
-                                       std::to_string(cfg_.memory_timeout.count()) + " ms");
-      if (now - last_request_ >= request_wait_) {
-        spdlog::info("no answer to the resume request within {} ms: sending it again",
-                     request_wait_.count());
-        request_wait_ = std::min(2 * request_wait_, cfg_.request_repeat);
-        send_request(now);
-      }
-      return;
+      return repeat_request(now);
     case Phase::Restoring:
-      if (now > restore_deadline_)
-        fail(kExitMemoryError, "the learning memory sent " + std::to_string(assembler_.received()) +
-                                   " of " + std::to_string(n_ + 1) + " stored samples of iteration " +
-                                   std::to_string(assembler_.iteration()) +
-                                   (restore_malformed_.empty()
-                                        ? std::string()
-                                        : " (a malformed one came before the reply: " +
-                                              restore_malformed_ + ")"));
-      return;
+      return check_restore(now);
     case Phase::WaitingPlant:
-      if (now < not_before_) return;  // after an implausible state
-      if (io_.trial.matched() > 0 && io_.command.matched() > 0 && io_.state.matched() > 0) {
-        if (waited_) spdlog::info("plant found");
-        return begin_trial(now);
-      }
-      if (handshake_stalled(now, "the plant")) return;
-      // No timeout: a controller may be started before its plant. Say so every plant_wait_log.
-      if (now >= next_wait_log_) {
-        // A plant half seen (some of its topics matched, not all: discovery or, secured, the
-        // endpoints' key exchange not finished): which ones.
-        const bool partly = io_.trial.matched() > 0 || io_.command.matched() > 0 || io_.state.matched() > 0;
-        spdlog::info("waiting for the plant (fjm-plant --run-id {}) on domain {}{}{}{}", cfg_.run_id,
-                     cfg_.domain_id,
-                     waited_ ? fmt::format(" ({:.0f} s so far)", duration<double>(now - wait_since_).count())
-                             : "",
-                     foreign_runs_.empty() ? "" : "; plant states seen of " + seen_runs(),
-                     partly ? "; peers matched per topic: " + plant_matched() : "");
-        next_wait_log_ += cfg_.plant_wait_log;
-      }
-      waited_ = true;
-      return;
-    case Phase::Trial: {
-      const int writers = io_.state.matched();
-      if (writers > state_writers_ && !new_plant_at_) new_plant_at_ = now;
-      state_writers_ = writers;
-      // States came after that match: this trial's plant is alive (the new writer is another's).
-      if (new_plant_at_ && last_progress_ > *new_plant_at_) new_plant_at_.reset();
-      if (new_plant_at_ && now - *new_plant_at_ >= cfg_.new_plant_settle &&
-          now - last_progress_ > cfg_.new_plant_stall) {
-        ++restarts_;
-        spdlog::warn("a plant matched during iteration {} and no plant state came for {:.0f} ms "
-                     "at tick {}: aborting the trial and starting iteration {} again",
-                     k_, ms_between(last_progress_, now), ctrl_.next_tick(), k_);
-        send_trial(TRIAL_ABORT, k_, attempt_);
-        begin_waiting_plant(k_, now);
-        return;
-      }
-      if (now - last_progress_ > cfg_.plant_timeout) {
-        // Not one state of this attempt and a handshake hanging: maybe with this run's plant
-        // (the plant matched is another run's); a new participant rather than a new trial.
-        if (ctrl_.next_tick() == 0 && handshake_stalled(now, "this run's plant")) {
-          send_trial(TRIAL_ABORT, k_, attempt_);
-          return;
-        }
-        ++restarts_;
-        if (ctrl_.next_tick() == 0)  // not one state of this attempt: is there a plant of this run?
-          spdlog::warn("no plant answers run '{}': no state of iteration {} within {} ms of its "
-                       "start ({} plant state writers matched on domain {}; {})",
-                       cfg_.run_id, k_, cfg_.plant_timeout.count(), io_.state.matched(),
-                       cfg_.domain_id,
-                       foreign_runs_.empty()
-                           ? std::string("no plant state of any run seen")
-                           : "plant states seen of " + seen_runs() +
-                                 ": a plant started with another --run-id?");
-        spdlog::warn("no plant state for {} ms at tick {} of iteration {}: aborting the trial and "
-                     "starting iteration {} again",
-                     cfg_.plant_timeout.count(), ctrl_.next_tick(), k_, k_);
-        send_trial(TRIAL_ABORT, k_, attempt_);
-        begin_waiting_plant(k_, now);
-      }
-      return;
-    }
-    case Phase::CommitPending: {
-      t_commit_ = now;
-      const IterationFigures& f = ctrl_.figures();
-      // A non-finite number ended the trial (Controller: figures().invalid()): the run is
-      // invalid. The plant is stopped, nothing of the iteration is sent to the memory, and the
-      // run ends (a restart would compute the same numbers again).
-      if (f.invalid()) {
-        send_trial(TRIAL_ABORT, k_, attempt_);
-        return fail(kExitError, nonfinite_message(f));
-      }
-      summary_ = proto::to_summary(cfg_.run_id, f, n_, wall_);
-      if (sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0 &&
-          sc_.controller.model_adaptation) {
-        // ... with model_adaptation: the last completed theta_hat, delta_hat (zero if none) and
-        // this trial's model state, committed and learned from (as Simulator::run_iteration).
-        carry_model_after_abort(prev_, has_prev_, ctrl_.learning());
-        has_prev_ = true;
-        chunks_ = proto::to_chunks(cfg_.run_id, prev_);
-        checksum_ = fjm::checksum(prev_);
-      } else if (sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0) {
-        // An aborted iteration teaches nothing (on_abort: last_completed): it is committed, and
-        // prev_ stays the last completed iteration (or none).
-        chunks_ = proto::to_chunks(cfg_.run_id, ctrl_.learning());
-        checksum_ = fjm::checksum(ctrl_.learning());
-      } else {
-        ctrl_.swap_learning(prev_);  // prev_ = this iteration's samples (the next one's theta_prev)
-        has_prev_ = true;
-        chunks_ = proto::to_chunks(cfg_.run_id, prev_);
-        checksum_ = fjm::checksum(prev_);
-      }
-      send_commit();
-      commit_sent_ = now;
-      phase_ = Phase::Committing;
-      return;
-    }
-    case Phase::Committing: {
-      if (memory_joined_at_ && now - *memory_joined_at_ >= cfg_.new_memory_settle) {
-        spdlog::warn("a learning memory matched {:.0f} ms after iteration {}'s trial started "
-                     "(memory readers matched: {}): sending its trace and the iteration again",
-                     ms_between(t_trial_, *memory_joined_at_), k_, io_.chunks.matched());
-        phase_ = Phase::Resending;
-        on_timer(now);
-        return;
-      }
-      if (now - commit_sent_ >= cfg_.commit_timeout) {
-        spdlog::warn("the memory has not committed iteration {} within {} ms (memory readers "
-                     "matched: {}); sending it again when a memory is there",
-                     k_, cfg_.commit_timeout.count(), io_.chunks.matched());
-        phase_ = Phase::Resending;
-        on_timer(now);
-      }
-      return;
-    }
+      return wait_for_plant(now);
+    case Phase::Trial:
+      return watch_trial(now);
+    case Phase::CommitPending:
+      return commit_trial(now);
+    case Phase::Committing:
+      return await_commit(now);
     case Phase::Resending:
-      // A memory restarted since: wait until one is there again, then send everything again.
-      if (io_.chunks.matched() > 0 && io_.committed.matched() > 0 && io_.tracking.matched() > 0) {
-        send_trace();  // before the summary and the chunks: the memory commits on those
-        send_commit();
-        memory_joined_at_.reset();
-        commit_sent_ = now;
-        phase_ = Phase::Committing;
-      }
-      return;
+      return resend_commit(now);
+  }
+}
+
+void ControllerNode::note_memory_joined(TimePoint now) {
+  // A chunk reader matched since the trial started: a (restarted) memory that missed trace rows.
+  const int readers = io_.chunks.matched();
+  if (readers > chunk_readers_) memory_joined_at_ = now;
+  chunk_readers_ = readers;
+}
+
+void ControllerNode::look_for_memory(TimePoint now) {
+  if (io_.request.matched() > 0 && io_.reply.matched() > 0 && io_.restore.matched() > 0 &&
+      io_.chunks.matched() > 0 && io_.committed.matched() > 0) {
+    // A volatile sample written right after discovery can miss a reader that has not matched
+    // this writer yet on its side: the request is repeated (same id; the memory answers a
+    // repeat again, without acting twice) until the reply comes.
+    phase_ = Phase::Requesting;
+    t_request_ = now;
+    request_wait_ = std::min(cfg_.request_repeat_first, cfg_.request_repeat);
+    spdlog::info("learning memory found: resume request sent ({:.1f} ms after the start)",
+                 ms_between(t_start_, now));
+    send_request(now);
+  } else if (handshake_stalled(now, "the learning memory")) {
+    return;
+  } else if (now > deadline_) {
+    fail(kExitNoMemory, "no learning memory (fjm-memory) answered on domain " +
+                            std::to_string(cfg_.domain_id) + " within " +
+                            std::to_string(cfg_.memory_timeout.count()) +
+                            " ms (peers matched per topic: " + memory_matched() + ")");
+  }
+}
+
+void ControllerNode::repeat_request(TimePoint now) {
+  if (now > deadline_)
+    return fail(kExitNoMemory, "the learning memory did not answer the resume request within " +
+                                   std::to_string(cfg_.memory_timeout.count()) + " ms");
+  if (now - last_request_ >= request_wait_) {
+    spdlog::info("no answer to the resume request within {} ms: sending it again",
+                 request_wait_.count());
+    request_wait_ = std::min(2 * request_wait_, cfg_.request_repeat);
+    send_request(now);
+  }
+}
+
+void ControllerNode::check_restore(TimePoint now) {
+  if (now > restore_deadline_)
+    fail(kExitMemoryError, "the learning memory sent " + std::to_string(assembler_.received()) +
+                               " of " + std::to_string(n_ + 1) + " stored samples of iteration " +
+                               std::to_string(assembler_.iteration()) +
+                               (restore_malformed_.empty()
+                                    ? std::string()
+                                    : " (a malformed one came before the reply: " +
+                                          restore_malformed_ + ")"));
+}
+
+void ControllerNode::wait_for_plant(TimePoint now) {
+  if (now < not_before_) return;  // after an implausible state
+  if (io_.trial.matched() > 0 && io_.command.matched() > 0 && io_.state.matched() > 0) {
+    if (waited_) spdlog::info("plant found");
+    return begin_trial(now);
+  }
+  if (handshake_stalled(now, "the plant")) return;
+  // No timeout: a controller may be started before its plant. Say so every plant_wait_log.
+  if (now >= next_wait_log_) {
+    // A plant half seen (some of its topics matched, not all: discovery or, secured, the
+    // endpoints' key exchange not finished): which ones.
+    const bool partly = io_.trial.matched() > 0 || io_.command.matched() > 0 || io_.state.matched() > 0;
+    spdlog::info("waiting for the plant (fjm-plant --run-id {}) on domain {}{}{}{}", cfg_.run_id,
+                 cfg_.domain_id,
+                 waited_ ? fmt::format(" ({:.0f} s so far)", duration<double>(now - wait_since_).count())
+                         : "",
+                 foreign_runs_.empty() ? "" : "; plant states seen of " + seen_runs(),
+                 partly ? "; peers matched per topic: " + plant_matched() : "");
+    next_wait_log_ += cfg_.plant_wait_log;
+  }
+  waited_ = true;
+}
+
+void ControllerNode::restart_iteration(TimePoint now) {
+  send_trial(TRIAL_ABORT, k_, attempt_);
+  begin_waiting_plant(k_, now);
+}
+
+bool ControllerNode::new_plant_stalled(TimePoint now) {
+  const int writers = io_.state.matched();
+  if (writers > state_writers_ && !new_plant_at_) new_plant_at_ = now;
+  state_writers_ = writers;
+  // States came after that match: this trial's plant is alive (the new writer is another's).
+  if (new_plant_at_ && last_progress_ > *new_plant_at_) new_plant_at_.reset();
+  return new_plant_at_ && now - *new_plant_at_ >= cfg_.new_plant_settle &&
+         now - last_progress_ > cfg_.new_plant_stall;
+}
+
+void ControllerNode::watch_trial(TimePoint now) {
+  if (new_plant_stalled(now)) {
+    ++restarts_;
+    spdlog::warn("a plant matched during iteration {} and no plant state came for {:.0f} ms "
+                 "at tick {}: aborting the trial and starting iteration {} again",
+                 k_, ms_between(last_progress_, now), ctrl_.next_tick(), k_);
+    return restart_iteration(now);
+  }
+  if (now - last_progress_ <= cfg_.plant_timeout) return;
+  // Not one state of this attempt and a handshake hanging: maybe with this run's plant
+  // (the plant matched is another run's); a new participant rather than a new trial.
+  if (ctrl_.next_tick() == 0 && handshake_stalled(now, "this run's plant")) {
+    send_trial(TRIAL_ABORT, k_, attempt_);
+    return;
+  }
+  ++restarts_;
+  if (ctrl_.next_tick() == 0)  // not one state of this attempt: is there a plant of this run?
+    spdlog::warn("no plant answers run '{}': no state of iteration {} within {} ms of its "
+                 "start ({} plant state writers matched on domain {}; {})",
+                 cfg_.run_id, k_, cfg_.plant_timeout.count(), io_.state.matched(),
+                 cfg_.domain_id,
+                 foreign_runs_.empty()
+                     ? std::string("no plant state of any run seen")
+                     : "plant states seen of " + seen_runs() +
+                           ": a plant started with another --run-id?");
+  spdlog::warn("no plant state for {} ms at tick {} of iteration {}: aborting the trial and "
+               "starting iteration {} again",
+               cfg_.plant_timeout.count(), ctrl_.next_tick(), k_, k_);
+  restart_iteration(now);
+}
+
+void ControllerNode::take_learning(const IterationFigures& f) {
+  const bool aborted_teaches_nothing =
+      sc_.controller.on_abort == OnAbort::LastCompleted && f.abort_tick >= 0;
+  if (aborted_teaches_nothing && sc_.controller.model_adaptation) {
+    // ... with model_adaptation: the last completed theta_hat, delta_hat (zero if none) and
+    // this trial's model state, committed and learned from (as Simulator::run_iteration).
+    carry_model_after_abort(prev_, has_prev_, ctrl_.learning());
+    has_prev_ = true;
+    chunks_ = proto::to_chunks(cfg_.run_id, prev_);
+    checksum_ = fjm::checksum(prev_);
+  } else if (aborted_teaches_nothing) {
+    // An aborted iteration teaches nothing (on_abort: last_completed): it is committed, and
+    // prev_ stays the last completed iteration (or none).
+    chunks_ = proto::to_chunks(cfg_.run_id, ctrl_.learning());
+    checksum_ = fjm::checksum(ctrl_.learning());
+  } else {
+    ctrl_.swap_learning(prev_);  // prev_ = this iteration's samples (the next one's theta_prev)
+    has_prev_ = true;
+    chunks_ = proto::to_chunks(cfg_.run_id, prev_);
+    checksum_ = fjm::checksum(prev_);
+  }
+}
+
+void ControllerNode::commit_trial(TimePoint now) {
+  t_commit_ = now;
+  const IterationFigures& f = ctrl_.figures();
+  // A non-finite number ended the trial (Controller: figures().invalid()): the run is
+  // invalid. The plant is stopped, nothing of the iteration is sent to the memory, and the
+  // run ends (a restart would compute the same numbers again).
+  if (f.invalid()) {
+    send_trial(TRIAL_ABORT, k_, attempt_);
+    return fail(kExitError, nonfinite_message(f));
+  }
+  summary_ = proto::to_summary(cfg_.run_id, f, n_, wall_);
+  take_learning(f);
+  send_commit();
+  commit_sent_ = now;
+  phase_ = Phase::Committing;
+}
+
+void ControllerNode::await_commit(TimePoint now) {
+  if (memory_joined_at_ && now - *memory_joined_at_ >= cfg_.new_memory_settle) {
+    spdlog::warn("a learning memory matched {:.0f} ms after iteration {}'s trial started "
+                 "(memory readers matched: {}): sending its trace and the iteration again",
+                 ms_between(t_trial_, *memory_joined_at_), k_, io_.chunks.matched());
+    phase_ = Phase::Resending;
+    return on_timer(now);
+  }
+  if (now - commit_sent_ >= cfg_.commit_timeout) {
+    spdlog::warn("the memory has not committed iteration {} within {} ms (memory readers "
+                 "matched: {}); sending it again when a memory is there",
+                 k_, cfg_.commit_timeout.count(), io_.chunks.matched());
+    phase_ = Phase::Resending;
+    on_timer(now);
+  }
+}
+
+void ControllerNode::resend_commit(TimePoint now) {
+  // A memory restarted since: wait until one is there again, then send everything again.
+  if (io_.chunks.matched() > 0 && io_.committed.matched() > 0 && io_.tracking.matched() > 0) {
+    send_trace();  // before the summary and the chunks: the memory commits on those
+    send_commit();
+    memory_joined_at_.reset();
+    commit_sent_ = now;
+    phase_ = Phase::Committing;
   }
 }
 

@@ -213,7 +213,23 @@ class ControllerNode {
   bool handshake_stalled(TimePoint now, const char* waiting_for);
   void accept_reply(const ResumeReply& r, TimePoint now);
   void add_restore(const LearningChunk& c, TimePoint now);
-  void iteration_committed(TimePoint now);
+  // on_timer's step for each phase.
+  void note_memory_joined(TimePoint now);
+  void look_for_memory(TimePoint now);
+  void repeat_request(TimePoint now);
+  void check_restore(TimePoint now);
+  void wait_for_plant(TimePoint now);
+  void watch_trial(TimePoint now);
+  void commit_trial(TimePoint now);
+  void await_commit(TimePoint now);
+  void resend_commit(TimePoint now);
+  // True when a plant state writer matched during the trial and its states stopped (the
+  // new_plant_* settings); updates the match count.
+  bool new_plant_stalled(TimePoint now);
+  // Sets chunks_ and checksum_ (and prev_) from the finished trial, by controller.on_abort.
+  void take_learning(const IterationFigures& f);
+  // Aborts the active trial and waits for the plant to start iteration k_ again.
+  void restart_iteration(TimePoint now);
   void finish();
   void fail(int code, std::string message);
 
