@@ -1,48 +1,34 @@
-// ControllerNode: the service logic of fjm-controller (the learning controller of the lockstep
-// protocol) as a plain class fed by events: no DDS, no thread, no sleeping, no waiting.
+// ControllerNode: fjm-controller's side of the lockstep protocol
+// (deploy/docs/architecture.md) as a plain class fed by events: no DDS, no thread, no sleeping,
+// no waiting.
 //
-// Phases (deploy/docs/architecture.md, the lockstep protocol):
-//   start(now)      looks for the learning memory (every memory link matched), up to
-//                   memory_timeout (then exit 4)
-//   resume          ResumeRequest with a random nonzero request id, repeated with the same id
-//                   after request_repeat_first, then after twice each wait up to every
-//                   request_repeat, until the ResumeReply with that id comes (within
-//                   memory_timeout, else exit 4); REFUSED: exit 3; NEW_RUN: iteration 0; RESUME:
-//                   the restore chunks of the last committed iteration (a malformed one of that
-//                   iteration: exit 5, saying why; a malformed one of another iteration, or
-//                   before the reply: rejected and counted; not all of them within another
-//                   memory_timeout: exit 5), then iteration last+1
-//   trial k         waits for the plant (logged every plant_wait_log), TrialCommand START with a
-//                   new random attempt id, then one ControlCommand per PlantState of the current
-//                   tick, answered inside on_state (the low-latency path); tracking every
-//                   trace_every ticks and the last; no state for plant_timeout: ABORT, and the
-//                   iteration starts again (new attempt id, counted in restarts()); M1 abort:
-//                   ABORT and the trial ends
-//                   A state outside the plausible envelope (|q1|, |q2| <= max_angle,
-//                   |q1'|, |q2'| <= max_velocity) is a fault of the sensor or the plant, not of
-//                   the law: it is rejected (counted, logged once), the trial is aborted (ABORT)
-//                   and the iteration starts again as after a plant timeout; it is never
-//                   stored; the next START waits implausible_delay. An initial state outside
-//                   the envelope: exit 2 (it could never run).
-//                   Plant states of other run ids are counted per run id, the first of each
-//                   logged at once; a plant timeout with no state of the attempt says that no
-//                   plant answers this run id and names the run ids the plants seen serve.
-//                   A plant state writer matched during a trial whose states stopped (a
-//                   restarted plant): the same restart new_plant_settle after it matched.
-//   commit k        the summary and the learning chunks, published from on_timer (never from
-//                   on_state: has_pending_work() tells the owner to call on_timer at once);
-//                   LearningCommitted with the same checksum and n+1 samples: the figures go to
-//                   the results queue and iteration k+1 starts; !ok or another checksum or
-//                   sample count: exit 5; nothing within commit_timeout, or a memory matched
-//                   since the trial started (new_memory_settle after it matched): everything is
-//                   sent again as soon as a memory is matched (again): the tracking-error trace
-//                   of the trial first (the rows it published, kept until the commit), then the
-//                   summary and the chunks
-//   end             TrialCommand STOP, the final counters line, finished() with exit code 0
-//   interrupt(now)  ABORT of an active trial, exit 130
+// A run: Discovering (every memory link matched) -> Requesting (ResumeRequest) -> Restoring
+// (RESUME with a stored iteration: its restore chunks) -> per iteration k: WaitingPlant -> Trial
+// -> CommitPending -> Committing (-> Resending) -> k + 1 ... -> Finished.
 //
-// Every ignored sample goes through one SampleFilter per kind of sender (the plant states, the
-// memory's samples); the final log line is built from their summaries.
+// Guarantees:
+//  - exit_code(): kExitOk every iteration committed (TrialCommand STOP sent); kExitUsage an
+//    initial state outside the plausible envelope; kExitRefused the memory refused the run;
+//    kExitNoMemory no memory, or no reply, within memory_timeout; kExitMemoryError a malformed
+//    restore chunk of the awaited iteration, a restore not complete within another
+//    memory_timeout, or a commit that failed or came back with another checksum or sample
+//    count; kExitError a non-finite trial (nothing of it sent to the memory);
+//    kExitInterrupted interrupt().
+//  - One nonzero request id per node, repeated (request_repeat_first, doubling up to
+//    request_repeat) until its reply; replies and restore chunks of other requests, iterations
+//    or runs are counted in memory_filter(), never used.
+//  - Each trial has a new random attempt id. A plant state is stepped only if it is of this
+//    run, trial and attempt, in order, finite and inside the plausible envelope; the others are
+//    counted in state_filter() (other run ids also per run id). An implausible state, no state
+//    for plant_timeout, or a plant matched during the trial whose states stopped aborts the
+//    trial and restarts the iteration (restarts()). A stepped state is answered inside
+//    on_state (a ControlCommand, none after tick n); a tracking-error row goes out every
+//    trace_every ticks and at the last; an M1 abort (|eps1| >= kc) sends ABORT and ends the
+//    trial.
+//  - The commit (summary, then learning chunks) is published from on_timer only; iteration k
+//    counts as done when LearningCommitted returns its checksum and n + 1 samples. Without an
+//    answer (commit_timeout, or a memory matched since the trial began), the trace of the trial,
+//    the summary and the chunks are sent again once a memory is matched.
 #pragma once
 
 #include <chrono>
@@ -73,27 +59,17 @@ struct ControllerConfig {
   int trace_every = 10;
   std::chrono::milliseconds memory_timeout{10000};
   std::chrono::milliseconds plant_timeout{2000};
-  // During a trial: a plant state writer that was not matched at its start (a restarted plant:
-  // the dead one stays matched until its lease ends), with no state since it matched and none
-  // for new_plant_stall, restarts the iteration new_plant_settle after it matched (the new
-  // plant's readers need about one discovery announcement to match this controller's writers),
-  // not after plant_timeout. The restarted trial gives the same numbers, so a plant of another
-  // robot starting while this one's states pause costs only the restart.
+  // A plant state writer matched during a trial, with no state since it matched and none for
+  // new_plant_stall: the iteration restarts new_plant_settle after the match (not after
+  // plant_timeout).
   std::chrono::milliseconds new_plant_settle{300};
   std::chrono::milliseconds new_plant_stall{200};
   std::chrono::milliseconds commit_timeout{5000};
-  // While a commit is awaited: a memory reader of the chunks that was not matched when the trial
-  // started (a restarted memory, which missed trace rows and waits for a resend; the dead one
-  // stays matched until its lease ends) gets the trace and the iteration again this long after it
-  // matched (its readers need about one discovery announcement to match this controller's
-  // writers), not after commit_timeout.
+  // A chunk reader matched since the trial started, while a commit is awaited: the trace and
+  // the iteration are sent again new_memory_settle after the match (not after commit_timeout).
   std::chrono::milliseconds new_memory_settle{500};
-  // The first repeat of an unanswered resume request comes after request_repeat_first, each
-  // next one after twice the wait before, up to request_repeat. A restarted controller's first
-  // request is often answered to nobody: the memory still sees the dead controller's reply
-  // reader matched (until its participant's lease ends) and replies at once, before it matched
-  // the new one (volatile: the new reader never gets that reply); a 1 s repeat made that 1 s of
-  // every such recovery.
+  // An unanswered resume request is repeated after request_repeat_first, then after twice the
+  // wait before each time, at most request_repeat.
   std::chrono::milliseconds request_repeat_first{250};
   std::chrono::milliseconds request_repeat{1000};
   std::chrono::milliseconds plant_wait_log{10000};
@@ -105,11 +81,9 @@ struct ControllerConfig {
   // After a trial aborted for an implausible state, the next START waits this long (a broken
   // sensor does not make the controller and the plant spin).
   std::chrono::milliseconds implausible_delay{200};
-  // With a Handshakes port (watch_handshakes): while the memory is looked for, or the plant is
-  // waited for (also: a trial that got no state within plant_timeout), a peer's DDS-Security
-  // handshake pending this long ends the node with wants_new_participant() (0: never). A Fast
-  // DDS 2.9.1 handshake can hang for good (fjm/transport/handshake_watch.hpp); the program then
-  // starts again with a new participant and the run resumes from the memory, as after a restart.
+  // With watch_handshakes(): a DDS-Security handshake pending this long while the memory or
+  // the plant is waited for (or in a trial with no state within plant_timeout) finishes the node
+  // with wants_new_participant() (0: never; fjm/transport/handshake_watch.hpp).
   std::chrono::milliseconds handshake_stall{0};
 };
 
@@ -145,6 +119,9 @@ class ControllerNode {
   ControllerNode(const Scenario& sc, ControllerConfig cfg, ControllerPorts ports);
 
   // Events; `now` is the current time of the owner's clock.
+  // @pre calls are serialised by the owner (port.hpp); `now` never goes back.
+  // start(): once, from Idle (later calls do nothing). interrupt(): sends ABORT if a trial is
+  // active, then finished() with kExitInterrupted.
   void start(TimePoint now);
   void on_state(const PlantState& s, TimePoint now);
   void on_reply(const ResumeReply& r, TimePoint now);

@@ -39,17 +39,15 @@ namespace fjm::nodes {
 struct PlantConfig {
   std::string run_id = "default";
   std::chrono::milliseconds command_timeout{500};
-  // Lockstep: the command of tick 0 may come later than command_timeout, up to this long (the
-  // controller's --plant-timeout). A restarted controller sees this plant's reader matched
-  // before this plant's reader has matched its command writer, and its command of tick 0 then
-  // comes by the reliable repair (measured under load: 0.5-3 s after the start); aborting at
-  // command_timeout dropped it and made the controller wait its plant timeout to start again.
+  // Lockstep: how long the command of tick 0 may take after state(0), instead of
+  // command_timeout (as the controller's --plant-timeout): a just-started controller's first
+  // command may arrive only by a reliable repair.
   std::chrono::milliseconds first_command_timeout{2000};
-  // The lease of the controller's command writer (services/plant/main.cpp asks for 1 s). A
-  // writer that lost liveliness was silent for a whole lease: when the active trial heard from
-  // its controller more recently (its start or a command; at tick 0: within
-  // first_command_timeout), the lost writer is another one (a dead controller, replaced by the
-  // one running this trial) and the trial goes on; the watchdog (on_timer) still aborts it.
+  // The lease of the controller's command writer (services/plant/main.cpp asks for 1 s).
+  // on_controller_lost aborts the active trial only when the trial heard nothing from its
+  // controller (its START or a command) for a lease (lockstep tick 0: for first_command_timeout
+  // if longer); otherwise the lost writer is another controller's and the trial goes on
+  // (on_timer still aborts a silent one).
   std::chrono::milliseconds liveliness_lease{1000};
   bool realtime = false;
 };
