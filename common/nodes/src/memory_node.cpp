@@ -168,23 +168,7 @@ void MemoryNode::resume(const ResumeRequest& req, TimePoint now) {
   const std::string hash = req.scenario_hash().to_string();
   spdlog::info("resume request for run '{}' (request {}, scenario {}{})", id, req.request_id(),
                hash, req.new_run() ? ", new run" : "");
-
-  if (req.request_id() != 0) {
-    auto it = answered_.find(id);
-    if (it != answered_.end() && it->second.request_id() == req.request_id()) {
-      for (const auto& h : held_) {
-        if (!h.reply_sent && fp::str(h.reply.run_id()) == id &&
-            h.reply.request_id() == req.request_id()) {
-          spdlog::info("run '{}': request {} seen before, its answer waits for a reader", id,
-                       req.request_id());
-          return;
-        }
-      }
-      spdlog::info("run '{}': request {} seen before, answering it again", id, req.request_id());
-      send_reply(it->second, now);
-      return;
-    }
-  }
+  if (answered_again(req, id, now)) return;
 
   ResumeReply reply;
   reply.run_id(id);
@@ -192,98 +176,137 @@ void MemoryNode::resume(const ResumeRequest& req, TimePoint now) {
   reply.next_iteration(0);
   reply.last_iteration(-1);
   reply.n_ticks(0);
-  auto refuse = [&](const std::string& why) {
-    spdlog::warn("run '{}' refused: {}", id, why);
-    reply.status(RESUME_REFUSED);
-    reply.message(bounded(why));
-    remember_and_send(id, reply, now);
-  };
-  if (id.empty()) return refuse("empty run id");
+  if (id.empty()) return refuse(reply, "empty run id", now);
 
   // A (re)started controller: whatever was buffered for this run belongs to a dead one.
   drop_pending(id);
   RunState* run = lookup(id);
   if (run && run->info.archived_from) {
-    return refuse("run '" + id + "' is the archived history of '" + *run->info.archived_from +
-                  "'; it is not resumed");
+    return refuse(reply,
+                  "run '" + id + "' is the archived history of '" + *run->info.archived_from +
+                      "'; it is not resumed",
+                  now);
   }
+  if (!run || req.new_run()) return start_run(req, run != nullptr, reply, now);
+  resume_run(*run, hash, reply, now);
+}
 
-  if (!run || req.new_run()) {
-    // A new run (or a run started afresh): the scenario text must be valid and match its hash
-    // before anything is archived or created.
-    Scenario sc;
-    try {
-      sc = parse_scenario(req.scenario_yaml(), "<resume request>");
-    } catch (const std::exception& e) {
-      return refuse(e.what());
+bool MemoryNode::answered_again(const ResumeRequest& req, const std::string& id, TimePoint now) {
+  if (req.request_id() == 0) return false;
+  auto it = answered_.find(id);
+  if (it == answered_.end() || it->second.request_id() != req.request_id()) return false;
+  for (const auto& h : held_) {
+    if (!h.reply_sent && fp::str(h.reply.run_id()) == id &&
+        h.reply.request_id() == req.request_id()) {
+      spdlog::info("run '{}': request {} seen before, its answer waits for a reader", id,
+                   req.request_id());
+      return true;
     }
-    const std::string text_hash = scenario_hash_hex(sc);
-    if (text_hash != hash) {
-      return refuse("scenario text and hash disagree (the text hashes to " + text_hash +
-                    ", the request says " + hash + ")");
-    }
-    std::string archived_note;
-    if (run) {
-      const Stopwatch sw;
-      const std::string new_id = store_.archive_run(id);
-      runs_.erase(id);
-      run = nullptr;
-      archived_note = "previous history archived as " + new_id;
-      spdlog::info("run '{}': {} ({:.1f} ms)", id, archived_note, sw.ms());
-    }
-    RunInfo info;
-    info.run_id = id;
-    info.scenario_name = sc.name;
-    info.method = fjm::to_string(sc.controller.method);
-    info.scenario_yaml = req.scenario_yaml();
-    info.scenario_hash = hash;
-    info.n_ticks = sc.timing.ticks();
-    info.dt = sc.timing.dt;
-    info.iterations_planned = sc.timing.iterations;
-    store_.create_run(info);
-    unknown_.erase(id);
-    auto stored = store_.find_run(id);
-    if (!stored) throw std::runtime_error("run '" + id + "' is not in the store after its creation");
-    runs_[id] = RunState{std::move(*stored), -1};
-    spdlog::info("run '{}' created: scenario '{}' ({}, {}), n = {}, dt = {}, {} iterations", id,
-                 info.scenario_name, info.method, hash, info.n_ticks, info.dt,
-                 info.iterations_planned);
-    reply.status(RESUME_NEW_RUN);
-    reply.n_ticks(info.n_ticks);
-    reply.message(bounded(archived_note.empty() ? "new run" : archived_note));
-    return remember_and_send(id, reply, now);
   }
+  spdlog::info("run '{}': request {} seen before, answering it again", id, req.request_id());
+  send_reply(it->second, now);
+  return true;
+}
 
-  if (run->info.scenario_hash != hash) {
-    return refuse("run '" + id + "' was stored with scenario " + run->info.scenario_hash + " (" +
-                  run->info.scenario_name + "), not " + hash +
-                  "; use --new-run or another --run-id");
+void MemoryNode::refuse(ResumeReply reply, const std::string& why, TimePoint now) {
+  const std::string id = fp::str(reply.run_id());
+  spdlog::warn("run '{}' refused: {}", id, why);
+  reply.status(RESUME_REFUSED);
+  reply.message(bounded(why));
+  remember_and_send(id, reply, now);
+}
+
+void MemoryNode::start_run(const ResumeRequest& req, bool stored, ResumeReply reply,
+                           TimePoint now) {
+  const std::string id = fp::str(req.run_id());
+  const std::string hash = req.scenario_hash().to_string();
+  // A new run (or a run started afresh): the scenario text must be valid and match its hash
+  // before anything is archived or created.
+  Scenario sc;
+  try {
+    sc = parse_scenario(req.scenario_yaml(), "<resume request>");
+  } catch (const std::exception& e) {
+    return refuse(reply, e.what(), now);
   }
-  run->last = store_.last_committed(id);
+  const std::string text_hash = scenario_hash_hex(sc);
+  if (text_hash != hash) {
+    return refuse(reply,
+                  "scenario text and hash disagree (the text hashes to " + text_hash +
+                      ", the request says " + hash + ")",
+                  now);
+  }
+  std::string archived_note;
+  if (stored) {
+    const Stopwatch sw;
+    const std::string new_id = store_.archive_run(id);
+    runs_.erase(id);
+    archived_note = "previous history archived as " + new_id;
+    spdlog::info("run '{}': {} ({:.1f} ms)", id, archived_note, sw.ms());
+  }
+  const RunInfo info = create_run(id, sc, req.scenario_yaml(), hash);
+  reply.status(RESUME_NEW_RUN);
+  reply.n_ticks(info.n_ticks);
+  reply.message(bounded(archived_note.empty() ? "new run" : archived_note));
+  remember_and_send(id, reply, now);
+}
+
+RunInfo MemoryNode::create_run(const std::string& id, const Scenario& sc,
+                               const std::string& yaml, const std::string& hash) {
+  RunInfo info;
+  info.run_id = id;
+  info.scenario_name = sc.name;
+  info.method = fjm::to_string(sc.controller.method);
+  info.scenario_yaml = yaml;
+  info.scenario_hash = hash;
+  info.n_ticks = sc.timing.ticks();
+  info.dt = sc.timing.dt;
+  info.iterations_planned = sc.timing.iterations;
+  store_.create_run(info);
+  unknown_.erase(id);
+  auto stored = store_.find_run(id);
+  if (!stored) throw std::runtime_error("run '" + id + "' is not in the store after its creation");
+  runs_[id] = RunState{std::move(*stored), -1};
+  spdlog::info("run '{}' created: scenario '{}' ({}, {}), n = {}, dt = {}, {} iterations", id,
+               info.scenario_name, info.method, hash, info.n_ticks, info.dt,
+               info.iterations_planned);
+  return info;
+}
+
+void MemoryNode::resume_run(RunState& run, const std::string& hash, ResumeReply reply,
+                            TimePoint now) {
+  const std::string id = fp::str(reply.run_id());
+  if (run.info.scenario_hash != hash) {
+    return refuse(reply,
+                  "run '" + id + "' was stored with scenario " + run.info.scenario_hash + " (" +
+                      run.info.scenario_name + "), not " + hash +
+                      "; use --new-run or another --run-id",
+                  now);
+  }
+  run.last = store_.last_committed(id);
   // The stored trajectory the next iteration learns from: the last committed one, or with
   // controller.on_abort: last_completed the last committed one that did not abort (-1: none,
   // from zero). last_iteration names it (the restore chunks carry it); next_iteration is always
   // last committed + 1.
   ControllerParams stored;
   try {
-    stored = parse_scenario(run->info.scenario_yaml, "<stored scenario>").controller;
+    stored = parse_scenario(run.info.scenario_yaml, "<stored scenario>").controller;
   } catch (const std::exception& e) {
-    return refuse("run '" + id + "': its stored scenario cannot be read: " + e.what());
+    return refuse(reply, "run '" + id + "': its stored scenario cannot be read: " + e.what(), now);
   }
-  const int source = restore_source(store_, id, run->last, stored);
+  const int source = restore_source(store_, id, run.last, stored);
   reply.status(RESUME_RESUME);
   reply.last_iteration(source);
-  reply.next_iteration(run->last + 1);
-  reply.n_ticks(run->info.n_ticks);
-  std::string msg = run->last >= 0 ? "resuming after iteration " + std::to_string(run->last)
-                                   : "resuming: no iteration committed yet";
-  if (source != run->last)
+  reply.next_iteration(run.last + 1);
+  reply.n_ticks(run.info.n_ticks);
+  std::string msg = run.last >= 0 ? "resuming after iteration " + std::to_string(run.last)
+                                  : "resuming: no iteration committed yet";
+  if (source != run.last)
     msg += source >= 0 ? " (learning from iteration " + std::to_string(source) +
                              ", the last completed: on_abort last_completed)"
                        : " (no iteration completed: learning from zero, on_abort last_completed)";
   reply.message(bounded(msg));
-  spdlog::info("run '{}' resumed: last committed iteration {}, next {}", id, run->last,
-               run->last + 1);
+  spdlog::info("run '{}' resumed: last committed iteration {}, next {}", id, run.last,
+               run.last + 1);
   remember_and_send(id, reply, now);
 }
 

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "fjm.h"
+#include "fjm/core/scenario.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
 #include "fjm/protocol/protocol.hpp"
@@ -155,6 +156,19 @@ class MemoryNode {
   TimePoint deadline_of(const Pending& p) const;
 
   void resume(const ResumeRequest& req, TimePoint now);
+  // A request id already answered for the run: answers it again (unless that answer still
+  // waits for a reader) and returns true; false for a new request.
+  bool answered_again(const ResumeRequest& req, const std::string& id, TimePoint now);
+  // REFUSED with `why` (bounded), remembered and sent.
+  void refuse(ResumeReply reply, const std::string& why, TimePoint now);
+  // @pre no archived run of this id. A new run, or (stored) the run's history archived first;
+  // NEW_RUN, or REFUSED if the scenario text is invalid or does not hash to the request's hash.
+  void start_run(const ResumeRequest& req, bool stored, ResumeReply reply, TimePoint now);
+  // @post the run is in the store and in runs_ with nothing committed.
+  RunInfo create_run(const std::string& id, const Scenario& sc, const std::string& yaml,
+                     const std::string& hash);
+  // RESUME of a stored run with the same scenario hash (else REFUSED).
+  void resume_run(RunState& run, const std::string& hash, ResumeReply reply, TimePoint now);
   void remember_and_send(const std::string& id, const ResumeReply& reply, TimePoint now);
   void send_reply(ResumeReply reply, TimePoint now);
   void flush_held(TimePoint now, bool force);
