@@ -88,6 +88,16 @@ MemoryNode::Pending* MemoryNode::pending(const std::string& run_id, int k, const
   return &it->second;
 }
 
+MemoryNode::Pending* MemoryNode::buffer_for(const std::string& run_id, int k, const RunState& run,
+                                            TimePoint now, const std::string& what) {
+  Pending* p = pending(run_id, k, run, now);
+  if (!p)
+    filter_.reject(Reject::OutOfRange, run_id,
+                   what + " (last committed " + std::to_string(run.last) + "; rejected)",
+                   spdlog::level::warn);
+  return p;
+}
+
 // An iteration that will not complete (no sample for pending_expiry, or room for a newer one):
 // its buffer is freed, counted, the first one logged (the others at debug level).
 void MemoryNode::drop(const Key& key, bool expired) {
@@ -427,12 +437,8 @@ void MemoryNode::handle(const IterationSummary& s, TimePoint now) {
                             "summary of iteration " + std::to_string(k) +
                                 " has non-finite numbers (rejected)",
                             spdlog::level::err);
-    Pending* p = pending(id, k, *run, now);
-    if (!p)
-      return filter_.reject(Reject::OutOfRange, id,
-                            "summary, " + it_str(k) + " (last committed " +
-                                std::to_string(run->last) + "; rejected)",
-                            spdlog::level::warn);
+    Pending* p = buffer_for(id, k, *run, now, "summary, " + it_str(k));
+    if (!p) return;
     p->summary = s;
     spdlog::debug("run '{}' iteration {}: summary (J = {})", id, k, s.J());
     try_complete(id, k, now, false);
@@ -461,12 +467,8 @@ void MemoryNode::handle(const LearningChunk& c, TimePoint now) {
                             "learning chunk, " + it_str(k) + ", tick " +
                                 std::to_string(c.first_tick()) + ": " + why + " (rejected)",
                             spdlog::level::err);
-    Pending* p = pending(id, k, *run, now);
-    if (!p)
-      return filter_.reject(Reject::OutOfRange, id,
-                            "learning chunk, " + it_str(k) + " (last committed " +
-                                std::to_string(run->last) + "; rejected)",
-                            spdlog::level::warn);
+    Pending* p = buffer_for(id, k, *run, now, "learning chunk, " + it_str(k));
+    if (!p) return;
     if (!p->has_chunks) {
       p->chunks = fp::ChunkAssembler(id, k, run->info.n_ticks);
       p->has_chunks = true;
@@ -507,12 +509,8 @@ void MemoryNode::handle(const TrackingError& e, TimePoint now) {
       return filter_.reject(Reject::NonFinite, id,
                             "tracking error, " + where + ": time not finite (rejected)",
                             spdlog::level::err);
-    Pending* p = pending(id, k, *run, now);
-    if (!p)
-      return filter_.reject(Reject::OutOfRange, id,
-                            "tracking error, " + where + " (last committed " +
-                                std::to_string(run->last) + "; rejected)",
-                            spdlog::level::warn);
+    Pending* p = buffer_for(id, k, *run, now, "tracking error, " + where);
+    if (!p) return;
     if (!p->traces.empty() && e.tick() <= p->traces.back().tick) {
       // The controller restarted this iteration: the buffered trace belongs to the dead attempt.
       // (Only the trace: the summary and the learning samples of a restarted iteration are the

@@ -144,6 +144,10 @@ class MemoryNode {
   RunState* lookup(const std::string& run_id);
   // The buffer of iteration k (created if needed); nullptr if k is outside the window.
   Pending* pending(const std::string& run_id, int k, const RunState& run, TimePoint now);
+  // pending(), or nullptr with the sample described by `what` ("summary, iteration 3")
+  // rejected as out of the window (counted).
+  Pending* buffer_for(const std::string& run_id, int k, const RunState& run, TimePoint now,
+                      const std::string& what);
   bool in_window(const RunState& run, int k) const;
   void drop(const Key& key, bool expired);
   void expire(TimePoint now);
