@@ -129,7 +129,17 @@ std::string trace_field_list() {
 // Learning rows go in blocks of kBlockRows per INSERT (about a third less CPU than one row per
 // statement); the remainder one by one.
 constexpr int kBlockRows = 32;
-constexpr int kLearningColumns = 4 + 1 + kRules;  // run_id, iteration, tick, t, delta_hat, theta
+// The bind columns of one learning row, in the INSERT's order (1-based); row r of a block binds
+// column c at r * kLearningColumns + c.
+enum LearningColumn : int {
+  kLearnRunId = 1,
+  kLearnIteration,
+  kLearnTick,
+  kLearnT,
+  kLearnDelta,
+  kLearnTheta,  // theta_1 .. theta_11: kLearnTheta + j
+};
+constexpr int kLearningColumns = kLearnTheta + kRules - 1;
 
 std::string insert_learning_sql(int rows) {
   std::string sql = "INSERT INTO learning(run_id, iteration, tick, t, " + joined(learning_columns()) +
@@ -138,16 +148,42 @@ std::string insert_learning_sql(int rows) {
   return sql;
 }
 
+// The bind columns of a trace row: then the tracking fields, in FJM_TRACKING_FIELDS order.
+enum TraceColumn : int { kTraceRunId = 1, kTraceIteration, kTraceFirstField };
 std::string insert_trace_sql() {
   return "INSERT INTO traces(run_id, iteration, " + trace_field_list() + ") VALUES" +
-         placeholders(2 + kTrackingFields);
+         placeholders(kTraceFirstField - 1 + kTrackingFields);
 }
-constexpr const char* kInsertIteration =
-    "INSERT INTO iterations(run_id, iteration, J, max_abs_e1_after_Ts, violated, abort_tick, "
-    "delta_T, theta_T_1, theta_T_2, theta_T_3, theta_T_4, theta_T_5, theta_T_6, theta_T_7, "
-    "theta_T_8, theta_T_9, theta_T_10, theta_T_11, samples, checksum, wall_time_s, "
-    "commit_time_s, committed_utc, trace_rows) "
-    "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+
+// The bind columns of the iterations row, in the order of the INSERT's column list.
+enum IterationColumn : int {
+  kIterRunId = 1,
+  kIterIteration,
+  kIterJ,
+  kIterMaxAbsE1,
+  kIterViolated,
+  kIterAbortTick,
+  kIterDeltaT,
+  kIterThetaT,  // theta_T_1 .. theta_T_11: kIterThetaT + j
+  kIterSamples = kIterThetaT + kRules,
+  kIterChecksum,
+  kIterWallTime,
+  kIterCommitTime,
+  kIterCommittedUtc,
+  kIterTraceRows,
+};
+std::string insert_iteration_sql() {
+  return "INSERT INTO iterations(run_id, iteration, J, max_abs_e1_after_Ts, violated, abort_tick, "
+         "delta_T, theta_T_1, theta_T_2, theta_T_3, theta_T_4, theta_T_5, theta_T_6, theta_T_7, "
+         "theta_T_8, theta_T_9, theta_T_10, theta_T_11, samples, checksum, wall_time_s, "
+         "commit_time_s, committed_utc, trace_rows) VALUES" +
+         placeholders(kIterTraceRows);
+}
+
+// The bind columns of a model_state row.
+enum ModelColumn : int { kModelRunId = 1, kModelIteration, kModelIdx, kModelName, kModelValue };
+constexpr const char* kInsertModelState =
+    "INSERT INTO model_state(run_id, iteration, idx, name, value) VALUES(?,?,?,?,?)";
 // The runs columns read; created_by (v2) is NULL in a version-1 file read as it is.
 constexpr const char* kRunColumnsV1 =
     "run_id, scenario_name, method, scenario_yaml, scenario_hash, n_ticks, dt, "
@@ -215,6 +251,110 @@ struct ResetOnExit {
   }
 };
 
+
+// What commit_iteration accepts (else std::invalid_argument, prefixed with `what`): a
+// non-negative iteration, finite figures, a learning trajectory of that iteration with n + 1
+// finite samples (theta, delta, model state).
+void check_commit(const std::string& what, int n, const IterationFigures& f,
+                  const LearningTrajectory& lt) {
+  const int k = f.iteration;
+  if (k < 0) throw std::invalid_argument(what + ": negative iteration");
+  if (f.invalid()) throw std::invalid_argument(what + ": " + nonfinite_message(f));
+  if (lt.iteration != k)
+    throw std::invalid_argument(what + ": learning trajectory is of iteration " +
+                                std::to_string(lt.iteration));
+  if (lt.n != n || lt.delta.size() != std::size_t(n) + 1 ||
+      lt.theta.size() != (std::size_t(n) + 1) * kRules)
+    throw std::invalid_argument(what + ": learning trajectory has n = " + std::to_string(lt.n) +
+                                " (" + std::to_string(lt.delta.size()) + " samples), the run " +
+                                std::to_string(n));
+  for (double v : lt.theta)
+    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite theta sample");
+  for (double v : lt.delta)
+    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite delta sample");
+  for (double v : lt.model)
+    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite model state");
+}
+
+// The n + 1 learning rows of lt: blocks of kBlockRows through `block`, the rest through `one`.
+// @pre run_id outlives the statements' next reset (bound without a copy).
+void insert_learning(SQLite::Statement& block, SQLite::Statement& one, const std::string& run_id,
+                     const LearningTrajectory& lt, double dt) {
+  const int n = lt.n;
+  // Binds learning row i at parameter offset `base` of `stmt`.
+  auto bind_row = [&](SQLite::Statement& stmt, int base, int i) {
+    stmt.bindNoCopy(base + kLearnRunId, run_id);
+    stmt.bind(base + kLearnIteration, lt.iteration);
+    stmt.bind(base + kLearnTick, i);
+    stmt.bind(base + kLearnT, i * dt);
+    stmt.bind(base + kLearnDelta, lt.delta[std::size_t(i)]);
+    const double* th = lt.theta_at(i);
+    for (int j = 0; j < kRules; ++j) stmt.bind(base + kLearnTheta + j, th[j]);
+  };
+  int i = 0;
+  for (; i + kBlockRows <= n + 1; i += kBlockRows) {
+    block.reset();
+    for (int r = 0; r < kBlockRows; ++r) bind_row(block, r * kLearningColumns, i + r);
+    block.exec();
+  }
+  for (; i <= n; ++i) {
+    one.reset();
+    bind_row(one, 0, i);
+    one.exec();
+  }
+}
+
+// @pre as insert_learning.
+void insert_traces(SQLite::Statement& st, const std::string& run_id, int k,
+                   const std::vector<TraceRow>& traces) {
+  st.reset();
+  st.bindNoCopy(kTraceRunId, run_id);
+  st.bind(kTraceIteration, k);
+  for (const TraceRow& r : traces) {
+    st.reset();
+    int index = kTraceFirstField;
+    for_each_tracking_field(r, [&](const char*, const auto& v) { bind_value(st, index++, v); });
+    st.exec();
+  }
+}
+
+void insert_model_state(SQLite::Database& db, const std::string& run_id,
+                        const LearningTrajectory& lt) {
+  static const char* const names[] = {"a", "b", "P00", "P01", "P11"};
+  SQLite::Statement sm(db, kInsertModelState);
+  for (std::size_t j = 0; j < lt.model.size(); ++j) {
+    sm.reset();
+    sm.bind(kModelRunId, run_id);
+    sm.bind(kModelIteration, lt.iteration);
+    sm.bind(kModelIdx, static_cast<int>(j));
+    sm.bind(kModelName, j < 5 ? names[j] : "x");
+    sm.bind(kModelValue, lt.model[j]);
+    sm.exec();
+  }
+}
+
+// The iterations row up to wall_time_s (the commit time, the time stamp and trace_rows are
+// bound by the caller). @pre as insert_learning.
+void bind_iteration_row(SQLite::Statement& si, const std::string& run_id,
+                        const IterationFigures& f, std::size_t samples,
+                        const std::string& checksum_hex, double wall_time_s) {
+  si.bindNoCopy(kIterRunId, run_id);
+  si.bind(kIterIteration, f.iteration);
+  bind_real(si, kIterJ, f.J);
+  bind_real(si, kIterMaxAbsE1, f.max_abs_e1_after_Ts);
+  si.bind(kIterViolated, f.violated ? 1 : 0);
+  if (f.abort_tick >= 0) {
+    si.bind(kIterAbortTick, f.abort_tick);
+  } else {
+    si.bind(kIterAbortTick);
+  }
+  bind_real(si, kIterDeltaT, f.delta_T);
+  for (int j = 0; j < kRules; ++j) bind_real(si, kIterThetaT + j, f.theta_T[std::size_t(j)]);
+  si.bind(kIterSamples, static_cast<int64_t>(samples));
+  si.bind(kIterChecksum, checksum_hex);
+  bind_real(si, kIterWallTime, wall_time_s);
+}
+
 }  // namespace
 
 struct LearningStore::Impl {
@@ -226,6 +366,15 @@ struct LearningStore::Impl {
   std::unique_ptr<SQLite::Statement> ins_learning, ins_learning_block, ins_trace, ins_iteration;
 
   Impl(const std::string& p, bool ro, int flags) : path(p), read_only(ro), db(p, flags, 5000) {}
+
+  // The commit's INSERT statements, prepared once per open store.
+  void prepare_inserts() {
+    if (ins_learning) return;
+    ins_learning = std::make_unique<SQLite::Statement>(db, insert_learning_sql(1));
+    ins_learning_block = std::make_unique<SQLite::Statement>(db, insert_learning_sql(kBlockRows));
+    ins_trace = std::make_unique<SQLite::Statement>(db, insert_trace_sql());
+    ins_iteration = std::make_unique<SQLite::Statement>(db, insert_iteration_sql());
+  }
 
   [[noreturn]] void fail(const std::string& what) const {
     throw std::runtime_error(path + ": " + what);
@@ -673,110 +822,30 @@ double LearningStore::commit_iteration(const std::string& run_id, const Iteratio
   const auto t0 = Clock::now();
   const auto run = find_run(run_id);
   if (!run) throw std::runtime_error("commit: run '" + run_id + "' is unknown");
-  const int n = run->n_ticks;
   const int k = f.iteration;
-  const std::string what = "commit of iteration " + std::to_string(k) + " of run '" + run_id + "'";
-  if (k < 0) throw std::invalid_argument(what + ": negative iteration");
-  if (f.invalid()) throw std::invalid_argument(what + ": " + nonfinite_message(f));
-  if (lt.iteration != k)
-    throw std::invalid_argument(what + ": learning trajectory is of iteration " +
-                                std::to_string(lt.iteration));
-  if (lt.n != n || lt.delta.size() != std::size_t(n) + 1 ||
-      lt.theta.size() != (std::size_t(n) + 1) * kRules)
-    throw std::invalid_argument(what + ": learning trajectory has n = " + std::to_string(lt.n) +
-                                " (" + std::to_string(lt.delta.size()) + " samples), the run " +
-                                std::to_string(n));
-  for (double v : lt.theta)
-    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite theta sample");
-  for (double v : lt.delta)
-    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite delta sample");
-  for (double v : lt.model)
-    if (!std::isfinite(v)) throw std::invalid_argument(what + ": non-finite model state");
+  check_commit("commit of iteration " + std::to_string(k) + " of run '" + run_id + "'",
+               run->n_ticks, f, lt);
   const std::uint64_t sum = fjm::checksum(lt);
 
-  auto& db = impl_->db;
-  if (!impl_->ins_learning) {
-    impl_->ins_learning = std::make_unique<SQLite::Statement>(db, insert_learning_sql(1));
-    impl_->ins_learning_block =
-        std::make_unique<SQLite::Statement>(db, insert_learning_sql(kBlockRows));
-    impl_->ins_trace = std::make_unique<SQLite::Statement>(db, insert_trace_sql());
-    impl_->ins_iteration = std::make_unique<SQLite::Statement>(db, kInsertIteration);
-  }
+  impl_->prepare_inserts();
   SQLite::Statement& sl = *impl_->ins_learning;
   SQLite::Statement& sb = *impl_->ins_learning_block;
   SQLite::Statement& st = *impl_->ins_trace;
   SQLite::Statement& si = *impl_->ins_iteration;
 
-  SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+  SQLite::Transaction tx(impl_->db, SQLite::TransactionBehavior::IMMEDIATE);
   // Declared after tx: on an exception the statements are reset before the rollback.
   ResetOnExit r1{sl}, r2{st}, r3{si}, r4{sb};
-  const double dt = run->dt;
-  // Binds learning row i at parameter offset `base` of `stmt`.
-  auto bind_learning = [&](SQLite::Statement& stmt, int base, int i) {
-    stmt.bindNoCopy(base + 1, run_id);
-    stmt.bind(base + 2, k);
-    stmt.bind(base + 3, i);
-    stmt.bind(base + 4, i * dt);
-    stmt.bind(base + 5, lt.delta[std::size_t(i)]);
-    const double* th = lt.theta_at(i);
-    for (int j = 0; j < kRules; ++j) stmt.bind(base + 6 + j, th[j]);
-  };
-  int i = 0;
-  for (; i + kBlockRows <= n + 1; i += kBlockRows) {
-    sb.reset();
-    for (int r = 0; r < kBlockRows; ++r) bind_learning(sb, r * kLearningColumns, i + r);
-    sb.exec();
-  }
-  for (; i <= n; ++i) {
-    sl.reset();
-    bind_learning(sl, 0, i);
-    sl.exec();
-  }
-  st.reset();
-  st.bindNoCopy(1, run_id);
-  st.bind(2, k);
-  for (const TraceRow& r : traces) {
-    st.reset();
-    int index = 3;
-    for_each_tracking_field(r, [&](const char*, const auto& v) { bind_value(st, index++, v); });
-    st.exec();
-  }
+  insert_learning(sb, sl, run_id, lt, run->dt);
+  insert_traces(st, run_id, k, traces);
   // v3: the learned model state, when the controller has one.
-  if (!lt.model.empty()) {
-    static const char* const names[] = {"a", "b", "P00", "P01", "P11"};
-    SQLite::Statement sm(db, "INSERT INTO model_state(run_id, iteration, idx, name, value) "
-                             "VALUES(?,?,?,?,?)");
-    for (std::size_t j = 0; j < lt.model.size(); ++j) {
-      sm.reset();
-      sm.bind(1, run_id);
-      sm.bind(2, k);
-      sm.bind(3, static_cast<int>(j));
-      sm.bind(4, j < 5 ? names[j] : "x");
-      sm.bind(5, lt.model[j]);
-      sm.exec();
-    }
-  }
+  if (!lt.model.empty()) insert_model_state(impl_->db, run_id, lt);
   // The iteration row last: it is what makes the iteration count as committed.
   si.reset();
-  si.bindNoCopy(1, run_id);
-  si.bind(2, k);
-  bind_real(si, 3, f.J);
-  bind_real(si, 4, f.max_abs_e1_after_Ts);
-  si.bind(5, f.violated ? 1 : 0);
-  if (f.abort_tick >= 0) {
-    si.bind(6, f.abort_tick);
-  } else {
-    si.bind(6);
-  }
-  bind_real(si, 7, f.delta_T);
-  for (int j = 0; j < kRules; ++j) bind_real(si, 8 + j, f.theta_T[std::size_t(j)]);
-  si.bind(19, static_cast<int64_t>(lt.samples()));
-  const std::string sum_hex = fjm::checksum_hex(sum);
-  si.bind(20, sum_hex);
-  bind_real(si, 21, wall_time_s);
-  si.bind(22, seconds_since(t0));
-  si.bind(23, utc_now_iso());
-  si.bind(24, static_cast<int64_t>(traces.size()));
+  bind_iteration_row(si, run_id, f, lt.samples(), fjm::checksum_hex(sum), wall_time_s);
+  si.bind(kIterCommitTime, seconds_since(t0));
+  si.bind(kIterCommittedUtc, utc_now_iso());
+  si.bind(kIterTraceRows, static_cast<int64_t>(traces.size()));
   si.exec();
   tx.commit();
   return seconds_since(t0);
