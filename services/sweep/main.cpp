@@ -54,23 +54,22 @@ void close_out(File& f, const std::string& path, const char* flag) {
     throw fjm::ExitError(fjm::kExitError, std::string(flag) + ": write to '" + path + "' failed");
 }
 
-int run(const Options& o) {
-  fjm::Scenario base;
+fjm::Scenario load_base(const std::string& path) {
   try {
-    base = fjm::load_scenario_file(o.scenario_path);
+    return fjm::load_scenario_file(path);
   } catch (const std::exception& e) {
     throw fjm::ExitError(fjm::kExitUsage, e.what());
   }
-  const sw::ScenarioTemplate tmpl(base);
-  if (o.list_keys) {
-    for (const sw::KeyInfo& k : tmpl.numeric_keys())
-      std::cout << k.key << " = " << sw::value_text(k.base, k.integer)
-                << (k.integer ? "  (integer)" : "") << "\n";
-    return fjm::kExitOk;
-  }
+}
 
-  // Every case is made and validated before anything runs.
-  sw::Plan plan;
+void print_keys(const sw::ScenarioTemplate& tmpl) {
+  for (const sw::KeyInfo& k : tmpl.numeric_keys())
+    std::cout << k.key << " = " << sw::value_text(k.base, k.integer)
+              << (k.integer ? "  (integer)" : "") << "\n";
+}
+
+// Every case, made and validated before anything runs (a bad flag: kExitUsage).
+sw::Plan make_plan(const Options& o, const sw::ScenarioTemplate& tmpl) {
   try {
     std::vector<sw::Axis> axes;
     for (const std::string& v : o.vary) axes.push_back(sw::parse_vary(v, tmpl));
@@ -78,52 +77,75 @@ int run(const Options& o) {
       std::vector<sw::Spread> spreads;
       for (const std::string& s : o.spread)
         for (sw::Spread& x : sw::parse_spread(s, tmpl)) spreads.push_back(std::move(x));
-      plan = sw::random_plan(tmpl, spreads, o.random, o.seed, axes);
-    } else {
-      if (!o.spread.empty()) throw sw::SweepError("--spread needs --random N");
-      if (o.vary.empty())
-        throw sw::SweepError("nothing to vary: give --vary KEY=SPEC or --random N --spread KEY=W%");
-      plan = sw::grid_plan(tmpl, axes);
+      return sw::random_plan(tmpl, spreads, o.random, o.seed, axes);
     }
+    if (!o.spread.empty()) throw sw::SweepError("--spread needs --random N");
+    if (o.vary.empty())
+      throw sw::SweepError("nothing to vary: give --vary KEY=SPEC or --random N --spread KEY=W%");
+    return sw::grid_plan(tmpl, axes);
   } catch (const sw::SweepError& e) {
     throw fjm::ExitError(fjm::kExitUsage, e.what());
   }
+}
 
-  if (o.dry_run) {
-    std::cout << "case";
-    for (const sw::KeyInfo& k : plan.keys) std::cout << "," << k.key;
+// --dry-run: the cases as CSV.
+void print_cases(const sw::Plan& plan) {
+  std::cout << "case";
+  for (const sw::KeyInfo& k : plan.keys) std::cout << "," << k.key;
+  std::cout << "\n";
+  for (const sw::Case& c : plan.cases) {
+    std::cout << c.id;
+    for (std::size_t j = 0; j < c.values.size(); ++j)
+      std::cout << "," << sw::value_text(c.values[j], plan.keys[j].integer);
     std::cout << "\n";
-    for (const sw::Case& c : plan.cases) {
-      std::cout << c.id;
-      for (std::size_t j = 0; j < c.values.size(); ++j)
-        std::cout << "," << sw::value_text(c.values[j], plan.keys[j].integer);
-      std::cout << "\n";
-    }
-    return fjm::kExitOk;
   }
-  // What could fail after the run fails now: gnuplot, the output files.
-  std::string gnuplot;
-  if (!o.plot.empty()) {
-    if (o.width < 100 || o.height < 100 || o.width > 10000 || o.height > 10000)
-      throw fjm::ExitError(fjm::kExitUsage, "--width and --height must be within 100..10000 pixels");
-    gnuplot = fjm::find_gnuplot();
-  }
-  File csv(nullptr, &std::fclose);
-  if (!o.csv.empty()) csv = open_out(o.csv, "--csv");
-  if (!o.write_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.write_dir, ec);
-    for (const sw::Case& c : plan.cases) {
-      char name[32];
-      std::snprintf(name, sizeof name, "case_%05d.yaml", c.id);
-      const std::string path = (std::filesystem::path(o.write_dir) / name).string();
-      File f = open_out(path, "--write-scenarios");
-      std::fputs(fjm::scenario_to_yaml(c.scenario).c_str(), f.get());
-      close_out(f, path, "--write-scenarios");
-    }
-  }
+}
 
-  const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+// --plot's size checked and gnuplot found (before the run); "" without --plot.
+std::string plot_program(const Options& o) {
+  if (o.plot.empty()) return "";
+  if (o.width < 100 || o.height < 100 || o.width > 10000 || o.height > 10000)
+    throw fjm::ExitError(fjm::kExitUsage, "--width and --height must be within 100..10000 pixels");
+  return fjm::find_gnuplot();
+}
+
+// --write-scenarios: DIR/case_NNNNN.yaml per case.
+void write_scenarios(const std::string& dir, const sw::Plan& plan) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  for (const sw::Case& c : plan.cases) {
+    char name[32];
+    std::snprintf(name, sizeof name, "case_%05d.yaml", c.id);
+    const std::string path = (std::filesystem::path(dir) / name).string();
+    File f = open_out(path, "--write-scenarios");
+    std::fputs(fjm::scenario_to_yaml(c.scenario).c_str(), f.get());
+    close_out(f, path, "--write-scenarios");
+  }
+}
+
+// SIGINT / SIGTERM set `stop` while it is installed (the default action again after).
+class StopOnSignal {
+ public:
+  explicit StopOnSignal(std::atomic<bool>& stop) {
+    g_stop = &stop;
+    set(on_signal);
+  }
+  ~StopOnSignal() { set(SIG_DFL); }
+
+ private:
+  static void set(void (*handler)(int)) {
+    struct sigaction sa {};
+    sa.sa_handler = handler;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, nullptr);
+    ::sigaction(SIGTERM, &sa, nullptr);
+  }
+};
+
+// Runs every case on `jobs` threads with a progress line on stderr (a bar on a terminal, a
+// line every 5 s otherwise; none with --quiet), interruptible by SIGINT / SIGTERM.
+std::vector<sw::CaseResult> run_all(const Options& o, const sw::Plan& plan, int jobs,
+                                    sw::Progress& progress) {
   const bool tty = ::isatty(2) == 1;
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] {
@@ -140,34 +162,26 @@ int run(const Options& o) {
       std::fprintf(stderr, "fjm-sweep: %s\n", sw::progress_line(p, t, 0).c_str());
     }
   };
-  sw::Progress progress;
-  g_stop = &progress.stop;
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  ::sigaction(SIGINT, &sa, nullptr);
-  ::sigaction(SIGTERM, &sa, nullptr);
-  if (!o.quiet)
-    std::fprintf(stderr, "fjm-sweep: %zu cases of %s on %d job%s\n", plan.cases.size(),
-                 o.scenario_path.c_str(), jobs, jobs == 1 ? "" : "s");
-  const std::vector<sw::CaseResult> results =
-      sw::run_cases(plan, jobs, o.iterations, progress, report);
-  const bool interrupted = progress.stop.load();
-  sa.sa_handler = SIG_DFL;
-  ::sigaction(SIGINT, &sa, nullptr);
-  ::sigaction(SIGTERM, &sa, nullptr);
+  std::vector<sw::CaseResult> results;
+  {
+    const StopOnSignal signals(progress.stop);
+    if (!o.quiet)
+      std::fprintf(stderr, "fjm-sweep: %zu cases of %s on %d job%s\n", plan.cases.size(),
+                   o.scenario_path.c_str(), jobs, jobs == 1 ? "" : "s");
+    results = sw::run_cases(plan, jobs, o.iterations, progress, report);
+  }
   if (!o.quiet) {
     if (tty) std::fprintf(stderr, "\r\033[K");
     std::fprintf(stderr, "fjm-sweep: %zu cases (%ld iterations) in %.2f s on %d job%s\n",
                  plan.cases.size(), progress.iterations_total, elapsed(), jobs, jobs == 1 ? "" : "s");
   }
+  return results;
+}
 
-  if (csv) {
-    sw::write_csv(csv.get(), plan, results);
-    close_out(csv, o.csv, "--csv");
-  }
-  std::cout << sw::summary_table(plan, results) << std::flush;
-  if (!o.plot.empty() && !interrupted) sw::plot(gnuplot, o.plot, plan, results, o.width, o.height);
+// kExitInterrupted after a signal, kExitError when a case stopped on a non-finite number
+// (aborts are results, as in fjm-sim).
+void check_results(const Options& o, const sw::Plan& plan,
+                   const std::vector<sw::CaseResult>& results, bool interrupted) {
   if (interrupted) {
     int done = 0;
     for (const auto& r : results) done += !r.interrupted;
@@ -177,8 +191,6 @@ int run(const Options& o) {
                              " cases finished (the summary" + (o.csv.empty() ? "" : " and the CSV") +
                              " hold every iteration that ran)");
   }
-
-  // Aborts are results; a non-finite run (as fjm-sim: exit 1) is an error, after every output.
   std::string bad;
   int n_bad = 0;
   for (std::size_t c = 0; c < results.size(); ++c)
@@ -191,6 +203,36 @@ int run(const Options& o) {
     throw fjm::ExitError(fjm::kExitError,
                          std::to_string(n_bad) + " of " + std::to_string(results.size()) +
                              " cases invalid (" + bad + (n_bad > 5 ? "; ..." : "") + ")");
+}
+
+int run(const Options& o) {
+  const sw::ScenarioTemplate tmpl(load_base(o.scenario_path));
+  if (o.list_keys) {
+    print_keys(tmpl);
+    return fjm::kExitOk;
+  }
+  const sw::Plan plan = make_plan(o, tmpl);
+  if (o.dry_run) {
+    print_cases(plan);
+    return fjm::kExitOk;
+  }
+  // What could fail after the run fails now: gnuplot, the output files.
+  const std::string gnuplot = plot_program(o);
+  File csv(nullptr, &std::fclose);
+  if (!o.csv.empty()) csv = open_out(o.csv, "--csv");
+  if (!o.write_dir.empty()) write_scenarios(o.write_dir, plan);
+
+  const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  sw::Progress progress;
+  const std::vector<sw::CaseResult> results = run_all(o, plan, jobs, progress);
+  const bool interrupted = progress.stop.load();
+  if (csv) {
+    sw::write_csv(csv.get(), plan, results);
+    close_out(csv, o.csv, "--csv");
+  }
+  std::cout << sw::summary_table(plan, results) << std::flush;
+  if (!o.plot.empty() && !interrupted) sw::plot(gnuplot, o.plot, plan, results, o.width, o.height);
+  check_results(o, plan, results, interrupted);
   return fjm::kExitOk;
 }
 
