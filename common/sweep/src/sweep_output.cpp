@@ -324,44 +324,53 @@ std::string summary_table(const Plan& plan, const std::vector<CaseResult>& resul
   return o.str();
 }
 
-void plot(const std::string& gnuplot, const std::string& png, const Plan& plan,
-          const std::vector<CaseResult>& results, int width, int height) {
-  const fs::path out(png);
-  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  const std::string stem = out.stem().string();
-  const std::string dat = stem + ".dat", gp = stem + ".gp", name = out.filename().string();
-  if (plan.keys.empty()) throw ExitError(kExitUsage, "--plot: nothing was varied");
-  // The heat map's axes: the first key of each of 2 grid axes.
-  const bool heat = !plan.random && plan.shape.size() == 2;
+namespace {
+
+using Halves = std::map<double, std::pair<double, double>>;
+
+// Cell half-widths of a heat map axis (key j): half the distance to the neighbouring values.
+Halves cell_halves(const Plan& plan, std::size_t j) {
+  std::set<double> vs;
+  for (const Case& c : plan.cases) vs.insert(c.values[j]);
+  const std::vector<double> v(vs.begin(), vs.end());
+  Halves h;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const double single = std::fabs(v[i]) > 0 ? std::fabs(v[i]) * 0.05 : 0.5;
+    const double left = i > 0 ? (v[i] - v[i - 1]) / 2
+                              : i + 1 < v.size() ? (v[i + 1] - v[i]) / 2 : single;
+    const double right = i + 1 < v.size() ? (v[i + 1] - v[i]) / 2 : left;
+    h[v[i]] = {v[i] - left, v[i] + right};
+  }
+  return h;
+}
+
+// What the figure shows: a heat map over the first keys of 2 grid axes (x: key 0, y: key
+// ky_index), else one panel of J per key.
+struct PlotLayout {
+  bool heat = false;
   std::size_t ky_index = 1;
-  if (heat)
-    while (plan.axis[ky_index] == 0) ++ky_index;
+  std::size_t nk = 0;  // keys
+  // gnuplot columns of the .dat file
+  std::size_t cJ() const { return nk + 2; }
+  std::size_t cAborted_last() const { return nk + 3; }
+  std::size_t cAborted_any() const { return nk + 4; }
+  std::size_t cInvalid() const { return nk + 5; }
+};
 
-  // Cell half-widths of a heat map axis: half the distance to the neighbouring values.
-  auto halves = [&](std::size_t j) {
-    std::set<double> vs;
-    for (const Case& c : plan.cases) vs.insert(c.values[j]);
-    const std::vector<double> v(vs.begin(), vs.end());
-    std::map<double, std::pair<double, double>> h;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      const double single = std::fabs(v[i]) > 0 ? std::fabs(v[i]) * 0.05 : 0.5;
-      const double left = i > 0 ? (v[i] - v[i - 1]) / 2
-                                : i + 1 < v.size() ? (v[i + 1] - v[i]) / 2 : single;
-      const double right = i + 1 < v.size() ? (v[i + 1] - v[i]) / 2 : left;
-      h[v[i]] = {v[i] - left, v[i] + right};
-    }
-    return h;
-  };
-
-  double jmin = std::numeric_limits<double>::infinity(), jmax = 0;
+// The .dat file: one row per case (its keys, J_last, aborts, invalid; a heat map's cell
+// bounds); jmin, jmax: the finite J_last range (jmax 0: none).
+std::string plot_data(const Plan& plan, const std::vector<CaseResult>& results,
+                      const PlotLayout& L, double& jmin, double& jmax) {
+  jmin = std::numeric_limits<double>::infinity();
+  jmax = 0;
   std::ostringstream d;
   d << "# case";
   for (const KeyInfo& k : plan.keys) d << " " << k.key;
   d << " J_last aborted_last aborted_any invalid";
-  if (heat) d << " x_lo x_hi y_lo y_hi";
+  if (L.heat) d << " x_lo x_hi y_lo y_hi";
   d << "\n";
-  const auto hx = heat ? halves(0) : std::map<double, std::pair<double, double>>{};
-  const auto hy = heat ? halves(ky_index) : std::map<double, std::pair<double, double>>{};
+  const Halves hx = L.heat ? cell_halves(plan, 0) : Halves{};
+  const Halves hy = L.heat ? cell_halves(plan, L.ky_index) : Halves{};
   for (std::size_t c = 0; c < results.size(); ++c) {
     const CaseSummary s = summarize(results[c]);
     const double J = std::isfinite(s.J_last) && s.J_last > 0 && !s.invalid && !s.interrupted
@@ -371,22 +380,20 @@ void plot(const std::string& gnuplot, const std::string& png, const Plan& plan,
     for (double v : plan.cases[c].values) d << " " << num(v);
     d << " " << (std::isfinite(J) ? num(J) : "NaN") << " " << s.last_aborted << " "
       << (s.aborted > 0) << " " << s.invalid;
-    if (heat) {
+    if (L.heat) {
       const auto& x = hx.at(plan.cases[c].values[0]);
-      const auto& y = hy.at(plan.cases[c].values[ky_index]);
+      const auto& y = hy.at(plan.cases[c].values[L.ky_index]);
       d << " " << num(x.first) << " " << num(x.second) << " " << num(y.first) << " "
         << num(y.second);
     }
     d << "\n";
   }
-  if (!(jmax > 0)) throw ExitError(kExitError, "--plot: no case has a finite J to draw");
-  if (jmin == jmax) jmin /= 2, jmax *= 2;
-  const std::size_t nk = plan.keys.size();
-  const std::size_t cJ = nk + 2, cAl = nk + 3, cAa = nk + 4, cInv = nk + 5;  // gnuplot columns
-  const std::string title =
-      plan.base_name.empty() ? std::string("fjm-sweep") : "fjm-sweep: " + plan.base_name;
+  return d.str();
+}
 
-  std::ostringstream s;
+// The script's terminal (pngcairo, else png), output and common settings.
+void script_preamble(std::ostringstream& s, const std::string& gp, const std::string& png_name,
+                     int width, int height) {
   s << "# Generated by fjm-sweep --plot. Re-plot: cd into this directory, gnuplot " << gp << "\n"
     << "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
     << "  set terminal pngcairo size " << width << "," << height
@@ -395,52 +402,92 @@ void plot(const std::string& gnuplot, const std::string& png, const Plan& plan,
     << "  set terminal png size " << width << "," << height
     << " truecolor enhanced font ',9' background rgb 'white'\n"
     << "}\n"
-    << "set output '" << name << "'\n"
+    << "set output '" << png_name << "'\n"
     << "set datafile missing 'NaN'\n"
     << "set grid lc rgb '#dddddd'\n";
+}
+
+void heat_map_script(std::ostringstream& s, const Plan& plan, const PlotLayout& L,
+                     const std::string& dat, const std::string& title,
+                     const std::string& cases_text, double jmin, double jmax) {
+  const std::size_t nk = L.nk, cJ = L.cJ(), cAl = L.cAborted_last(), cAa = L.cAborted_any(),
+                    cInv = L.cInvalid();
+  const std::string& kx = plan.keys[0].key;
+  const std::string& ky = plan.keys[L.ky_index].key;
+  const std::string cy = std::to_string(L.ky_index + 2);
+  s << "set title " << gq(title + ": J at the last iteration (" + cases_text + "; x: aborted in the "
+                                   "last iteration, o: aborted earlier)")
+    << "\n"
+    << "set xlabel " << gq(kx) << "\nset ylabel " << gq(ky) << "\n"
+    << "set logscale cb\nset cbrange [" << num(jmin) << ":" << num(jmax) << "]\n"
+    << "set cblabel 'J (log scale)'\nset format cb '%.1e'\n"
+    << "set palette defined (0 '#2c7bb6', 1 '#abd9e9', 2 '#ffffbf', 3 '#fdae61', 4 '#d7191c')\n"
+    << "set grid front\nset key off\nset offsets 0,0,0,0\nset autoscale fix\n"
+    << "plot '" << dat << "' using 2:" << cy << ":" << nk + 6 << ":" << nk + 7 << ":" << nk + 8 << ":"
+    << nk + 9 << ":" << cJ << " with boxxyerror fs solid 1.0 noborder fc palette, \\\n"
+    << "  '' using 2:($" << cAl << " > 0 ? $" << cy << " : NaN) with points pt 2 ps 2 lw 2 lc rgb 'black', \\\n"
+    << "  '' using 2:($" << cAl << " == 0 && $" << cAa
+    << " > 0 ? $" << cy << " : NaN) with points pt 6 ps 2 lw 2 lc rgb 'black', \\\n"
+    << "  '' using 2:($" << cInv << " > 0 ? $" << cy << " : NaN) with points pt 5 ps 2 lc rgb '#777777'\n";
+}
+
+void panels_script(std::ostringstream& s, const Plan& plan, const PlotLayout& L,
+                   const std::string& dat, const std::string& title,
+                   const std::string& cases_text, double jmin, double jmax) {
+  const std::size_t nk = L.nk, cJ = L.cJ(), cAl = L.cAborted_last(), cAa = L.cAborted_any();
+  const int cols = nk <= 3 ? int(nk) : nk == 4 ? 2 : 3;
+  const int rows = int((nk + std::size_t(cols) - 1) / std::size_t(cols));
+  s << "set multiplot layout " << rows << "," << cols << " title "
+    << gq(title + ": J at the last iteration (" + cases_text + ")") << "\n"
+    << "set logscale y\nset yrange [" << num(jmin / 1.5) << ":" << num(jmax * 1.5) << "]\n"
+    << "set format y '%.1e'\nset ylabel 'J (last iteration)'\nset key top left opaque box\n";
+  for (std::size_t j = 0; j < nk; ++j) {
+    const std::size_t cx = j + 2;
+    s << "set xlabel " << gq(plan.keys[j].key) << "\n"
+      << "plot '" << dat << "' using " << cx << ":($" << cAa << " == 0 ? $" << cJ
+      << " : NaN) with points pt 7 ps 1.2 lc rgb '#1f77b4' title 'no abort', \\\n"
+      << "  '' using " << cx << ":($" << cAa << " > 0 && $" << cAl << " == 0 ? $" << cJ
+      << " : NaN) with points pt 6 ps 1.4 lw 2 lc rgb '#ff7f0e' title 'aborted earlier', \\\n"
+      << "  '' using " << cx << ":($" << cAl << " > 0 ? $" << cJ
+      << " : NaN) with points pt 2 ps 1.4 lw 2 lc rgb '#d62728' title 'aborted in the last iteration'\n";
+  }
+  s << "unset multiplot\n";
+}
+
+}  // namespace
+
+void plot(const std::string& gnuplot, const std::string& png, const Plan& plan,
+          const std::vector<CaseResult>& results, int width, int height) {
+  const fs::path out(png);
+  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  const std::string stem = out.stem().string();
+  const std::string dat = stem + ".dat", gp = stem + ".gp", name = out.filename().string();
+  if (plan.keys.empty()) throw ExitError(kExitUsage, "--plot: nothing was varied");
+  PlotLayout layout;
+  layout.nk = plan.keys.size();
+  layout.heat = !plan.random && plan.shape.size() == 2;
+  if (layout.heat)
+    while (plan.axis[layout.ky_index] == 0) ++layout.ky_index;
+
+  double jmin = 0, jmax = 0;
+  const std::string data = plot_data(plan, results, layout, jmin, jmax);
+  if (!(jmax > 0)) throw ExitError(kExitError, "--plot: no case has a finite J to draw");
+  if (jmin == jmax) jmin /= 2, jmax *= 2;
+  const std::string title =
+      plan.base_name.empty() ? std::string("fjm-sweep") : "fjm-sweep: " + plan.base_name;
   const std::string cases_text =
       std::to_string(results.size()) + (plan.random ? " random cases" : " cases");
-  if (heat) {
-    const std::string& kx = plan.keys[0].key;
-    const std::string& ky = plan.keys[ky_index].key;
-    const std::string cy = std::to_string(ky_index + 2);
-    s << "set title " << gq(title + ": J at the last iteration (" + cases_text + "; x: aborted in the "
-                                     "last iteration, o: aborted earlier)")
-      << "\n"
-      << "set xlabel " << gq(kx) << "\nset ylabel " << gq(ky) << "\n"
-      << "set logscale cb\nset cbrange [" << num(jmin) << ":" << num(jmax) << "]\n"
-      << "set cblabel 'J (log scale)'\nset format cb '%.1e'\n"
-      << "set palette defined (0 '#2c7bb6', 1 '#abd9e9', 2 '#ffffbf', 3 '#fdae61', 4 '#d7191c')\n"
-      << "set grid front\nset key off\nset offsets 0,0,0,0\nset autoscale fix\n"
-      << "plot '" << dat << "' using 2:" << cy << ":" << nk + 6 << ":" << nk + 7 << ":" << nk + 8 << ":"
-      << nk + 9 << ":" << cJ << " with boxxyerror fs solid 1.0 noborder fc palette, \\\n"
-      << "  '' using 2:($" << cAl << " > 0 ? $" << cy << " : NaN) with points pt 2 ps 2 lw 2 lc rgb 'black', \\\n"
-      << "  '' using 2:($" << cAl << " == 0 && $" << cAa
-      << " > 0 ? $" << cy << " : NaN) with points pt 6 ps 2 lw 2 lc rgb 'black', \\\n"
-      << "  '' using 2:($" << cInv << " > 0 ? $" << cy << " : NaN) with points pt 5 ps 2 lc rgb '#777777'\n";
-  } else {
-    const int cols = nk <= 3 ? int(nk) : nk == 4 ? 2 : 3;
-    const int rows = int((nk + std::size_t(cols) - 1) / std::size_t(cols));
-    s << "set multiplot layout " << rows << "," << cols << " title "
-      << gq(title + ": J at the last iteration (" + cases_text + ")") << "\n"
-      << "set logscale y\nset yrange [" << num(jmin / 1.5) << ":" << num(jmax * 1.5) << "]\n"
-      << "set format y '%.1e'\nset ylabel 'J (last iteration)'\nset key top left opaque box\n";
-    for (std::size_t j = 0; j < nk; ++j) {
-      const std::size_t cx = j + 2;
-      s << "set xlabel " << gq(plan.keys[j].key) << "\n"
-        << "plot '" << dat << "' using " << cx << ":($" << cAa << " == 0 ? $" << cJ
-        << " : NaN) with points pt 7 ps 1.2 lc rgb '#1f77b4' title 'no abort', \\\n"
-        << "  '' using " << cx << ":($" << cAa << " > 0 && $" << cAl << " == 0 ? $" << cJ
-        << " : NaN) with points pt 6 ps 1.4 lw 2 lc rgb '#ff7f0e' title 'aborted earlier', \\\n"
-        << "  '' using " << cx << ":($" << cAl << " > 0 ? $" << cJ
-        << " : NaN) with points pt 2 ps 1.4 lw 2 lc rgb '#d62728' title 'aborted in the last iteration'\n";
-    }
-    s << "unset multiplot\n";
-  }
+
+  std::ostringstream s;
+  script_preamble(s, gp, name, width, height);
+  if (layout.heat)
+    heat_map_script(s, plan, layout, dat, title, cases_text, jmin, jmax);
+  else
+    panels_script(s, plan, layout, dat, title, cases_text, jmin, jmax);
   s << "set output\n";
   std::error_code ec;
   fs::create_directories(dir, ec);
-  for (const auto& [file, text] : {std::pair<std::string, std::string>{dat, d.str()}, {gp, s.str()}}) {
+  for (const auto& [file, text] : {std::pair<std::string, std::string>{dat, data}, {gp, s.str()}}) {
     std::ofstream f(dir / file, std::ios::binary);
     f << text;
     f.close();
