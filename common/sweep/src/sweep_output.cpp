@@ -54,56 +54,51 @@ class FlatJson {
     ++i_;
     return out;
   }
+  // At an opening bracket: consumes it; true if the container is empty (`close` consumed too).
+  bool open_empty(char close) {
+    ++i_;
+    ws();
+    if (s_[i_] != close) return false;
+    ++i_;
+    return true;
+  }
+  // After an element: true at ',' (consumed; another element follows), false at `close`
+  // (consumed); anything else fails.
+  bool another(char close) {
+    ws();
+    if (i_ < s_.size() && s_[i_] == ',') {
+      ++i_;
+      return true;
+    }
+    if (i_ < s_.size() && s_[i_] == close) {
+      ++i_;
+      return false;
+    }
+    fail();
+  }
   void value(const std::string& name) {
     ws();
     if (i_ >= s_.size()) fail();
     const char c = s_[i_];
     if (c == '{') {
-      ++i_;
-      ws();
-      if (s_[i_] == '}') {
-        ++i_;
-        return;
-      }
-      while (true) {
+      if (open_empty('}')) return;
+      do {
         ws();
         const std::string k = str();
         ws();
         if (i_ >= s_.size() || s_[i_] != ':') fail();
         ++i_;
         value(name.empty() ? k : name + "." + k);
-        ws();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == '}') {
-          ++i_;
-          return;
-        }
-        fail();
-      }
+      } while (another('}'));
+      return;
     }
     if (c == '[') {
-      ++i_;
-      ws();
-      if (s_[i_] == ']') {
-        ++i_;
-        return;
-      }
-      for (int idx = 0;; ++idx) {
-        value(name + "[" + std::to_string(idx) + "]");
-        ws();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == ']') {
-          ++i_;
-          return;
-        }
-        fail();
-      }
+      if (open_empty(']')) return;
+      int idx = 0;
+      do {
+        value(name + "[" + std::to_string(idx++) + "]");
+      } while (another(']'));
+      return;
     }
     if (c == '"') {
       std::string v = str();
