@@ -6,8 +6,13 @@
 find_package(CycloneDDS REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# fjm_monitor: the reading and printing (monitor.hpp), unit-tested in tests/monitor; the
+# program is its command line.
+add_library(fjm_monitor STATIC monitor.cpp)
+target_include_directories(fjm_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fjm_monitor PUBLIC fjm_idl_cyclone CycloneDDS::ddsc PRIVATE fjm_cli fjm_core fjm_security)
 add_executable(fjm-monitor main.cpp)
-target_link_libraries(fjm-monitor PRIVATE fjm_idl_cyclone CycloneDDS::ddsc fjm_cli fjm_core fjm_security CLI11::CLI11)
+target_link_libraries(fjm-monitor PRIVATE fjm_monitor fjm_cli CLI11::CLI11)
 # Cyclone's DDS-Security plugins (Debian: in a directory of their own, not on the loader's path);
 # empty: by name only. The environment variable FJM_CYCLONE_SECURITY_DIR overrides it at run time.
 find_library(FJM_CYCLONE_SECURITY_AUTH dds_security_auth
@@ -17,7 +22,7 @@ if(FJM_CYCLONE_SECURITY_AUTH)
 else()
   set(FJM_CYCLONE_SECURITY_DIR "")
 endif()
-target_compile_definitions(fjm-monitor PRIVATE FJM_CYCLONE_SECURITY_DIR="${FJM_CYCLONE_SECURITY_DIR}")
+target_compile_definitions(fjm_monitor PRIVATE FJM_CYCLONE_SECURITY_DIR="${FJM_CYCLONE_SECURITY_DIR}")
 install(TARGETS fjm-monitor RUNTIME DESTINATION bin)
 # Cyclone config for one host (all traffic on 127.0.0.1): CYCLONEDDS_URI=file://<this file>
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/cyclonedds_loopback.xml DESTINATION share/fjm-ailc/qos)
