@@ -25,6 +25,7 @@
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <gtest/gtest.h>
 
+#include "learning_samples.hpp"
 #include "scenario_text.hpp"
 #include "temp_dir.hpp"
 #include "test_domain.hpp"
@@ -65,28 +66,8 @@ std::string scenario_text(double c1,
 }
 using fjm::testing::hash_of;
 
-fjm::LearningTrajectory make_lt(int k, int n = kN) {
-  fjm::LearningTrajectory lt;
-  lt.resize(n);
-  lt.iteration = k;
-  for (std::size_t i = 0; i < lt.theta.size(); ++i)
-    lt.theta[i] = std::sin(0.013 * double(i) + k) * (1.0 + k);
-  for (std::size_t i = 0; i < lt.delta.size(); ++i) lt.delta[i] = std::cos(0.07 * double(i)) + k;
-  lt.theta[0] = -0.0;  // the bit-exact awkward ones
-  lt.theta[1] = 2.0;
-  lt.delta[0] = -0.0;
-  return lt;
-}
-
-fjm::IterationFigures make_figures(int k) {
-  fjm::IterationFigures f;
-  f.iteration = k;
-  f.J = 0.05 / (k + 1);
-  f.max_abs_e1_after_Ts = 0.001;
-  f.delta_T = 1.5;
-  for (int j = 0; j < fjm::kRules; ++j) f.theta_T[std::size_t(j)] = 0.1 * j + k;
-  return f;
-}
+fjm::LearningTrajectory make_lt(int k, int n = kN) { return fjm::testing::learning_samples(k, n); }
+fjm::IterationFigures make_figures(int k) { return fjm::testing::iteration_figures(k); }
 
 template <class T>
 class Inbox {

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "log_capture.hpp"
+#include "learning_samples.hpp"
 #include "scenario_text.hpp"
 #include "temp_dir.hpp"
 
@@ -52,27 +53,8 @@ std::string scenario_text(double c1,
 }
 using fjm::testing::hash_of;
 
-LearningTrajectory make_lt(int k, int n = kN) {
-  LearningTrajectory lt;
-  lt.resize(n);
-  lt.iteration = k;
-  for (std::size_t i = 0; i < lt.theta.size(); ++i)
-    lt.theta[i] = std::sin(0.013 * double(i) + k) * (1.0 + k);
-  for (std::size_t i = 0; i < lt.delta.size(); ++i) lt.delta[i] = std::cos(0.07 * double(i)) + k;
-  lt.theta[0] = -0.0;  // the bit-exact awkward ones
-  lt.delta[0] = -0.0;
-  return lt;
-}
-
-IterationFigures make_figures(int k) {
-  IterationFigures f;
-  f.iteration = k;
-  f.J = 0.05 / (k + 1);
-  f.max_abs_e1_after_Ts = 0.001;
-  f.delta_T = 1.5;
-  for (int j = 0; j < kRules; ++j) f.theta_T[std::size_t(j)] = 0.1 * j + k;
-  return f;
-}
+LearningTrajectory make_lt(int k, int n = kN) { return fjm::testing::learning_samples(k, n); }
+IterationFigures make_figures(int k) { return fjm::testing::iteration_figures(k); }
 
 TrackingError trace_at(const std::string& run, int k, int tick) {
   TrackingSample s{};
