@@ -12,6 +12,7 @@ add_executable(test_core
 )
 target_link_libraries(test_core PRIVATE fjm_core fjm_scenario_io nlohmann_json::nlohmann_json
   GTest::gtest_main GTest::gmock)
+target_include_directories(test_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_compile_definitions(test_core PRIVATE FJM_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/golden")
 # The tier: the directory's LABELS (gtest_discover_tests keeps only the first of a list).
 set_property(DIRECTORY PROPERTY LABELS unit)

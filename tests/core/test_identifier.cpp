@@ -13,6 +13,7 @@
 #include "fjm/core/plant.hpp"
 #include "fjm/scenario_io/scenario_io.hpp"
 #include "fjm/core/simulator.hpp"
+#include "scenario_text.hpp"
 
 namespace {
 
@@ -34,19 +35,9 @@ reference:
        frequency_per_iteration: 0.0014285714285714286}
     - {amplitude: 0.2, frequency: 1.0, phase: 1.5707963267948966}
 timing: {T: %.17g, dt: 0.0002, Ts: 0.9, iterations: %d}
-controller:
-  method: M1
-  c1: 2.0
-  lambda: [1.0, 2.0, 2.0]
-  iota: 12.0
-  zeta: 0.9
-  eta: 10.0
-  alpha: 0.9
-  beta: 2.0
-  kc: 0.07
-%s)",
-                M, K, T, iterations, adaptation.c_str());
-  return buf;
+)",
+                M, K, T, iterations);
+  return buf + fjm::testing::paper_m1_controller() + adaptation;
 }
 
 // An open-loop experiment on the true plant: u(t) a sum of sines around the torque that holds

@@ -8,6 +8,7 @@
 #include <complex>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "fjm/core/laws.hpp"
@@ -15,6 +16,7 @@
 #include "fjm/core/report.hpp"
 #include "fjm/scenario_io/scenario_io.hpp"
 #include "fjm/core/simulator.hpp"
+#include "scenario_text.hpp"
 
 namespace {
 
@@ -326,25 +328,13 @@ TEST(LastingLearning, DefaultsAreThePapersLaw) {
   EXPECT_EQ(d.q_filter_tau, 0.01);
 }
 
-const char* kShort = R"(
-plant: {M: 2.0, L: 1.0, K: 10.0, I: 0.5, J: 2.0, g: 9.8, u_min: -8.0, u_max: 20.0,
-        initial_state: [0.5, -0.02, 1.45, -0.05]}
-reference:
-  terms:
-    - {amplitude: 0.5, frequency: 1.0}
-    - {amplitude: 0.2, frequency: 1.0, phase: 1.5707963267948966}
-timing: {T: 1.0, dt: 0.0002, Ts: 0.9, iterations: 3}
-controller:
-  method: M1
-  c1: 2.0
-  lambda: [1.0, 2.0, 2.0]
-  iota: 12.0
-  zeta: 0.9
-  eta: 10.0
-  alpha: 0.9
-  beta: 2.0
-  kc: 0.07
-)";
+const std::string kShort = "\n" + fjm::testing::paper_plant() +
+                           "reference:\n"
+                           "  terms:\n"
+                           "    - {amplitude: 0.5, frequency: 1.0}\n"
+                           "    - {amplitude: 0.2, frequency: 1.0, phase: 1.5707963267948966}\n"
+                           "timing: {T: 1.0, dt: 0.0002, Ts: 0.9, iterations: 3}\n" +
+                           fjm::testing::paper_m1_controller();
 
 TEST(LastingLearning, OptionsAtTheirDefaultAreNotDumpedAndKeepTheHash) {
   const fjm::Scenario plain = fjm::parse_scenario(kShort);

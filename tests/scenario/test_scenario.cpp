@@ -16,6 +16,7 @@
 
 #include "fjm/core/scenario.hpp"
 #include "fjm/scenario_io/scenario_io.hpp"
+#include "scenario_text.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -52,17 +53,7 @@ timing:
   dt: 0.0002
   Ts: 0.9
   iterations: 7
-controller:
-  method: M1
-  c1: 2.0
-  lambda: [1.0, 2.0, 2.0]
-  iota: 12.0
-  zeta: 0.9
-  eta: 10.0
-  alpha: 0.9
-  beta: 2.0
-  kc: 0.07
-)";
+)" + fjm::testing::paper_m1_controller();
 
 // Replaces the line that equals `line` (whole line, indentation included) with `replacement`
 // (may hold several lines; "" deletes the line). Throws if the line is not there exactly once.
