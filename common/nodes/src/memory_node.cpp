@@ -546,24 +546,7 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
   }
   Pending& p = it->second;
   if (!p.has_chunks || !p.chunks.complete()) return;
-
-  if (k <= run->last) {
-    // A resend after a controller restart: confirm against what is stored, never rewrite.
-    const auto& lt = p.chunks.trajectory();
-    const std::uint64_t sum = fjm::checksum(lt);
-    const auto stored = store_.stored_checksum(id, k);
-    const bool ok = stored && *stored == sum;
-    const std::string msg =
-        ok ? "iteration " + std::to_string(k) + " was already committed (same checksum)"
-           : "iteration " + std::to_string(k) + " was already committed with checksum " +
-                 fjm::checksum_hex(stored.value_or(0)) + ", the resend has " +
-                 fjm::checksum_hex(sum) + ": kept the stored one";
-    spdlog::log(ok ? spdlog::level::info : spdlog::level::err, "run '{}': {}", id, msg);
-    ++totals_.resends;
-    publish_committed(id, k, lt.samples(), sum, ok, msg);
-    erase_pending(Key{id, k});
-    return;
-  }
+  if (k <= run->last) return confirm_resend(id, k, p);
   if (!p.summary) return;
   if (k > run->last + 1) {
     fail_iteration(id, k,
@@ -585,13 +568,34 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
     return;
   }
   p.headless = false;
+  if (waits_for_trace_tail(id, k, p, run->info.n_ticks, now, force)) return;
+  commit(id, k, *run, p);
+}
 
+// A resend after a controller restart: confirmed against what is stored, never rewritten.
+void MemoryNode::confirm_resend(const std::string& id, int k, Pending& p) {
+  const auto& lt = p.chunks.trajectory();
+  const std::uint64_t sum = fjm::checksum(lt);
+  const auto stored = store_.stored_checksum(id, k);
+  const bool ok = stored && *stored == sum;
+  const std::string msg =
+      ok ? "iteration " + std::to_string(k) + " was already committed (same checksum)"
+         : "iteration " + std::to_string(k) + " was already committed with checksum " +
+               fjm::checksum_hex(stored.value_or(0)) + ", the resend has " +
+               fjm::checksum_hex(sum) + ": kept the stored one";
+  spdlog::log(ok ? spdlog::level::info : spdlog::level::err, "run '{}': {}", id, msg);
+  ++totals_.resends;
+  publish_committed(id, k, lt.samples(), sum, ok, msg);
+  erase_pending(Key{id, k});
+}
+
+bool MemoryNode::waits_for_trace_tail(const std::string& id, int k, Pending& p, int n_ticks,
+                                      TimePoint now, bool force) {
   // The trace is complete with its final tick (n, or the abort tick); samples of one writer
   // arrive in order. Without it, wait a little for a tail still on its way.
-  const int final_tick =
-      p.summary->abort_tick() >= 0 ? p.summary->abort_tick() : run->info.n_ticks;
-  const bool trace_done = !p.traces.empty() && p.traces.back().tick >= final_tick;
-  if (!trace_done && !force && options_.trace_grace.count() > 0) {
+  const int final_tick = p.summary->abort_tick() >= 0 ? p.summary->abort_tick() : n_ticks;
+  if (!p.traces.empty() && p.traces.back().tick >= final_tick) return false;
+  if (!force && options_.trace_grace.count() > 0) {
     if (!p.ready_since) {
       p.ready_since = now;
       spdlog::debug("run '{}' iteration {}: complete, waiting up to {} ms for the trace tail "
@@ -601,15 +605,16 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
     }
     if (now < deadline_of(p)) {
       waiting_.insert(Key{id, k});
-      return;
+      return true;
     }
   }
-  if (!trace_done) {
-    spdlog::debug("run '{}' iteration {}: committing with a trace of {} rows (final tick {} not "
-                  "received)",
-                  id, k, p.traces.size(), final_tick);
-  }
+  spdlog::debug("run '{}' iteration {}: committing with a trace of {} rows (final tick {} not "
+                "received)",
+                id, k, p.traces.size(), final_tick);
+  return false;
+}
 
+void MemoryNode::commit(const std::string& id, int k, RunState& run, Pending& p) {
   const IterationSummary summary = *p.summary;
   LearningTrajectory lt = p.chunks.take();
   std::vector<TraceRow> traces = std::move(p.traces);
@@ -623,7 +628,7 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
     fail_iteration(id, k, std::string("commit failed: ") + e.what());
     return;
   }
-  run->last = k;
+  run.last = k;
   ++totals_.commits;
   publish_committed(id, k, lt.samples(), sum, true, "committed");
   spdlog::info(

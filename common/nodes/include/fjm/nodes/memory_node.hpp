@@ -157,6 +157,15 @@ class MemoryNode {
                          std::uint64_t checksum, bool ok, const std::string& message);
   void fail_iteration(const std::string& run_id, int k, const std::string& message);
   void try_complete(const std::string& id, int k, TimePoint now, bool force);
+  // try_complete's steps. @pre iteration k's learning chunks are complete.
+  // k <= the last committed: the resend's checksum against the stored one, answered.
+  void confirm_resend(const std::string& id, int k, Pending& p);
+  // @pre p.summary. True (k added to waiting_) while the trace lacks its final tick and the
+  // trace grace has not passed (never with force).
+  bool waits_for_trace_tail(const std::string& id, int k, Pending& p, int n_ticks, TimePoint now,
+                            bool force);
+  // Commits k = last + 1 in one store transaction and answers it (ok, or the failure).
+  void commit(const std::string& id, int k, RunState& run, Pending& p);
   TimePoint deadline_of(const Pending& p) const;
 
   void resume(const ResumeRequest& req, TimePoint now);
