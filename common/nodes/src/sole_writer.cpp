@@ -4,6 +4,8 @@
 
 #include <cstdio>
 
+#include "internal.hpp"
+
 namespace fjm::nodes {
 
 namespace {
@@ -49,7 +51,7 @@ bool SoleWriter::refuse(const std::string& run_id, const char* what, long n) {
   if (warned_.size() < kMaxNamed && warned_.insert(src).second)
     spdlog::warn("{} {} of run '{}' from participant {} ignored: this trial's {} is participant {} "
                  "(a second {} on the run?); further samples of it are counted only",
-                 what, n, run_id.size() <= 64 ? run_id : run_id.substr(0, 64) + "...",
+                 what, n, detail::shown(run_id),
                  to_string(src), role_, to_string(owner_), role_);
   return false;
 }
