@@ -10,10 +10,12 @@
 #include "fjm/core/learning_trajectory.hpp"
 #include "fjm/store/run_recorder.hpp"
 #include "fjm/scenario_io/scenario_io.hpp"
+#include "internal.hpp"
 
 namespace fjm::nodes {
 
 namespace fp = fjm::protocol;
+using detail::ms_between;
 
 namespace {
 
@@ -21,10 +23,6 @@ namespace {
 std::string bounded(std::string s, std::size_t max = 255) {
   if (s.size() > max) s.resize(max);
   return s;
-}
-
-double ms_between(TimePoint a, TimePoint b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
 // Wall-clock duration of a store call, for the logs only (the node's logic uses `now`).
@@ -88,6 +86,16 @@ MemoryNode::Pending* MemoryNode::pending(const std::string& run_id, int k, const
   }
   it->second.last_sample = now;
   return &it->second;
+}
+
+MemoryNode::Pending* MemoryNode::buffer_for(const std::string& run_id, int k, const RunState& run,
+                                            TimePoint now, const std::string& what) {
+  Pending* p = pending(run_id, k, run, now);
+  if (!p)
+    filter_.reject(Reject::OutOfRange, run_id,
+                   what + " (last committed " + std::to_string(run.last) + "; rejected)",
+                   spdlog::level::warn);
+  return p;
 }
 
 // An iteration that will not complete (no sample for pending_expiry, or room for a newer one):
@@ -170,23 +178,7 @@ void MemoryNode::resume(const ResumeRequest& req, TimePoint now) {
   const std::string hash = req.scenario_hash().to_string();
   spdlog::info("resume request for run '{}' (request {}, scenario {}{})", id, req.request_id(),
                hash, req.new_run() ? ", new run" : "");
-
-  if (req.request_id() != 0) {
-    auto it = answered_.find(id);
-    if (it != answered_.end() && it->second.request_id() == req.request_id()) {
-      for (const auto& h : held_) {
-        if (!h.reply_sent && fp::str(h.reply.run_id()) == id &&
-            h.reply.request_id() == req.request_id()) {
-          spdlog::info("run '{}': request {} seen before, its answer waits for a reader", id,
-                       req.request_id());
-          return;
-        }
-      }
-      spdlog::info("run '{}': request {} seen before, answering it again", id, req.request_id());
-      send_reply(it->second, now);
-      return;
-    }
-  }
+  if (answered_again(req, id, now)) return;
 
   ResumeReply reply;
   reply.run_id(id);
@@ -194,98 +186,137 @@ void MemoryNode::resume(const ResumeRequest& req, TimePoint now) {
   reply.next_iteration(0);
   reply.last_iteration(-1);
   reply.n_ticks(0);
-  auto refuse = [&](const std::string& why) {
-    spdlog::warn("run '{}' refused: {}", id, why);
-    reply.status(RESUME_REFUSED);
-    reply.message(bounded(why));
-    remember_and_send(id, reply, now);
-  };
-  if (id.empty()) return refuse("empty run id");
+  if (id.empty()) return refuse(reply, "empty run id", now);
 
   // A (re)started controller: whatever was buffered for this run belongs to a dead one.
   drop_pending(id);
   RunState* run = lookup(id);
   if (run && run->info.archived_from) {
-    return refuse("run '" + id + "' is the archived history of '" + *run->info.archived_from +
-                  "'; it is not resumed");
+    return refuse(reply,
+                  "run '" + id + "' is the archived history of '" + *run->info.archived_from +
+                      "'; it is not resumed",
+                  now);
   }
+  if (!run || req.new_run()) return start_run(req, run != nullptr, reply, now);
+  resume_run(*run, hash, reply, now);
+}
 
-  if (!run || req.new_run()) {
-    // A new run (or a run started afresh): the scenario text must be valid and match its hash
-    // before anything is archived or created.
-    Scenario sc;
-    try {
-      sc = parse_scenario(req.scenario_yaml(), "<resume request>");
-    } catch (const std::exception& e) {
-      return refuse(e.what());
+bool MemoryNode::answered_again(const ResumeRequest& req, const std::string& id, TimePoint now) {
+  if (req.request_id() == 0) return false;
+  auto it = answered_.find(id);
+  if (it == answered_.end() || it->second.request_id() != req.request_id()) return false;
+  for (const auto& h : held_) {
+    if (!h.reply_sent && fp::str(h.reply.run_id()) == id &&
+        h.reply.request_id() == req.request_id()) {
+      spdlog::info("run '{}': request {} seen before, its answer waits for a reader", id,
+                   req.request_id());
+      return true;
     }
-    const std::string text_hash = scenario_hash_hex(sc);
-    if (text_hash != hash) {
-      return refuse("scenario text and hash disagree (the text hashes to " + text_hash +
-                    ", the request says " + hash + ")");
-    }
-    std::string archived_note;
-    if (run) {
-      const Stopwatch sw;
-      const std::string new_id = store_.archive_run(id);
-      runs_.erase(id);
-      run = nullptr;
-      archived_note = "previous history archived as " + new_id;
-      spdlog::info("run '{}': {} ({:.1f} ms)", id, archived_note, sw.ms());
-    }
-    RunInfo info;
-    info.run_id = id;
-    info.scenario_name = sc.name;
-    info.method = fjm::to_string(sc.controller.method);
-    info.scenario_yaml = req.scenario_yaml();
-    info.scenario_hash = hash;
-    info.n_ticks = sc.timing.ticks();
-    info.dt = sc.timing.dt;
-    info.iterations_planned = sc.timing.iterations;
-    store_.create_run(info);
-    unknown_.erase(id);
-    auto stored = store_.find_run(id);
-    if (!stored) throw std::runtime_error("run '" + id + "' is not in the store after its creation");
-    runs_[id] = RunState{std::move(*stored), -1};
-    spdlog::info("run '{}' created: scenario '{}' ({}, {}), n = {}, dt = {}, {} iterations", id,
-                 info.scenario_name, info.method, hash, info.n_ticks, info.dt,
-                 info.iterations_planned);
-    reply.status(RESUME_NEW_RUN);
-    reply.n_ticks(info.n_ticks);
-    reply.message(bounded(archived_note.empty() ? "new run" : archived_note));
-    return remember_and_send(id, reply, now);
   }
+  spdlog::info("run '{}': request {} seen before, answering it again", id, req.request_id());
+  send_reply(it->second, now);
+  return true;
+}
 
-  if (run->info.scenario_hash != hash) {
-    return refuse("run '" + id + "' was stored with scenario " + run->info.scenario_hash + " (" +
-                  run->info.scenario_name + "), not " + hash +
-                  "; use --new-run or another --run-id");
+void MemoryNode::refuse(ResumeReply reply, const std::string& why, TimePoint now) {
+  const std::string id = fp::str(reply.run_id());
+  spdlog::warn("run '{}' refused: {}", id, why);
+  reply.status(RESUME_REFUSED);
+  reply.message(bounded(why));
+  remember_and_send(id, reply, now);
+}
+
+void MemoryNode::start_run(const ResumeRequest& req, bool stored, ResumeReply reply,
+                           TimePoint now) {
+  const std::string id = fp::str(req.run_id());
+  const std::string hash = req.scenario_hash().to_string();
+  // A new run (or a run started afresh): the scenario text must be valid and match its hash
+  // before anything is archived or created.
+  Scenario sc;
+  try {
+    sc = parse_scenario(req.scenario_yaml(), "<resume request>");
+  } catch (const std::exception& e) {
+    return refuse(reply, e.what(), now);
   }
-  run->last = store_.last_committed(id);
+  const std::string text_hash = scenario_hash_hex(sc);
+  if (text_hash != hash) {
+    return refuse(reply,
+                  "scenario text and hash disagree (the text hashes to " + text_hash +
+                      ", the request says " + hash + ")",
+                  now);
+  }
+  std::string archived_note;
+  if (stored) {
+    const Stopwatch sw;
+    const std::string new_id = store_.archive_run(id);
+    runs_.erase(id);
+    archived_note = "previous history archived as " + new_id;
+    spdlog::info("run '{}': {} ({:.1f} ms)", id, archived_note, sw.ms());
+  }
+  const RunInfo info = create_run(id, sc, req.scenario_yaml(), hash);
+  reply.status(RESUME_NEW_RUN);
+  reply.n_ticks(info.n_ticks);
+  reply.message(bounded(archived_note.empty() ? "new run" : archived_note));
+  remember_and_send(id, reply, now);
+}
+
+RunInfo MemoryNode::create_run(const std::string& id, const Scenario& sc,
+                               const std::string& yaml, const std::string& hash) {
+  RunInfo info;
+  info.run_id = id;
+  info.scenario_name = sc.name;
+  info.method = fjm::to_string(sc.controller.method);
+  info.scenario_yaml = yaml;
+  info.scenario_hash = hash;
+  info.n_ticks = sc.timing.ticks();
+  info.dt = sc.timing.dt;
+  info.iterations_planned = sc.timing.iterations;
+  store_.create_run(info);
+  unknown_.erase(id);
+  auto stored = store_.find_run(id);
+  if (!stored) throw std::runtime_error("run '" + id + "' is not in the store after its creation");
+  runs_[id] = RunState{std::move(*stored), -1};
+  spdlog::info("run '{}' created: scenario '{}' ({}, {}), n = {}, dt = {}, {} iterations", id,
+               info.scenario_name, info.method, hash, info.n_ticks, info.dt,
+               info.iterations_planned);
+  return info;
+}
+
+void MemoryNode::resume_run(RunState& run, const std::string& hash, ResumeReply reply,
+                            TimePoint now) {
+  const std::string id = fp::str(reply.run_id());
+  if (run.info.scenario_hash != hash) {
+    return refuse(reply,
+                  "run '" + id + "' was stored with scenario " + run.info.scenario_hash + " (" +
+                      run.info.scenario_name + "), not " + hash +
+                      "; use --new-run or another --run-id",
+                  now);
+  }
+  run.last = store_.last_committed(id);
   // The stored trajectory the next iteration learns from: the last committed one, or with
   // controller.on_abort: last_completed the last committed one that did not abort (-1: none,
   // from zero). last_iteration names it (the restore chunks carry it); next_iteration is always
   // last committed + 1.
   ControllerParams stored;
   try {
-    stored = parse_scenario(run->info.scenario_yaml, "<stored scenario>").controller;
+    stored = parse_scenario(run.info.scenario_yaml, "<stored scenario>").controller;
   } catch (const std::exception& e) {
-    return refuse("run '" + id + "': its stored scenario cannot be read: " + e.what());
+    return refuse(reply, "run '" + id + "': its stored scenario cannot be read: " + e.what(), now);
   }
-  const int source = restore_source(store_, id, run->last, stored);
+  const int source = restore_source(store_, id, run.last, stored);
   reply.status(RESUME_RESUME);
   reply.last_iteration(source);
-  reply.next_iteration(run->last + 1);
-  reply.n_ticks(run->info.n_ticks);
-  std::string msg = run->last >= 0 ? "resuming after iteration " + std::to_string(run->last)
-                                   : "resuming: no iteration committed yet";
-  if (source != run->last)
+  reply.next_iteration(run.last + 1);
+  reply.n_ticks(run.info.n_ticks);
+  std::string msg = run.last >= 0 ? "resuming after iteration " + std::to_string(run.last)
+                                  : "resuming: no iteration committed yet";
+  if (source != run.last)
     msg += source >= 0 ? " (learning from iteration " + std::to_string(source) +
                              ", the last completed: on_abort last_completed)"
                        : " (no iteration completed: learning from zero, on_abort last_completed)";
   reply.message(bounded(msg));
-  spdlog::info("run '{}' resumed: last committed iteration {}, next {}", id, run->last,
-               run->last + 1);
+  spdlog::info("run '{}' resumed: last committed iteration {}, next {}", id, run.last,
+               run.last + 1);
   remember_and_send(id, reply, now);
 }
 
@@ -406,12 +437,8 @@ void MemoryNode::handle(const IterationSummary& s, TimePoint now) {
                             "summary of iteration " + std::to_string(k) +
                                 " has non-finite numbers (rejected)",
                             spdlog::level::err);
-    Pending* p = pending(id, k, *run, now);
-    if (!p)
-      return filter_.reject(Reject::OutOfRange, id,
-                            "summary, " + it_str(k) + " (last committed " +
-                                std::to_string(run->last) + "; rejected)",
-                            spdlog::level::warn);
+    Pending* p = buffer_for(id, k, *run, now, "summary, " + it_str(k));
+    if (!p) return;
     p->summary = s;
     spdlog::debug("run '{}' iteration {}: summary (J = {})", id, k, s.J());
     try_complete(id, k, now, false);
@@ -440,12 +467,8 @@ void MemoryNode::handle(const LearningChunk& c, TimePoint now) {
                             "learning chunk, " + it_str(k) + ", tick " +
                                 std::to_string(c.first_tick()) + ": " + why + " (rejected)",
                             spdlog::level::err);
-    Pending* p = pending(id, k, *run, now);
-    if (!p)
-      return filter_.reject(Reject::OutOfRange, id,
-                            "learning chunk, " + it_str(k) + " (last committed " +
-                                std::to_string(run->last) + "; rejected)",
-                            spdlog::level::warn);
+    Pending* p = buffer_for(id, k, *run, now, "learning chunk, " + it_str(k));
+    if (!p) return;
     if (!p->has_chunks) {
       p->chunks = fp::ChunkAssembler(id, k, run->info.n_ticks);
       p->has_chunks = true;
@@ -486,12 +509,8 @@ void MemoryNode::handle(const TrackingError& e, TimePoint now) {
       return filter_.reject(Reject::NonFinite, id,
                             "tracking error, " + where + ": time not finite (rejected)",
                             spdlog::level::err);
-    Pending* p = pending(id, k, *run, now);
-    if (!p)
-      return filter_.reject(Reject::OutOfRange, id,
-                            "tracking error, " + where + " (last committed " +
-                                std::to_string(run->last) + "; rejected)",
-                            spdlog::level::warn);
+    Pending* p = buffer_for(id, k, *run, now, "tracking error, " + where);
+    if (!p) return;
     if (!p->traces.empty() && e.tick() <= p->traces.back().tick) {
       // The controller restarted this iteration: the buffered trace belongs to the dead attempt.
       // (Only the trace: the summary and the learning samples of a restarted iteration are the
@@ -527,24 +546,7 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
   }
   Pending& p = it->second;
   if (!p.has_chunks || !p.chunks.complete()) return;
-
-  if (k <= run->last) {
-    // A resend after a controller restart: confirm against what is stored, never rewrite.
-    const auto& lt = p.chunks.trajectory();
-    const std::uint64_t sum = fjm::checksum(lt);
-    const auto stored = store_.stored_checksum(id, k);
-    const bool ok = stored && *stored == sum;
-    const std::string msg =
-        ok ? "iteration " + std::to_string(k) + " was already committed (same checksum)"
-           : "iteration " + std::to_string(k) + " was already committed with checksum " +
-                 fjm::checksum_hex(stored.value_or(0)) + ", the resend has " +
-                 fjm::checksum_hex(sum) + ": kept the stored one";
-    spdlog::log(ok ? spdlog::level::info : spdlog::level::err, "run '{}': {}", id, msg);
-    ++totals_.resends;
-    publish_committed(id, k, lt.samples(), sum, ok, msg);
-    erase_pending(Key{id, k});
-    return;
-  }
+  if (k <= run->last) return confirm_resend(id, k, p);
   if (!p.summary) return;
   if (k > run->last + 1) {
     fail_iteration(id, k,
@@ -566,13 +568,34 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
     return;
   }
   p.headless = false;
+  if (waits_for_trace_tail(id, k, p, run->info.n_ticks, now, force)) return;
+  commit(id, k, *run, p);
+}
 
+// A resend after a controller restart: confirmed against what is stored, never rewritten.
+void MemoryNode::confirm_resend(const std::string& id, int k, Pending& p) {
+  const auto& lt = p.chunks.trajectory();
+  const std::uint64_t sum = fjm::checksum(lt);
+  const auto stored = store_.stored_checksum(id, k);
+  const bool ok = stored && *stored == sum;
+  const std::string msg =
+      ok ? "iteration " + std::to_string(k) + " was already committed (same checksum)"
+         : "iteration " + std::to_string(k) + " was already committed with checksum " +
+               fjm::checksum_hex(stored.value_or(0)) + ", the resend has " +
+               fjm::checksum_hex(sum) + ": kept the stored one";
+  spdlog::log(ok ? spdlog::level::info : spdlog::level::err, "run '{}': {}", id, msg);
+  ++totals_.resends;
+  publish_committed(id, k, lt.samples(), sum, ok, msg);
+  erase_pending(Key{id, k});
+}
+
+bool MemoryNode::waits_for_trace_tail(const std::string& id, int k, Pending& p, int n_ticks,
+                                      TimePoint now, bool force) {
   // The trace is complete with its final tick (n, or the abort tick); samples of one writer
   // arrive in order. Without it, wait a little for a tail still on its way.
-  const int final_tick =
-      p.summary->abort_tick() >= 0 ? p.summary->abort_tick() : run->info.n_ticks;
-  const bool trace_done = !p.traces.empty() && p.traces.back().tick >= final_tick;
-  if (!trace_done && !force && options_.trace_grace.count() > 0) {
+  const int final_tick = p.summary->abort_tick() >= 0 ? p.summary->abort_tick() : n_ticks;
+  if (!p.traces.empty() && p.traces.back().tick >= final_tick) return false;
+  if (!force && options_.trace_grace.count() > 0) {
     if (!p.ready_since) {
       p.ready_since = now;
       spdlog::debug("run '{}' iteration {}: complete, waiting up to {} ms for the trace tail "
@@ -582,15 +605,16 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
     }
     if (now < deadline_of(p)) {
       waiting_.insert(Key{id, k});
-      return;
+      return true;
     }
   }
-  if (!trace_done) {
-    spdlog::debug("run '{}' iteration {}: committing with a trace of {} rows (final tick {} not "
-                  "received)",
-                  id, k, p.traces.size(), final_tick);
-  }
+  spdlog::debug("run '{}' iteration {}: committing with a trace of {} rows (final tick {} not "
+                "received)",
+                id, k, p.traces.size(), final_tick);
+  return false;
+}
 
+void MemoryNode::commit(const std::string& id, int k, RunState& run, Pending& p) {
   const IterationSummary summary = *p.summary;
   LearningTrajectory lt = p.chunks.take();
   std::vector<TraceRow> traces = std::move(p.traces);
@@ -604,7 +628,7 @@ void MemoryNode::try_complete(const std::string& id, int k, TimePoint now, bool 
     fail_iteration(id, k, std::string("commit failed: ") + e.what());
     return;
   }
-  run->last = k;
+  run.last = k;
   ++totals_.commits;
   publish_committed(id, k, lt.samples(), sum, true, "committed");
   spdlog::info(

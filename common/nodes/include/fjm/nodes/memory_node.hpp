@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "fjm.h"
+#include "fjm/core/scenario.hpp"
 #include "fjm/nodes/port.hpp"
 #include "fjm/nodes/sample_filter.hpp"
 #include "fjm/protocol/protocol.hpp"
@@ -143,6 +144,10 @@ class MemoryNode {
   RunState* lookup(const std::string& run_id);
   // The buffer of iteration k (created if needed); nullptr if k is outside the window.
   Pending* pending(const std::string& run_id, int k, const RunState& run, TimePoint now);
+  // pending(), or nullptr with the sample described by `what` ("summary, iteration 3")
+  // rejected as out of the window (counted).
+  Pending* buffer_for(const std::string& run_id, int k, const RunState& run, TimePoint now,
+                      const std::string& what);
   bool in_window(const RunState& run, int k) const;
   void drop(const Key& key, bool expired);
   void expire(TimePoint now);
@@ -152,9 +157,31 @@ class MemoryNode {
                          std::uint64_t checksum, bool ok, const std::string& message);
   void fail_iteration(const std::string& run_id, int k, const std::string& message);
   void try_complete(const std::string& id, int k, TimePoint now, bool force);
+  // try_complete's steps. @pre iteration k's learning chunks are complete.
+  // k <= the last committed: the resend's checksum against the stored one, answered.
+  void confirm_resend(const std::string& id, int k, Pending& p);
+  // @pre p.summary. True (k added to waiting_) while the trace lacks its final tick and the
+  // trace grace has not passed (never with force).
+  bool waits_for_trace_tail(const std::string& id, int k, Pending& p, int n_ticks, TimePoint now,
+                            bool force);
+  // Commits k = last + 1 in one store transaction and answers it (ok, or the failure).
+  void commit(const std::string& id, int k, RunState& run, Pending& p);
   TimePoint deadline_of(const Pending& p) const;
 
   void resume(const ResumeRequest& req, TimePoint now);
+  // A request id already answered for the run: answers it again (unless that answer still
+  // waits for a reader) and returns true; false for a new request.
+  bool answered_again(const ResumeRequest& req, const std::string& id, TimePoint now);
+  // REFUSED with `why` (bounded), remembered and sent.
+  void refuse(ResumeReply reply, const std::string& why, TimePoint now);
+  // @pre no archived run of this id. A new run, or (stored) the run's history archived first;
+  // NEW_RUN, or REFUSED if the scenario text is invalid or does not hash to the request's hash.
+  void start_run(const ResumeRequest& req, bool stored, ResumeReply reply, TimePoint now);
+  // @post the run is in the store and in runs_ with nothing committed.
+  RunInfo create_run(const std::string& id, const Scenario& sc, const std::string& yaml,
+                     const std::string& hash);
+  // RESUME of a stored run with the same scenario hash (else REFUSED).
+  void resume_run(RunState& run, const std::string& hash, ResumeReply reply, TimePoint now);
   void remember_and_send(const std::string& id, const ResumeReply& reply, TimePoint now);
   void send_reply(ResumeReply reply, TimePoint now);
   void flush_held(TimePoint now, bool force);
