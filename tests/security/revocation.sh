@@ -108,13 +108,17 @@ note "CRL changed under a running plant: $(sed -n 's/.*\[warning\] //p' "$T/plan
 
 # --- 2b. a viewer revoked while it reads a run: the controller creates its participant again
 # with the changed CRL (between commits), the revoked viewer reads no more, the reissued viewer
-# reads the rest, and the run ends as fjm-sim's
+# reads the rest, and the run ends as fjm-sim's. The run has 10 iterations (5010 tracking
+# samples), so that it outlasts making the new CRL and the reload on a fast machine.
+sed 's/^  iterations: 3$/  iterations: 10/' "$SHORT" > "$T/live.yaml"
+grep -q "iterations: 10" "$T/live.yaml" || fail "no iterations key in $SHORT"
+"$SIM" "$T/live.yaml" --json -q >"$T/sim_live.jsonl"
 cp -a "$T/pki/viewer" "$T/live_viewer"
 start memory_live "$MEMORY" --db "$T/live.db"
-start plant_live "$PLANT" --scenario "$SHORT" --run-id live
+start plant_live "$PLANT" --scenario "$T/live.yaml" --run-id live
 probe live --run-id live --seconds 200 --until "$T/stop_live" --security "$T/live_viewer" --role viewer listen
 sleep 1
-"$CONTROLLER" --scenario "$SHORT" --run-id live --json >"$T/live.jsonl" 2>"$T/controller_live.log" &
+"$CONTROLLER" --scenario "$T/live.yaml" --run-id live --json >"$T/live.jsonl" 2>"$T/controller_live.log" &
 ctl=$!; PIDS+=($ctl)
 wait_log "$T/controller_live.log" "iteration 0 committed" 60
 make_pki "$T/pki" --revoke viewer
@@ -126,12 +130,16 @@ touch "$T/stop_live"
 wait_probe live; wait_probe relive
 kill -TERM "$PID_memory_live" "$PID_plant_live" 2>/dev/null || true
 wait "$PID_memory_live" "$PID_plant_live" 2>/dev/null || true
-cmp "$T/sim.jsonl" "$T/live.jsonl" || { diff "$T/sim.jsonl" "$T/live.jsonl" | head -4; fail "JSON lines differ from fjm-sim after the CRL reload"; }
+cmp "$T/sim_live.jsonl" "$T/live.jsonl" || { diff "$T/sim_live.jsonl" "$T/live.jsonl" | head -4; fail "JSON lines differ from fjm-sim after the CRL reload"; }
 old_read=$(value live received fjm/tracking_error) new_read=$(value relive received fjm/tracking_error)
+# the iterations committed before the controller's new participant: the revoked viewer may have
+# read those and the one under way, nothing after
+before=$(sed -n '1,/a new participant, to load the changed certificate revocation list/p' "$T/controller_live.log" | grep -c "committed")
 [ "$old_read" -ge 501 ] || fail "the viewer read $old_read tracking samples before it was revoked, want >= 501 (iteration 0)"
-[ "$old_read" -lt 1002 ] || fail "the revoked viewer read $old_read tracking samples: it kept reading after the CRL reload"
+[ "$before" -le 8 ] || fail "the reload came after iteration $((before - 1)) of 10: too late to tell"
+[ "$old_read" -le $(( (before + 1) * 501 )) ] || fail "the revoked viewer read $old_read tracking samples: it kept reading after the CRL reload (after $before iterations)"
 [ "$new_read" -gt 0 ] || fail "the reissued viewer read nothing after the CRL reload"
-note "viewer revoked while reading: it read $old_read of the run's 1503 tracking samples (iteration 0, then part of 1 until the controller loaded the changed CRL into a new participant); the reissued viewer read $new_read; JSON == fjm-sim"
+note "viewer revoked while reading: it read $old_read of the run's 5010 tracking samples ($before iterations committed before the controller loaded the changed CRL into a new participant); the reissued viewer read $new_read; JSON == fjm-sim"
 
 # --- 3. the Cyclone viewer loads the CRL too
 if [ -x "$FJM_BIN/monitor/fjm-monitor" ]; then
