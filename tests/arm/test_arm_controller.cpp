@@ -101,6 +101,9 @@ TEST(ArmScenarioCheck, NamesTheKey) {
   a.plant.links[0].u_min = 40;
   EXPECT_EQ(message(a), "plant.links[0].u_min: must be < u_max (got 40 and 30)");
   a = s;
+  a.controller.learning_mode = fjm::LearningMode::Freeze;
+  EXPECT_EQ(message(a), "controller.learning_mode: not available for arms (only learn)");
+  a = s;
   a.kc[1] = 0;
   EXPECT_EQ(message(a).rfind("controller.kc[1]: ", 0), 0u) << message(a);
 }

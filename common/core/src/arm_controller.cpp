@@ -94,6 +94,8 @@ void validate(const ArmScenario& s) {
       throw;
     }
   }
+  if (s.controller.learning_mode != LearningMode::Learn)
+    throw ScenarioError("controller.learning_mode", "not available for arms (only learn)");
   if (s.controller.model_adaptation && s.controller.model_adaptation->reanchor_time > 0)
     throw ScenarioError("controller.model_adaptation.reanchor_time", "not available for arms");
   if (!(std::isfinite(s.channel_gain) && s.channel_gain >= 0))

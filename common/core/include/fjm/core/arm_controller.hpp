@@ -59,7 +59,8 @@ ArmScenario to_arm(const Scenario& s);
 // Throws ScenarioError naming the key for an inconsistent arm scenario: list lengths that differ
 // from the number of links, non-physical links (m, l, I, K, J <= 0, lc < 0; I is about the
 // joint and may be below m lc^2, as the paper's link is),
-// u_min >= u_max, and the single-joint rules of validate(Scenario) for timing and gains.
+// u_min >= u_max, a learning_mode other than learn or a reanchor_time (no arm counterpart), and
+// the single-joint rules of validate(Scenario) for timing and gains.
 void validate(const ArmScenario& s);
 
 // The joints' balance of gravity: theta = q + K^-1 g(q) (link and motor at rest at q).
