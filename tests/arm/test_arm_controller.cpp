@@ -17,6 +17,22 @@
 
 namespace {
 
+// Iteration 0 of ctrl against plant from x0, tick by tick (as ArmSimulator drives it, with the
+// controller in the test's hands); returns the last state.
+fjm::ArmState run_first_trial(fjm::ArmController& ctrl, const fjm::ArmPlant& plant, fjm::ArmState x,
+                              double dt) {
+  ctrl.begin_iteration(0, nullptr);
+  for (int i = 0; i <= ctrl.n(); ++i) {
+    const fjm::ArmTick out = ctrl.control(i, x);
+    if (out.abort || ctrl.done()) break;
+    fjm::JointVec<double> us{};
+    for (int j = 0; j < plant.n(); ++j) us[std::size_t(j)] = plant.sat(j, out.u[std::size_t(j)]);
+    x = plant.rk4_step(x, us, dt);
+    ctrl.advance();
+  }
+  return x;
+}
+
 class ArmGolden : public ::testing::TestWithParam<std::string> {};
 
 // Within the golden test's tolerance (1e-5 relative or 1e-8 absolute); abort ticks exactly.
@@ -120,17 +136,9 @@ TEST(ArmModelAdaptation, IdentifiesTheTruePlantsTorques) {
   s.controller.on_abort = fjm::OnAbort::LastCompleted;
   fjm::ArmController ctrl(s);
   const fjm::ArmPlant plant(s.plant);
-  fjm::ArmState x = s.initial_state;
-  x.th = fjm::gravity_balance(s.plant, x.q);
-  ctrl.begin_iteration(0, nullptr);
-  for (int i = 0; i <= ctrl.n(); ++i) {
-    const fjm::ArmTick out = ctrl.control(i, x);
-    if (out.abort || ctrl.done()) break;
-    fjm::JointVec<double> us{};
-    for (int j = 0; j < 2; ++j) us[std::size_t(j)] = plant.sat(j, out.u[std::size_t(j)]);
-    x = plant.rk4_step(x, us, s.timing.dt);
-    ctrl.advance();
-  }
+  fjm::ArmState x0 = s.initial_state;
+  x0.th = fjm::gravity_balance(s.plant, x0.q);
+  run_first_trial(ctrl, plant, x0, s.timing.dt);
   ASSERT_NE(ctrl.identifier(), nullptr);
   fjm::ArmDynamics identified(s.model);
   identified.set_inertial(ctrl.identifier()->estimate());
@@ -216,16 +224,7 @@ TEST(ArmLearning, RecordsOneTrajectoryPerJoint) {
   const fjm::ArmScenario s = fjm::testing::arm_scenario(2, 1);
   fjm::ArmController ctrl(s);
   const fjm::ArmPlant plant(s.plant);
-  fjm::ArmState x = s.initial_state;
-  ctrl.begin_iteration(0, nullptr);
-  for (int i = 0; !ctrl.done(); ++i) {
-    const fjm::ArmTick out = ctrl.control(i, x);
-    if (out.abort || ctrl.done()) break;
-    fjm::JointVec<double> us{};
-    for (int j = 0; j < 2; ++j) us[std::size_t(j)] = plant.sat(j, out.u[std::size_t(j)]);
-    x = plant.rk4_step(x, us, s.timing.dt);
-    ctrl.advance();
-  }
+  const fjm::ArmState x = run_first_trial(ctrl, plant, s.initial_state, s.timing.dt);
   ASSERT_TRUE(ctrl.done());
   ASSERT_EQ(ctrl.learning().size(), 2u);
   for (int j = 0; j < 2; ++j) {
