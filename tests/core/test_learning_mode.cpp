@@ -56,8 +56,10 @@ std::string pattern(fjm::LearningSchedule s, const std::vector<std::pair<double,
   return out;
 }
 
+// Bit-identical contents (an empty vector's data() may be null: memcmp is not called for it).
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
 TEST(LearningMode, DefaultIsTheContractLearnEveryIteration) {
