@@ -9,6 +9,16 @@
 
 namespace fjm::testing {
 
+// What parse_scenario says of text: the ScenarioError's one line, or "accepted".
+inline std::string parse_error(const std::string& text) {
+  try {
+    fjm::parse_scenario(text);
+  } catch (const fjm::ScenarioError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 // The paper's plant, one flow-style entry (two lines).
 inline std::string paper_plant() {
   return "plant: {M: 2.0, L: 1.0, K: 10.0, I: 0.5, J: 2.0, g: 9.8, u_min: -8.0, u_max: 20.0,\n"

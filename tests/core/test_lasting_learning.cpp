@@ -360,13 +360,8 @@ TEST(LastingLearning, OptionsAtTheirDefaultAreNotDumpedAndKeepTheHash) {
 }
 
 TEST(LastingLearning, BadValuesAreRefusedNamingTheKey) {
-  auto refused = [](const std::string& extra) -> std::string {
-    try {
-      fjm::parse_scenario(std::string(kShort) + extra);
-    } catch (const fjm::ScenarioError& e) {
-      return e.what();
-    }
-    return "accepted";
+  auto refused = [](const std::string& extra) {
+    return fjm::testing::parse_error(std::string(kShort) + extra);
   };
   EXPECT_EQ(refused("  delta_max: -1.0\n"), "controller.delta_max: must be >= 0 (got -1)");
   EXPECT_EQ(refused("  theta_max: .nan\n").rfind("controller.theta_max: ", 0), 0u);

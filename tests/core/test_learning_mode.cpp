@@ -12,6 +12,7 @@
 #include "fjm/core/report.hpp"
 #include "fjm/core/simulator.hpp"
 #include "fjm/scenario_io/scenario_io.hpp"
+#include "scenario_text.hpp"
 
 namespace {
 
@@ -232,13 +233,8 @@ TEST(LearningMode, KeysAreDumpedWhenSetAndRefusedWhenBad) {
   EXPECT_EQ(back.controller.learn_until_iterations, 4.0);
   EXPECT_EQ(fjm::scenario_to_yaml(back), text);
   EXPECT_NE(fjm::scenario_hash(s), fjm::scenario_hash(fjm::parse_scenario(kShort)));
-  auto refused = [](const std::string& extra) -> std::string {
-    try {
-      fjm::parse_scenario(std::string(kShort) + extra);
-    } catch (const fjm::ScenarioError& e) {
-      return e.what();
-    }
-    return "accepted";
+  auto refused = [](const std::string& extra) {
+    return fjm::testing::parse_error(std::string(kShort) + extra);
   };
   EXPECT_EQ(refused("  learning_mode: replay\n").rfind("controller.learning_mode: ", 0), 0u);
   EXPECT_EQ(refused("  learn_until_iterations: 2.5\n"),
